@@ -1,5 +1,11 @@
 """cartesian_lq: Cartesian trajectory tracking for URDF serial arms with stationary LQ control."""
 
+from .actuators import Actuators
+from .arm import Arm
+from .catalog import CATALOG, catalog_names, load_arm
+from .charts import ChartPolicy
+from .controller import CartesianLQController, StepDiagnostics
+from .coordinates import JointPositions, RelativePosition, TaskCoordinates
 from .errors import (
     AmbiguousTipError,
     CartesianLQError,
@@ -17,24 +23,37 @@ from .errors import (
     URDFNotFoundError,
     WeightError,
 )
+from .weights import Weights
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "CATALOG",
+    "Actuators",
     "AmbiguousTipError",
+    "Arm",
+    "CartesianLQController",
     "CartesianLQError",
     "ChainError",
     "ChartError",
+    "ChartPolicy",
     "FrameNotFoundError",
+    "JointPositions",
     "MeshWarning",
     "NoStationarySolutionError",
     "NonFiniteError",
     "ParameterError",
     "PreviewWindowError",
+    "RelativePosition",
     "ShapeError",
+    "StepDiagnostics",
+    "TaskCoordinates",
     "URDFError",
     "URDFNotFoundError",
     "UnknownRobotError",
     "WeightError",
+    "Weights",
     "__version__",
+    "catalog_names",
+    "load_arm",
 ]

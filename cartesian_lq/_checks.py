@@ -46,5 +46,6 @@ def positive_float(name: str, value: object) -> float:
 def choice(name: str, value: str, options: tuple[str, ...]) -> str:
     """Return ``value`` if it is one of ``options``, else raise :class:`ParameterError`."""
     if value not in options:
-        raise ParameterError(f"{name} must be one of {', '.join(map(repr, options))}, got {value!r}")
+        allowed = ", ".join(map(repr, options))
+        raise ParameterError(f"{name} must be one of {allowed}, got {value!r}")
     return value

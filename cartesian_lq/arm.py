@@ -1,0 +1,337 @@
+"""The arm model: a serial chain of a URDF with the terms of eq. (1) and the pose of eq. (3).
+
+All positions, rotations and Jacobians are expressed in the *base* frame (the base link
+of the chain), which is fixed. Joint velocities are Pinocchio's ``v`` (here ``nq == nv``:
+continuous joints are modelled as revolute).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from . import charts
+from ._checks import as_vector
+from .actuators import Actuators
+from .errors import FrameNotFoundError, ParameterError
+from .loading import ChainModel
+
+
+class Arm:
+    """A serial arm: Pinocchio model of one chain of a URDF, with limits and friction.
+
+    Build it with :func:`cartesian_lq.load_arm`. The Pinocchio ``model`` is never mutated
+    after construction; the methods below share one internal ``pinocchio.Data`` and are
+    therefore not thread-safe (use :meth:`create_data` and Pinocchio directly for that).
+
+    Attributes:
+        name: catalog name or URDF file stem.
+        model: Pinocchio model of the chain.
+        nq, nv: configuration and velocity sizes (equal).
+        base, tip: base and tip link names.
+        joint_names: movable joints, base to tip, shape (nv,).
+        q_nominal: nominal configuration, shape (nq,) [rad or m].
+        lower_limits, upper_limits: position limits, shape (nq,) [rad or m].
+        effort_limits: shape (nv,) [N m or N]; ``inf`` where the URDF gives none.
+        velocity_limits: shape (nv,) [rad/s or m/s]; ``inf`` where the URDF gives none.
+        damping: viscous friction, the diagonal of V in eq. (1), from
+            ``<dynamics damping>``, shape (nv,) [N m s/rad].
+        actuators: the default actuator model (ideal torque sources, eq. 2).
+    """
+
+    def __init__(
+        self,
+        chain: ChainModel,
+        *,
+        name: str | None = None,
+        q_nominal: Sequence[float] | None = None,
+        metadata: Mapping[str, object] | None = None,
+    ) -> None:
+        self._chain = chain
+        self.model: pin.Model = chain.model
+        self.name = name or chain.urdf_path.stem
+        self.nq = int(self.model.nq)
+        self.nv = int(self.model.nv)
+        self.base = chain.base
+        self.tip = chain.tip
+        self.joint_names = chain.joint_names
+        self.locked_joints = dict(chain.locked_joints)
+        self.metadata = dict(metadata or {})
+        self._data = self.model.createData()
+        self.lower_limits = np.array(self.model.lowerPositionLimit, dtype=float)
+        self.upper_limits = np.array(self.model.upperPositionLimit, dtype=float)
+        self.effort_limits = _positive_or_inf(self.model.effortLimit)
+        self.velocity_limits = _positive_or_inf(self.model.velocityLimit)
+        self.damping = np.array(self.model.damping, dtype=float)
+        self.actuators = Actuators.ideal(self.effort_limits)
+        self.frame_names = tuple(frame.name for frame in self.model.frames)
+        self._tip_id = self.frame_id(self.tip)
+        self._base_id = self.frame_id(self.base)
+        # The base sits above every joint of the chain: its placement is constant.
+        pin.framesForwardKinematics(self.model, self._data, pin.neutral(self.model))
+        world_to_base = self._data.oMf[self._base_id].copy()
+        self.base_in_world = world_to_base
+        self._base_is_world = world_to_base.isIdentity(1e-14)
+        self._rotation_world_to_base = world_to_base.rotation.T.copy()
+        if q_nominal is None:
+            q_nominal = _midrange(self.lower_limits, self.upper_limits)
+        self.q_nominal = self.check_configuration(q_nominal, "q_nominal")
+        for array in (
+            self.lower_limits,
+            self.upper_limits,
+            self.effort_limits,
+            self.velocity_limits,
+            self.damping,
+            self.q_nominal,
+        ):
+            array.setflags(write=False)
+
+    # ------------------------------------------------------------------ basics
+    @property
+    def urdf_path(self) -> Path:
+        """The URDF file the arm was read from."""
+        return self._chain.urdf_path
+
+    @property
+    def urdf_xml(self) -> str:
+        """URDF text from which Pinocchio built the full (unreduced) model."""
+        return self._chain.urdf_xml
+
+    @property
+    def package_dirs(self) -> tuple[str, ...]:
+        """Folders against which ``package://`` URIs resolve."""
+        return self._chain.package_dirs
+
+    @property
+    def friction_matrix(self) -> np.ndarray:
+        """V of eq. (1): diagonal viscous friction, shape (nv, nv) [N m s/rad]."""
+        return np.diag(self.damping)
+
+    @property
+    def tip_frame_id(self) -> int:
+        """Pinocchio frame index of the tip."""
+        return self._tip_id
+
+    def __repr__(self) -> str:
+        return f"Arm({self.name!r}, nv={self.nv}, base={self.base!r}, tip={self.tip!r})"
+
+    def create_data(self) -> pin.Data:
+        """A new ``pinocchio.Data`` for this arm's model."""
+        return self.model.createData()
+
+    def frame_id(self, frame: str | None) -> int:
+        """Pinocchio index of a frame (link or joint name); ``None`` is the tip.
+
+        Raises:
+            FrameNotFoundError: no such frame; the message lists the frames that exist.
+        """
+        if frame is None:
+            return self._tip_id
+        if not isinstance(frame, str) or not self.model.existFrame(frame):
+            raise FrameNotFoundError(str(frame), self.frame_names)
+        return int(self.model.getFrameId(frame))
+
+    def joint_index(self, joint: str) -> int:
+        """Index in q and v of a joint of the chain.
+
+        Raises:
+            FrameNotFoundError: the joint is not one of :attr:`joint_names`.
+        """
+        if joint not in self.joint_names:
+            raise FrameNotFoundError(joint, self.joint_names, what="joint")
+        return self.joint_names.index(joint)
+
+    def check_configuration(self, q: object, name: str = "q") -> np.ndarray:
+        """Return q as a finite float array of shape (nq,), or raise ShapeError/NonFiniteError."""
+        return as_vector(name, q, self.nq)
+
+    def check_velocity(self, v: object, name: str = "v") -> np.ndarray:
+        """Return v as a finite float array of shape (nv,), or raise ShapeError/NonFiniteError."""
+        return as_vector(name, v, self.nv)
+
+    # ---------------------------------------------------------- dynamics (eq. 1)
+    def mass_matrix(self, q: object) -> np.ndarray:
+        """M(q) of eq. (1) from CRBA, full and symmetric, shape (nv, nv) [kg m^2]."""
+        q = self.check_configuration(q)
+        M = pin.crba(self.model, self._data, q)
+        return np.triu(M) + np.triu(M, 1).T
+
+    def nonlinear_effects(self, q: object, v: object) -> np.ndarray:
+        """n(q, q̇) of eq. (1): Coriolis and centrifugal torques, gravity excluded.
+
+        Args:
+            q: configuration, shape (nq,) [rad].
+            v: joint velocity, shape (nv,) [rad/s].
+
+        Returns:
+            Shape (nv,) [N m].
+        """
+        q = self.check_configuration(q)
+        v = self.check_velocity(v)
+        nle = pin.nonLinearEffects(self.model, self._data, q, v).copy()
+        return nle - pin.computeGeneralizedGravity(self.model, self._data, q)
+
+    def gravity(self, q: object) -> np.ndarray:
+        """g(q) of eq. (1), shape (nv,) [N m]."""
+        q = self.check_configuration(q)
+        return pin.computeGeneralizedGravity(self.model, self._data, q).copy()
+
+    def forward_dynamics(
+        self, q: object, v: object, tau: object, actuators: Actuators | None = None
+    ) -> np.ndarray:
+        """Joint acceleration of eq. (1)-(2) for a joint torque τ (no actuator) [rad/s^2].
+
+        Solves M q̈ = τ - n(q, q̇) - V q̇ - g(q) with Pinocchio's ABA; with ``actuators``
+        given, ``tau`` is the actuator command u_a and
+        (M + J_a) q̈ = B_a u_a - n - (V + C_a) q̇ - g.
+        """
+        q = self.check_configuration(q)
+        v = self.check_velocity(v)
+        tau = as_vector("tau", tau, self.nv)
+        if actuators is None:
+            return pin.aba(self.model, self._data, q, v, tau - self.damping * v).copy()
+        torque = actuators.gain * tau - (self.damping + actuators.damping) * v
+        M = self.mass_matrix(q) + np.diag(actuators.rotor_inertia)
+        rhs = torque - pin.nonLinearEffects(self.model, self._data, q, v)
+        return np.linalg.solve(M, rhs)
+
+    # ------------------------------------------------------- kinematics (eq. 3)
+    def frame_placement(self, q: object, frame: str | None = None) -> pin.SE3:
+        """Placement of ``frame`` (default: the tip) in the base frame."""
+        q = self.check_configuration(q)
+        frame_id = self.frame_id(frame)
+        pin.framesForwardKinematics(self.model, self._data, q)
+        return self._in_base(self._data.oMf[frame_id])
+
+    def frame_position(self, q: object, frame: str | None = None) -> np.ndarray:
+        """Origin of ``frame`` in the base frame, shape (3,) [m]."""
+        return self.frame_placement(q, frame).translation.copy()
+
+    def frame_rotation(self, q: object, frame: str | None = None) -> np.ndarray:
+        """Rotation of ``frame`` relative to the base frame, shape (3, 3)."""
+        return self.frame_placement(q, frame).rotation.copy()
+
+    def frame_jacobian(self, q: object, frame: str | None = None) -> np.ndarray:
+        """Jacobian of ``frame``'s origin velocity and angular velocity, in base axes.
+
+        Returns:
+            Shape (6, nv): rows [linear velocity [m/s]; angular velocity [rad/s]] per
+            unit joint velocity, both expressed in the base frame (Pinocchio's
+            LOCAL_WORLD_ALIGNED, rotated into the base).
+        """
+        q = self.check_configuration(q)
+        frame_id = self.frame_id(frame)
+        pin.computeJointJacobians(self.model, self._data, q)
+        pin.updateFramePlacements(self.model, self._data)
+        return self.frame_jacobian_from_data(self._data, frame_id)
+
+    def frame_jacobian_from_data(self, data: pin.Data, frame_id: int) -> np.ndarray:
+        """:meth:`frame_jacobian` from a ``data`` already holding joint Jacobians.
+
+        ``pinocchio.computeJointJacobians`` and ``updateFramePlacements`` must have
+        been run on ``data``. Shape (6, nv), base axes.
+        """
+        J = pin.getFrameJacobian(self.model, data, frame_id, pin.LOCAL_WORLD_ALIGNED)
+        if self._base_is_world:
+            return J
+        R = self._rotation_world_to_base
+        return np.vstack((R @ J[:3], R @ J[3:]))
+
+    def placement_from_data(self, data: pin.Data, frame_id: int) -> pin.SE3:
+        """Placement in the base frame of a frame of ``data`` (placements updated)."""
+        return self._in_base(data.oMf[frame_id])
+
+    def _in_base(self, world_placement: pin.SE3) -> pin.SE3:
+        if self._base_is_world:
+            return world_placement.copy()
+        return self.base_in_world.actInv(world_placement)
+
+    def pose(self, q: object, frame: str | None = None, chart: str = "zyz") -> np.ndarray:
+        """Hand pose p = [x, y, z, angles] of eq. (3) in the base frame.
+
+        Args:
+            q: configuration, shape (nq,) [rad].
+            frame: frame name; default the tip.
+            chart: ``"zyz"`` (R = Rz(φ) Ry(θ) Rz(ψ), angles [φ, θ, ψ]) or ``"rpy"``
+                (R = Rz(yaw) Ry(pitch) Rx(roll), angles [roll, pitch, yaw]).
+
+        Returns:
+            Shape (6,): position [m] then angles [rad].
+        """
+        placement = self.frame_placement(q, frame)
+        angles = charts.angles_from_rotation(placement.rotation, chart)
+        return np.concatenate((placement.translation, angles))
+
+    def pose_jacobian(self, q: object, frame: str | None = None, chart: str = "zyz") -> np.ndarray:
+        """J(q) = dp/dq of eq. (3), shape (6, nv).
+
+        The position rows are the frame's linear Jacobian in base axes; the angle rows
+        are J_ωE⁻¹(p_E) J_ωq(q), J_ωq the angular-velocity Jacobian, exactly as the
+        paper builds them. Singular where the chart is (sin θ = 0 for ``"zyz"``,
+        cos(pitch) = 0 for ``"rpy"``).
+        """
+        q = self.check_configuration(q)
+        frame_id = self.frame_id(frame)
+        pin.computeJointJacobians(self.model, self._data, q)
+        pin.updateFramePlacements(self.model, self._data)
+        J = self.frame_jacobian_from_data(self._data, frame_id)
+        rotation = self.placement_from_data(self._data, frame_id).rotation
+        angles = charts.angles_from_rotation(rotation, chart)
+        angle_rows = charts.inverse_angular_velocity_matrix(angles, chart) @ J[3:]
+        return np.vstack((J[:3], angle_rows))
+
+    # ---------------------------------------------------------------- variants
+    def with_inertia_scaled(self, factor: float) -> Arm:
+        """A copy whose link masses and inertias are multiplied by ``factor`` (> 0).
+
+        Used as a plant that differs from the controller's model.
+        """
+        if not np.isfinite(factor) or factor <= 0.0:
+            raise ParameterError(f"inertia scale factor must be positive, got {factor}")
+        model = pin.Model(self.model)
+        for index in range(1, model.njoints):
+            inertia = model.inertias[index]
+            model.inertias[index] = pin.Inertia(
+                inertia.mass * factor, inertia.lever.copy(), inertia.inertia * factor
+            )
+        chain = ChainModel(
+            model=model,
+            urdf_xml=self._chain.urdf_xml,
+            urdf_path=self._chain.urdf_path,
+            base=self.base,
+            tip=self.tip,
+            joint_names=self.joint_names,
+            locked_joints=self.locked_joints,
+            package_dirs=self._chain.package_dirs,
+        )
+        return Arm(
+            chain,
+            name=f"{self.name} (inertia x{factor:g})",
+            q_nominal=self.q_nominal,
+            metadata=self.metadata,
+        )
+
+    def random_configuration(self, rng: np.random.Generator, margin: float = 0.0) -> np.ndarray:
+        """A configuration drawn uniformly inside the limits shrunk by ``margin`` (a fraction).
+
+        Unbounded or very wide ranges are clipped to ±π around zero. Shape (nq,).
+        """
+        lower = np.maximum(self.lower_limits, -np.pi)
+        upper = np.minimum(self.upper_limits, np.pi)
+        span = upper - lower
+        return rng.uniform(lower + margin * span, upper - margin * span)
+
+
+def _positive_or_inf(values: np.ndarray) -> np.ndarray:
+    array = np.array(values, dtype=float)
+    return np.where(array > 0.0, array, np.inf)
+
+
+def _midrange(lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    lower = np.maximum(lower, -np.pi)
+    upper = np.minimum(upper, np.pi)
+    middle = 0.5 * (lower + upper)
+    return np.where(np.isfinite(middle), middle, 0.0)

@@ -1,0 +1,573 @@
+r"""The Cartesian LQ tracking controller of the paper (section 3), for any arm.
+
+At every sample k the controller
+
+1. runs the arm's kinematics and dynamics at the measured (q, q̇);
+2. picks the orientation chart (Z-Y-Z Euler angles, or roll-pitch-yaw near θ = 0);
+3. forms the state z = [Δx1A; q̇] with Δx1A = x1A − r1A (task coordinates and the
+   extra coordinates of eq. 16, angle differences wrapped);
+4. builds the discrete linear model (7) Φ = [[I, J dt], [0, I]], Γ = [[0], [(M+J_a)⁻¹B_a dt]]
+   that the feedback linearisation (5) leaves;
+5. obtains the Riccati matrix R and costate h (eq. 13, 14) in one of three ways:
+   ``"warm"`` passes from the previous sample (the paper), ``"exact"`` stationary
+   solution, or a finite-horizon ``"preview"`` over a known reference window;
+6. applies u = −(P + ΓᵀRΓ)⁻¹Γᵀ(RΦz + Rc + h) (eq. 11, standard form) and the
+   total command u_a = B_a⁻¹[n + (V + C_a)q̇ + g] + u (eq. 5), saturated.
+
+Two reference models (``feedforward``):
+
+* ``"paper"`` is (8)–(14) as printed: the model of Δx1 has no drift,
+  Δx1(k+1) = Δx1(k) + dt J q̇ (r1 frozen), and r2 enters only through the linear
+  cost term s = −[0; JᵀQ22 r2] that drives h. The stationary h of this model is
+  h = [Q22 r2 / dt; 0] (:func:`cartesian_lq.lq.stationary_costate_paper_closed_form`),
+  whose feedforward Γᵀh is exactly zero: the printed "optimal feedforward" vanishes
+  once h has converged, and the reference's motion is followed through the
+  position error alone, with a lag proportional to its speed.
+* ``"moving"`` puts the reference's motion into the model:
+  Δx1(k+1) = Δx1(k) + dt (J q̇ − r2), i.e. an affine drift c = [−dt r2; 0] in
+  z(k+1) = Φz + Γu + c. Its stationary solution holds Δx1 = 0, J q̇ = r2 at
+  equilibrium: a true velocity feedforward.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+import scipy.linalg
+
+from . import charts, lq
+from ._checks import as_array, as_vector, choice, positive_float
+from .actuators import Actuators
+from .arm import Arm
+from .coordinates import CoordinateMap, ExtraCoordinate, TaskCoordinates
+from .errors import (
+    NoStationarySolutionError,
+    ParameterError,
+    PreviewWindowError,
+    ShapeError,
+)
+from .references import ReferenceSample, ReferenceWindow
+from .state_space import DISCRETIZATION_METHODS, discretize
+from .weights import Weights
+
+RICCATI_MODES = ("warm", "exact", "preview")
+FEEDFORWARD_MODES = ("paper", "moving")
+COSTATE_MODES = ("passes", "stationary")
+
+_REGULARISATION = 1e-9
+"""Relative state weight added once if the very first stationary solve fails."""
+
+
+@dataclass
+class StepDiagnostics:
+    """What the last :meth:`CartesianLQController.step` did.
+
+    Attributes:
+        passes: Riccati passes done in this step (warm: ``iterations``; exact: 0 or
+            the fallback passes; preview: the horizon).
+        saturated: per joint, whether the command was clipped, shape (nv,).
+        chart: orientation chart in use (``"zyz"`` or ``"rpy"``; ``"zyz"`` without
+            orientation).
+        chart_switched: whether the chart changed in this step.
+        fallback: why the step did something other than asked (e.g. the exact solve
+            failed at a singular configuration and warm passes were used), else None.
+        error: Δx1A, the coordinate error, shape (m,) [m, rad].
+        correction: u of eq. (5), shape (nv,) [N m].
+    """
+
+    passes: int
+    saturated: np.ndarray
+    chart: str
+    chart_switched: bool
+    fallback: str | None
+    error: np.ndarray
+    correction: np.ndarray
+    _Phi: np.ndarray = field(repr=False)
+    _Gamma: np.ndarray = field(repr=False)
+    _Qbar: np.ndarray = field(repr=False)
+    _P: np.ndarray = field(repr=False)
+    _R: np.ndarray = field(repr=False)
+
+    @property
+    def riccati_residual(self) -> float:
+        """‖R − pass(R)‖_F / ‖R‖_F of the R used in this step (computed on access)."""
+        return lq.riccati_residual(
+            self._R, self._Phi, self._Gamma, self._Qbar, self._P, validate=False
+        )
+
+    @property
+    def spectral_radius(self) -> float:
+        """Spectral radius of Φ − ΓK of this step's linear model (computed on access)."""
+        K = lq.lq_gain(self._R, self._Phi, self._Gamma, self._P, validate=False)
+        return lq.closed_loop_spectral_radius(self._Phi, self._Gamma, K, validate=False)
+
+
+class CartesianLQController:
+    """Cartesian LQ tracking controller (paper section 3) for an :class:`Arm`.
+
+    Args:
+        arm: the arm (its model is used for the feedback linearisation).
+        coordinates: task coordinates of the tip: ``"pose"``, ``"position"``,
+            ``"planar"`` or a :class:`TaskCoordinates`.
+        dt: sample time [s], > 0.
+        weights: cost weights (:class:`Weights`).
+        extra: extra coordinates of eq. (16) for a redundant arm; with them
+            dim(x1A) must equal nv (or ``weights.joint_velocity`` must be > 0).
+        riccati: ``"warm"`` (the paper's passes from the previous sample, started from
+            the exact solution), ``"exact"`` (stationary solution every sample) or
+            ``"preview"`` (finite horizon over a known reference window).
+        iterations: warm passes per sample (the paper: 1-3), >= 1.
+        feedforward: reference model, ``"moving"`` (default, tracks best) or
+            ``"paper"`` (eq. 8-14 as printed); see the module docstring.
+        horizon: preview horizon N in samples (``riccati="preview"`` only), >= 1.
+        actuators: actuator model (eq. 2); default ideal torque sources with the
+            URDF's effort limits.
+        costate: for ``"warm"``: ``"passes"`` iterates (14) like R (the paper), or
+            ``"stationary"`` solves (14)'s stationary equation directly (one linear
+            solve per sample).
+        discretization: ``"euler"`` (eq. 7) or ``"zoh"`` (exact zero-order hold).
+        chart_policy: when to switch between Z-Y-Z and roll-pitch-yaw.
+
+    Raises:
+        ParameterError: bad dt, iterations, horizon or option name.
+        WeightError: weights of the wrong shape or sign.
+        NoStationarySolutionError: the coordinates cannot make a well-posed problem
+            (more coordinates than joints; fewer, without a joint-velocity weight).
+        FrameNotFoundError: a coordinate names an unknown frame or joint.
+    """
+
+    def __init__(
+        self,
+        arm: Arm,
+        *,
+        coordinates: str | TaskCoordinates = "pose",
+        dt: float,
+        weights: Weights,
+        extra: Sequence[ExtraCoordinate] = (),
+        riccati: str = "warm",
+        iterations: int = 2,
+        feedforward: str = "moving",
+        horizon: int | None = None,
+        actuators: Actuators | None = None,
+        costate: str = "passes",
+        discretization: str = "euler",
+        chart_policy: charts.ChartPolicy | None = None,
+    ) -> None:
+        self.arm = arm
+        self.dt = positive_float("dt", dt)
+        self.riccati = choice("riccati", riccati, RICCATI_MODES)
+        self.feedforward = choice("feedforward", feedforward, FEEDFORWARD_MODES)
+        self.costate = choice("costate", costate, COSTATE_MODES)
+        self.discretization = choice("discretization", discretization, DISCRETIZATION_METHODS)
+        if isinstance(iterations, bool) or not isinstance(iterations, (int, np.integer)):
+            raise ParameterError(f"iterations must be an integer >= 1, got {iterations!r}")
+        if iterations < 1:
+            raise ParameterError(f"iterations must be >= 1, got {iterations}")
+        self.iterations = int(iterations)
+        if self.riccati == "preview":
+            if (
+                isinstance(horizon, bool)
+                or not isinstance(horizon, (int, np.integer))
+                or horizon < 1
+            ):
+                raise ParameterError(
+                    f"riccati='preview' needs an integer horizon >= 1, got {horizon!r}"
+                )
+            self.horizon: int | None = int(horizon)
+        elif horizon is not None:
+            raise ParameterError(f"horizon is only used with riccati='preview' (got {horizon})")
+        else:
+            self.horizon = None
+        if isinstance(coordinates, str):
+            coordinates = TaskCoordinates(coordinates)
+        self.task = coordinates
+        self.coordinates = CoordinateMap(arm, coordinates, extra)
+        self.actuators = actuators if actuators is not None else arm.actuators
+        if self.actuators.size != arm.nv:
+            raise ShapeError(
+                f"actuators describe {self.actuators.size} joints, the arm has {arm.nv}"
+            )
+        self.chart_policy = chart_policy or charts.ChartPolicy()
+        self.weights = weights
+        p, m_extra, nv = self.coordinates.task_size, self.coordinates.extra_size, arm.nv
+        Q11, Q22, P, Qe, W = weights.resolve(p, m_extra, nv)
+        self._m = p + m_extra
+        self._p = p
+        self._nx = self._m + nv
+        self._check_well_posed(W)
+        self._x1_weight = np.concatenate((Q11, Qe))
+        self._Q22 = Q22
+        self._W = W
+        self._P = np.diag(P)
+        self._friction = arm.damping + self.actuators.damping
+        self._gain = self.actuators.gain
+        self._ideal_inertia = not np.any(self.actuators.rotor_inertia)
+        self._data = arm.create_data()
+        self._frame_id = arm.frame_id(coordinates.frame)
+        self._angle_rows = np.flatnonzero(self.coordinates.angle_mask)
+        self.reset()
+
+    # ------------------------------------------------------------------ state
+    def reset(self) -> None:
+        """Forget the warm start and the chart: the next step starts afresh."""
+        self._R: np.ndarray | None = None
+        self._h: np.ndarray | None = None
+        self._chart = self.chart_policy.preferred
+        self._diagnostics: StepDiagnostics | None = None
+
+    @property
+    def diagnostics(self) -> StepDiagnostics | None:
+        """Diagnostics of the last step (None before the first)."""
+        return self._diagnostics
+
+    @property
+    def chart(self) -> str:
+        """The orientation chart in use."""
+        return self._chart
+
+    @property
+    def needs_window(self) -> bool:
+        """Whether :meth:`step` takes a reference window (``riccati="preview"``)."""
+        return self.riccati == "preview"
+
+    def _check_well_posed(self, joint_velocity_weight: np.ndarray) -> None:
+        m, nv = self._m, self.arm.nv
+        if m > nv:
+            raise NoStationarySolutionError(
+                f"{m} coordinates ({self._p} task + {m - self._p} extra) for {nv} joints: the "
+                "coordinates the joints cannot move are uncontrollable, so the Riccati "
+                "equation has no stationary solution; track fewer coordinates"
+            )
+        if m < nv and not np.all(joint_velocity_weight > 0.0):
+            raise NoStationarySolutionError(
+                f"{m} coordinates ({self._p} task + {m - self._p} extra) for {nv} joints: "
+                f"{nv - m} joint motion(s) leave every weighted coordinate unchanged, so the "
+                "cost does not see them (undetectable) and there is no stationary solution. "
+                "Add extra coordinates (eq. 16) up to dim(x1A) = nv, or give "
+                "Weights(joint_velocity=...) a small positive value"
+            )
+
+    # -------------------------------------------------------------- reference
+    def _reference_arrays(
+        self, r1: object, r2: object
+    ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
+        """Validate r1, r2 into (positions (K, p_lin), rotations (K,3,3)|None, r2 (K, p))."""
+        window = self.riccati == "preview"
+        pose = self.task.has_orientation
+        p_lin = 3 if pose else self._p
+        if isinstance(r1, ReferenceSample | ReferenceWindow):
+            raise ParameterError("pass a ReferenceSample/Window to step_reference, not step")
+        if pose:
+            positions, rotations = _poses(r1, window)
+        else:
+            positions = np.asarray(r1, dtype=float)
+            rotations = None
+            if not window:
+                positions = positions[None] if positions.ndim == 1 else positions
+        velocities = np.asarray(r2, dtype=float)
+        if not window:
+            velocities = velocities[None] if velocities.ndim == 1 else velocities
+        count = positions.shape[0] if positions.ndim >= 1 else 0
+        if window:
+            needed = self.horizon + 1  # type: ignore[operator]
+            if positions.ndim != 2 or velocities.ndim != 2:
+                raise PreviewWindowError(
+                    f"riccati='preview' needs a window of {needed} reference samples with a "
+                    f"leading time axis, got r1 of shape {positions.shape} and r2 of shape "
+                    f"{velocities.shape}"
+                )
+            if min(count, velocities.shape[0]) < needed:
+                raise PreviewWindowError(
+                    f"the preview horizon {self.horizon} needs {needed} reference samples, got "
+                    f"{count} (r1) and {velocities.shape[0]} (r2)"
+                )
+            count = needed
+        else:
+            count = 1
+        positions = as_array("r1 (position)", positions[:count], (count, p_lin))
+        velocities = as_array("r2", velocities[:count], (count, self._p))
+        if rotations is not None:
+            rotations = as_array("r1 (rotation)", rotations[:count], (count, 3, 3))
+        return positions, rotations, velocities
+
+    def _reference_in_chart(
+        self, positions: np.ndarray, rotations: np.ndarray | None, velocities: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Task reference of sample 0, shape (p,), and all velocities in chart coords (K, p)."""
+        if rotations is None:
+            return positions[0], velocities
+        chart = self._chart
+        r2 = velocities.copy()
+        angles0 = None
+        for k in range(rotations.shape[0]):
+            angles = charts.angles_from_rotation(rotations[k], chart)
+            if k == 0:
+                angles0 = angles
+            r2[k, 3:] = charts.inverse_angular_velocity_matrix(angles, chart) @ velocities[k, 3:]
+        return np.concatenate((positions[0], angles0)), r2
+
+    # ------------------------------------------------------------------- step
+    def step(self, q: object, v: object, r1: object, r2: object) -> np.ndarray:
+        """Actuator command u_a for the measured state and the reference.
+
+        Args:
+            q: measured configuration, shape (nq,) [rad].
+            v: measured joint velocity, shape (nv,) [rad/s].
+            r1: reference position of the task: shape (p,) [m] for ``"planar"`` and
+                ``"position"``; for ``"pose"`` a ``pinocchio.SE3``, a (4, 4) homogeneous
+                matrix or a pair (position (3,), rotation (3, 3)). For ``"preview"``, a
+                window of the current and next N samples with a leading time axis
+                ((N+1, p), (N+1, 4, 4), or a sequence of SE3).
+            r2: reference velocity: shape (p,) [m/s]; for ``"pose"`` (6,) = [linear
+                [m/s]; angular [rad/s]] in the base frame. For ``"preview"``, (N+1, ·).
+
+        Returns:
+            u_a, shape (nv,) [N m for ideal torque sources], saturated to ±u_max.
+
+        Raises:
+            ShapeError, NonFiniteError: q, v, r1 or r2 malformed.
+            PreviewWindowError: a preview controller got no window or a short one.
+        """
+        q = as_vector("q", q, self.arm.nq)
+        v = as_vector("v", v, self.arm.nv)
+        positions, rotations, velocities = self._reference_arrays(r1, r2)
+        return self._command(q, v, positions, rotations, velocities)
+
+    def step_reference(
+        self, q: object, v: object, reference: ReferenceSample | ReferenceWindow
+    ) -> np.ndarray:
+        """:meth:`step` with a :class:`ReferenceSample` (or, for preview, a window).
+
+        The sample's 3-D position and velocity are reduced to the task coordinates
+        (x, y for ``"planar"``); for ``"pose"`` its rotation and angular velocity are
+        used (a sample without orientation raises ShapeError).
+        """
+        if isinstance(reference, ReferenceSample):
+            sample = reference
+            positions = sample.position[None]
+            velocity = sample.velocity[None]
+            rotation = None if sample.rotation is None else sample.rotation[None]
+            omega = None if sample.angular_velocity is None else sample.angular_velocity[None]
+        else:
+            positions = reference.positions
+            velocity = reference.velocities
+            rotation = reference.rotations
+            omega = reference.angular_velocities
+        if self.task.has_orientation:
+            if rotation is None or omega is None:
+                raise ShapeError(
+                    "pose coordinates need a reference with orientation (rotation and "
+                    "angular velocity); use Reference.with_orientation(rotation)"
+                )
+            r1: object = list(zip(positions, rotation, strict=True))
+            r2 = np.hstack((velocity, omega))
+        else:
+            rows = list(self.coordinates._components)
+            r1, r2 = positions[:, rows], velocity[:, rows]
+        if self.riccati != "preview":
+            r1 = r1[0]
+            r2 = r2[0]
+        return self.step(q, v, r1, r2)
+
+    def _select_chart(self, rotation: np.ndarray) -> bool:
+        new_chart = self.chart_policy.select(rotation, self._chart)
+        if new_chart == self._chart:
+            return False
+        if self._R is not None:
+            self._carry_warm_start(rotation, self._chart, new_chart)
+        self._chart = new_chart
+        return True
+
+    def _carry_warm_start(self, rotation: np.ndarray, old: str, new: str) -> None:
+        """Express R and h in the new chart: z_old = T z_new near the current pose."""
+        old_angles = charts.angles_from_rotation(rotation, old)
+        new_angles = charts.angles_from_rotation(rotation, new)
+        # d(old angles) = E_old⁻¹ E_new d(new angles), E = J_ωE of each chart.
+        block = charts.inverse_angular_velocity_matrix(
+            old_angles, old
+        ) @ charts.angular_velocity_matrix(new_angles, new)
+        T = np.eye(self._nx)
+        T[3:6, 3:6] = block
+        T[self._m + 0 : self._m, :] = T[self._m + 0 : self._m, :]  # velocity block unchanged
+        self._R = T.T @ self._R @ T
+        self._R = 0.5 * (self._R + self._R.T)
+        self._h = T.T @ self._h
+
+    def _command(
+        self,
+        q: np.ndarray,
+        v: np.ndarray,
+        positions: np.ndarray,
+        rotations: np.ndarray | None,
+        velocities: np.ndarray,
+    ) -> np.ndarray:
+        model, data, arm, dt = self.arm.model, self._data, self.arm, self.dt
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        switched = False
+        if self.task.has_orientation:
+            rotation = arm.placement_from_data(data, self._frame_id).rotation
+            switched = self._select_chart(rotation)
+        values = self.coordinates.evaluate(data, q, self._chart)
+        r1_task, r2_task = self._reference_in_chart(positions, rotations, velocities)
+        error = values.x1 - np.concatenate((r1_task, self.coordinates.extra_reference))
+        if self._angle_rows.size:
+            error[self._angle_rows] = charts.wrap_angle(error[self._angle_rows])
+        z = np.concatenate((error, v))
+
+        # Dynamics: n + g in one call, (M + J_a)⁻¹ B_a without inverting a Jacobian.
+        nle = pin.nonLinearEffects(model, data, q, v)
+        if self._ideal_inertia:
+            Minv = pin.computeMinverse(model, data, q)
+            Minv = np.triu(Minv) + np.triu(Minv, 1).T
+            Minv_Ba = Minv * self._gain
+        else:
+            M = pin.crba(model, data, q)
+            M = np.triu(M) + np.triu(M, 1).T + np.diag(self.actuators.rotor_inertia)
+            Minv_Ba = scipy.linalg.cho_solve(scipy.linalg.cho_factor(M), np.diag(self._gain))
+        J = values.jacobian
+        Phi, Gamma = discretize(J, Minv_Ba, dt, self.discretization, validate=False)
+
+        m, p = self._m, self._p
+        J_task = J[:p]
+        Qbar = np.zeros((self._nx, self._nx))
+        Qbar[np.arange(m), np.arange(m)] = self._x1_weight  # Q11 and Q̃ (eq. 15, 17)
+        Qbar[m:, m:] = J_task.T @ (self._Q22[:, None] * J_task) + np.diag(self._W)  # DᵀQD
+        s_all = np.zeros((r2_task.shape[0], self._nx))
+        s_all[:, m:] = -(r2_task * self._Q22) @ J_task  # eq. (14): −[0; JᵀQ22 r2]
+        c_all = None
+        if self.feedforward == "moving":
+            c_all = np.zeros_like(s_all)
+            c_all[:, :p] = -dt * r2_task
+
+        fallback = None
+        passes = 0
+        P = self._P
+        if self.riccati == "preview":
+            R, h = lq.preview_sweep(Phi, Gamma, Qbar, P, s_all, c_all, validate=False)
+            passes = self.horizon  # type: ignore[assignment]
+        else:
+            s = s_all[0]
+            c = None if c_all is None else c_all[0]
+            R, h, passes, fallback = self._stationary(Phi, Gamma, Qbar, s, c)
+            self._R, self._h = R, h
+        c0 = None if c_all is None else c_all[0]
+        u = lq.control(z, R, h, Phi, Gamma, P, c0, validate=False)  # eq. (11)
+        u_a = (nle + self._friction * v) / self._gain + u  # eq. (5)
+        command, saturated = self.actuators.saturate(u_a)
+        self._diagnostics = StepDiagnostics(
+            passes=passes,
+            saturated=saturated,
+            chart=self._chart,
+            chart_switched=switched,
+            fallback=fallback,
+            error=error,
+            correction=u,
+            _Phi=Phi,
+            _Gamma=Gamma,
+            _Qbar=Qbar,
+            _P=P,
+            _R=R,
+        )
+        return command
+
+    def _stationary(
+        self,
+        Phi: np.ndarray,
+        Gamma: np.ndarray,
+        Qbar: np.ndarray,
+        s: np.ndarray,
+        c: np.ndarray | None,
+    ) -> tuple[np.ndarray, np.ndarray, int, str | None]:
+        """R and h for the warm and exact modes: (R, h, passes, fallback reason)."""
+        P = self._P
+        if self._R is None or self.riccati == "exact":
+            try:
+                R = lq.stationary_riccati(Phi, Gamma, Qbar, P)
+            except NoStationarySolutionError as error:
+                if self._R is not None:  # exact mode at a singular point: keep going
+                    R, h = lq.warm_passes(
+                        self._R,
+                        self._h,
+                        Phi,
+                        Gamma,
+                        Qbar,
+                        P,
+                        s,
+                        c,
+                        self.iterations,
+                        validate=False,
+                    )
+                    return R, h, self.iterations, f"exact solve failed ({error}); warm passes"
+                R = self._regularised_start(Phi, Gamma, Qbar, error)
+            h = lq.stationary_costate(R, Phi, Gamma, P, s, c, validate=False)
+            return R, h, 0, None
+        R, h = lq.warm_passes(
+            self._R, self._h, Phi, Gamma, Qbar, P, s, c, self.iterations, validate=False
+        )
+        if self.costate == "stationary":
+            h = lq.stationary_costate(R, Phi, Gamma, P, s, c, validate=False)
+        return R, h, self.iterations, None
+
+    def _regularised_start(
+        self,
+        Phi: np.ndarray,
+        Gamma: np.ndarray,
+        Qbar: np.ndarray,
+        error: NoStationarySolutionError,
+    ) -> np.ndarray:
+        """First-step fallback at a singular start: solve with Qbar + ε I once."""
+        epsilon = _REGULARISATION * max(float(np.trace(Qbar)) / self._nx, 1.0)
+        try:
+            return lq.stationary_riccati(Phi, Gamma, Qbar + epsilon * np.eye(self._nx), self._P)
+        except NoStationarySolutionError:
+            raise error from None
+
+
+def _poses(r1: object, window: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Positions (K, 3) and rotations (K, 3, 3) from SE3, (4, 4), pairs, or sequences."""
+    items = [r1] if not window else _as_sequence(r1)
+    positions, rotations = [], []
+    for item in items:
+        if isinstance(item, pin.SE3):
+            positions.append(item.translation)
+            rotations.append(item.rotation)
+            continue
+        if isinstance(item, tuple | list) and len(item) == 2:
+            positions.append(np.asarray(item[0], dtype=float))
+            rotations.append(np.asarray(item[1], dtype=float))
+            continue
+        matrix = np.asarray(item, dtype=float)
+        if matrix.shape != (4, 4):
+            raise ShapeError(
+                "a pose reference must be a pinocchio.SE3, a (4, 4) homogeneous matrix or a "
+                f"pair (position (3,), rotation (3, 3)); got an array of shape {matrix.shape}"
+            )
+        positions.append(matrix[:3, 3])
+        rotations.append(matrix[:3, :3])
+    if not positions:
+        raise PreviewWindowError("the pose reference window is empty")
+    try:
+        return np.array(positions, dtype=float), np.array(rotations, dtype=float)
+    except ValueError as error:
+        raise ShapeError(f"pose reference has inconsistent shapes: {error}") from error
+
+
+def _as_sequence(r1: object) -> list[object]:
+    if isinstance(r1, pin.SE3):
+        raise PreviewWindowError(
+            "riccati='preview' needs a window of poses (a sequence or an (N+1, 4, 4) array), "
+            "got a single SE3"
+        )
+    if isinstance(r1, np.ndarray):
+        if r1.ndim != 3:
+            raise PreviewWindowError(
+                f"a preview pose window must have shape (N+1, 4, 4), got {r1.shape}"
+            )
+        return list(r1)
+    if isinstance(r1, Sequence):
+        return list(r1)
+    raise PreviewWindowError(f"riccati='preview' needs a window of poses, got {type(r1).__name__}")

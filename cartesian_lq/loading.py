@@ -1,0 +1,291 @@
+"""Reading a URDF and reducing it to the serial chain from a base link to a tip link.
+
+yourdfpy reads and checks the file and gives the kinematic tree; the chain is found
+on that tree; the URDF is written back (continuous joints turned into revolute ones so
+that every joint has one coordinate, ``nq == nv``), built by Pinocchio and reduced
+with :func:`pinocchio.buildReducedModel` to the joints of the chain.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import yourdfpy
+
+from .errors import (
+    AmbiguousTipError,
+    ChainError,
+    FrameNotFoundError,
+    NonFiniteError,
+    URDFError,
+    URDFNotFoundError,
+)
+
+MOVABLE_JOINT_TYPES = ("revolute", "continuous", "prismatic")
+UNSUPPORTED_JOINT_TYPES = ("floating", "planar")
+CONTINUOUS_RANGE_RAD = 2.0 * math.pi
+"""Position range [rad] given to a continuous joint that has no limits of its own."""
+
+
+def example_robot_data_dir() -> Path:
+    """Return the folder that holds example-robot-data's ``robots/`` tree.
+
+    The ``example-robot-data`` wheel ships its files under
+    ``cmeel.prefix/share/example-robot-data`` and has no Python loader; its
+    ``package://example-robot-data/...`` URIs resolve against the ``share`` folder
+    above the returned one.
+
+    Raises:
+        URDFNotFoundError: the distribution is not installed.
+    """
+    try:
+        distribution = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError as error:
+        raise URDFNotFoundError(
+            "example-robot-data is not installed; `pip install example-robot-data`"
+        ) from error
+    folder = Path(str(distribution.locate_file("cmeel.prefix/share/example-robot-data")))
+    if not (folder / "robots").is_dir():
+        raise URDFNotFoundError(f"example-robot-data has no robots folder at {folder}")
+    return folder
+
+
+def default_package_dirs(extra: Sequence[str | Path] | None = None) -> list[str]:
+    """Folders against which ``package://`` URIs resolve, user folders first."""
+    folders = [str(Path(p)) for p in (extra or ())]
+    try:
+        folders.append(str(example_robot_data_dir().parent))
+    except URDFNotFoundError:
+        pass
+    return folders
+
+
+def resolve_package_uri(uri: str, package_dirs: Sequence[str]) -> Path | None:
+    """Return the file a ``package://`` (or ``file://``, or plain) URI names, or None."""
+    if uri.startswith("package://"):
+        relative = uri[len("package://") :]
+        for folder in package_dirs:
+            candidate = Path(folder) / relative
+            if candidate.exists():
+                return candidate
+            # A package folder may also be given directly: package://name/rest -> dir/rest.
+            name, _, rest = relative.partition("/")
+            if Path(folder).name == name and (Path(folder) / rest).exists():
+                return Path(folder) / rest
+        return None
+    path = Path(uri[len("file://") :] if uri.startswith("file://") else uri)
+    return path if path.exists() else None
+
+
+@dataclass(frozen=True)
+class ChainModel:
+    """The result of reducing a URDF to one serial chain.
+
+    Attributes:
+        model: Pinocchio model of the chain (locked joints removed).
+        urdf_xml: the URDF text that Pinocchio built (continuous joints made revolute).
+        urdf_path: the file that was read.
+        base: name of the base link.
+        tip: name of the tip link.
+        joint_names: movable joints of the chain, base to tip.
+        locked_joints: every other movable joint with the value it is locked at
+            [rad or m].
+        package_dirs: folders used to resolve ``package://`` URIs.
+    """
+
+    model: pin.Model
+    urdf_xml: str
+    urdf_path: Path
+    base: str
+    tip: str
+    joint_names: tuple[str, ...]
+    locked_joints: Mapping[str, float]
+    package_dirs: tuple[str, ...]
+
+
+def read_urdf(path: str | Path) -> yourdfpy.URDF:
+    """Parse a URDF file with yourdfpy, without loading meshes.
+
+    Raises:
+        URDFNotFoundError: no file at ``path``.
+        URDFError: the file is not a valid URDF.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise URDFNotFoundError(f"no URDF file at {path}")
+    try:
+        urdf = yourdfpy.URDF.load(
+            str(path),
+            build_scene_graph=False,
+            build_collision_scene_graph=False,
+            load_meshes=False,
+            load_collision_meshes=False,
+        )
+    except Exception as error:  # yourdfpy raises lxml, KeyError, ValueError, ...
+        raise URDFError(f"cannot parse URDF {path}: {error}") from error
+    if not urdf.robot.links:
+        raise URDFError(f"URDF {path} has no links")
+    return urdf
+
+
+def _tree(urdf: yourdfpy.URDF, path: Path) -> tuple[dict, dict, str]:
+    """Return (parent joint of each link, child joints of each link, root link)."""
+    links = {link.name for link in urdf.robot.links}
+    parent_joint: dict[str, yourdfpy.Joint] = {}
+    children: dict[str, list[yourdfpy.Joint]] = {name: [] for name in links}
+    for joint in urdf.robot.joints:
+        if joint.parent not in links or joint.child not in links:
+            raise URDFError(
+                f"URDF {path}: joint {joint.name!r} connects unknown links "
+                f"{joint.parent!r} -> {joint.child!r}"
+            )
+        if joint.child in parent_joint:
+            raise URDFError(f"URDF {path}: link {joint.child!r} has two parent joints")
+        parent_joint[joint.child] = joint
+        children[joint.parent].append(joint)
+    roots = sorted(links - set(parent_joint))
+    if len(roots) != 1:
+        raise URDFError(f"URDF {path} must have exactly one root link, found {roots}")
+    return parent_joint, children, roots[0]
+
+
+def find_chain(
+    urdf: yourdfpy.URDF, path: Path, base: str | None, tip: str | None
+) -> tuple[str, str, list[yourdfpy.Joint]]:
+    """Find the joints from ``base`` down to ``tip`` (all joint types), base first.
+
+    Raises:
+        FrameNotFoundError: ``base`` or ``tip`` is not a link of the URDF.
+        AmbiguousTipError: no tip given and the tree has several leaf links.
+        ChainError: ``base`` is not above ``tip``.
+    """
+    parent_joint, children, root = _tree(urdf, path)
+    links = list(children)
+    if tip is None:
+        leaves = sorted(name for name, kids in children.items() if not kids)
+        if len(leaves) != 1:
+            raise AmbiguousTipError(
+                f"URDF {path} has {len(leaves)} leaf links; choose the tip among: "
+                + ", ".join(leaves)
+            )
+        tip = leaves[0]
+    if tip not in children:
+        raise FrameNotFoundError(tip, links, what="link")
+    base = root if base is None else base
+    if base not in children:
+        raise FrameNotFoundError(base, links, what="link")
+    chain: list[yourdfpy.Joint] = []
+    link = tip
+    while link != base:
+        if link not in parent_joint:
+            above = [tip, *[j.parent for j in chain]]
+            raise ChainError(
+                f"base {base!r} is not above tip {tip!r}; the links from the tip up to "
+                f"the root are: {', '.join(above)}"
+            )
+        joint = parent_joint[link]
+        chain.append(joint)
+        link = joint.parent
+    chain.reverse()
+    return base, tip, chain
+
+
+def load_chain(
+    path: str | Path,
+    *,
+    tip: str | None = None,
+    base: str | None = None,
+    package_dirs: Sequence[str | Path] | None = None,
+    locked_joints: Mapping[str, float] | None = None,
+) -> ChainModel:
+    """Read a URDF and build the Pinocchio model of its serial chain from base to tip.
+
+    Every movable joint off the chain, and every mimic joint, is locked, at zero (clipped
+    into its limits) or at the value given in ``locked_joints``.
+
+    Args:
+        path: URDF file.
+        tip: tip link; default: the only leaf link of the tree.
+        base: base link; default: the root link.
+        package_dirs: extra folders for ``package://`` URIs (example-robot-data's
+            folder is always searched too).
+        locked_joints: values [rad or m] of joints to lock, by name.
+
+    Raises:
+        URDFNotFoundError, URDFError, FrameNotFoundError, AmbiguousTipError, ChainError.
+    """
+    path = Path(path)
+    urdf = read_urdf(path)
+    base, tip, chain = find_chain(urdf, path, base, tip)
+    locked_values = dict(locked_joints or {})
+    joint_map = urdf.joint_map
+    for name, value in locked_values.items():
+        if name not in joint_map:
+            raise FrameNotFoundError(name, joint_map, what="joint")
+        if not math.isfinite(float(value)):
+            raise NonFiniteError(f"locked value of joint {name!r} must be finite, got {value}")
+    for joint in chain:
+        if joint.type in UNSUPPORTED_JOINT_TYPES:
+            raise ChainError(
+                f"joint {joint.name!r} on the chain {base!r} -> {tip!r} is {joint.type}; "
+                "only revolute, continuous, prismatic and fixed joints make a serial arm"
+            )
+    chain_names = [j.name for j in chain if j.type in MOVABLE_JOINT_TYPES and j.mimic is None]
+    chain_names = [name for name in chain_names if name not in locked_values]
+    if not chain_names:
+        raise ChainError(f"the chain {base!r} -> {tip!r} has no movable joint")
+
+    for joint in urdf.robot.joints:
+        if joint.type == "continuous":
+            joint.type = "revolute"
+            limit = joint.limit or yourdfpy.Limit(effort=None, velocity=None)
+            lower = limit.lower if limit.lower is not None else -CONTINUOUS_RANGE_RAD
+            upper = limit.upper if limit.upper is not None else CONTINUOUS_RANGE_RAD
+            if lower == upper:  # a continuous joint's limit tag often carries 0, 0
+                lower, upper = -CONTINUOUS_RANGE_RAD, CONTINUOUS_RANGE_RAD
+            joint.limit = yourdfpy.Limit(
+                effort=limit.effort, velocity=limit.velocity, lower=lower, upper=upper
+            )
+    try:
+        urdf_xml = urdf.write_xml_string()
+        full_model = pin.buildModelFromXML(urdf_xml)
+    except Exception as error:
+        raise URDFError(f"Pinocchio cannot build URDF {path}: {error}") from error
+
+    q_lock = pin.neutral(full_model)
+    locked_ids: list[int] = []
+    locked: dict[str, float] = {}
+    for joint_id in range(1, full_model.njoints):
+        name = full_model.names[joint_id]
+        if name in chain_names:
+            continue
+        if full_model.joints[joint_id].nq != 1:
+            raise ChainError(f"joint {name!r} has {full_model.joints[joint_id].nq} coordinates")
+        index = full_model.joints[joint_id].idx_q
+        lower = full_model.lowerPositionLimit[index]
+        upper = full_model.upperPositionLimit[index]
+        value = float(locked_values.get(name, np.clip(0.0, lower, upper)))
+        q_lock[index] = value
+        locked[name] = value
+        locked_ids.append(joint_id)
+    model = pin.buildReducedModel(full_model, locked_ids, q_lock) if locked_ids else full_model
+    model.name = urdf.robot.name or path.stem
+    ordered = tuple(model.names[i] for i in range(1, model.njoints))
+    if set(ordered) != set(chain_names):
+        raise ChainError(f"reduced model joints {ordered} differ from the chain {chain_names}")
+    return ChainModel(
+        model=model,
+        urdf_xml=urdf_xml,
+        urdf_path=path,
+        base=base,
+        tip=tip,
+        joint_names=ordered,
+        locked_joints=locked,
+        package_dirs=tuple(default_package_dirs(package_dirs)),
+    )
