@@ -53,8 +53,12 @@ __all__ = [
     "warm_passes",
 ]
 
-_STABILITY_MARGIN = 1e-9
-"""A closed loop with spectral radius above ``1 - _STABILITY_MARGIN`` counts as unstable."""
+_STABILITY_MARGIN = 1e-6
+"""A closed loop with spectral radius above ``1 - _STABILITY_MARGIN`` counts as unstable.
+
+An unweighted mode leaves an eigenvalue at 1 that the solver returns only to about
+sqrt(machine epsilon) (measured: 1 - 3.9e-9); a genuine tracking loop is far faster
+(1 - 1e-6 per step is a time constant of 1000 s at 1 kHz)."""
 
 _NO_SOLUTION_HINT = (
     "The usual cause is a mode the cost does not weight (undetectable), e.g. more joints "
@@ -465,11 +469,18 @@ def stationary_riccati(
             f"the Riccati solver returned a non-finite R. {_NO_SOLUTION_HINT}"
         )
     R = 0.5 * (R + R.T)
-    rho = closed_loop_spectral_radius(Phi, Gamma, _gain(R, Phi, Gamma, P), validate=False)
+    A_cl = Phi - Gamma @ _gain(R, Phi, Gamma, P)
+    eigenvalues, eigenvectors = np.linalg.eig(A_cl)
+    slowest = int(np.argmax(np.abs(eigenvalues)))
+    rho = float(np.abs(eigenvalues[slowest]))
     if not rho < 1.0 - _STABILITY_MARGIN:
+        v = eigenvectors[:, slowest]
+        weight = np.linalg.norm(Qbar @ v) / max(np.linalg.norm(Qbar), np.finfo(float).tiny)
         raise NoStationarySolutionError(
-            f"the Riccati solution does not stabilise the closed loop (spectral radius of "
-            f"Phi - Gamma K is {rho:.15g}, must be < 1). {_NO_SOLUTION_HINT}"
+            f"the Riccati solution does not stabilise the closed loop: spectral radius of "
+            f"Phi - Gamma K is {rho:.15g}, must be < 1 - {_STABILITY_MARGIN:g}. Its slowest "
+            f"mode is z = {np.real_if_close(v).round(6)} with relative weight "
+            f"|Qbar z| / |Qbar| = {weight:.1e}. {_NO_SOLUTION_HINT}"
         )
     return R
 
