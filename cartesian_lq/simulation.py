@@ -1,0 +1,436 @@
+"""The nonlinear plant and the closed-loop simulation of an arm under a controller.
+
+The plant integrates eq. (1)-(2),
+(M + J_a) q̈ = B_a u_a − n(q, q̇) − (V + C_a) q̇ − g(q) + τ_d,
+with Pinocchio's forward dynamics (ABA) and a fixed-step RK4 scheme, several substeps
+per control period, the command held constant over the period (zero-order hold) and
+clipped to the actuator limits. The plant may be a different :class:`Arm` from the
+controller's model (e.g. masses scaled), with sensor noise and a constant
+disturbance torque τ_d.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Protocol
+
+import numpy as np
+import pinocchio as pin
+
+from ._checks import as_vector, positive_float
+from .actuators import Actuators
+from .arm import Arm
+from .errors import ParameterError
+from .references import Reference, ReferenceSample, ReferenceWindow
+
+
+class Controller(Protocol):
+    """What :func:`simulate` needs of a controller (the LQ controller and the baselines)."""
+
+    dt: float
+
+    @property
+    def needs_window(self) -> bool:
+        """Whether the controller takes a window of future reference samples."""
+        ...
+
+    def step_reference(
+        self, q: np.ndarray, v: np.ndarray, reference: ReferenceSample | ReferenceWindow
+    ) -> np.ndarray:
+        """Actuator command u_a, shape (nv,)."""
+        ...
+
+    def reset(self) -> None:
+        """Forget internal state."""
+        ...
+
+
+@dataclass(frozen=True)
+class SensorNoise:
+    """Gaussian noise added to the measured q and q̇ before the controller sees them.
+
+    Attributes:
+        position_std: standard deviation on q, scalar or (nv,) [rad].
+        velocity_std: standard deviation on q̇, scalar or (nv,) [rad/s].
+        seed: seed of the noise generator (runs are reproducible).
+    """
+
+    position_std: float | np.ndarray = 0.0
+    velocity_std: float | np.ndarray = 0.0
+    seed: int = 0
+
+
+class Plant:
+    """The arm's rigid-body dynamics with actuators (eq. 1-2), integrated by RK4.
+
+    Args:
+        arm: the arm simulated (may differ from the controller's model).
+        actuators: actuator model; default the arm's (ideal torque sources).
+        disturbance: constant joint torque τ_d added to the dynamics, shape (nv,) [N m].
+    """
+
+    def __init__(
+        self,
+        arm: Arm,
+        actuators: Actuators | None = None,
+        disturbance: np.ndarray | None = None,
+    ) -> None:
+        self.arm = arm
+        self.actuators = actuators if actuators is not None else arm.actuators
+        self.disturbance = (
+            np.zeros(arm.nv)
+            if disturbance is None
+            else as_vector("disturbance", disturbance, arm.nv)
+        )
+        self._model = arm.model
+        self._data = arm.create_data()
+        self._friction = arm.damping + self.actuators.damping
+        self._ideal = not np.any(self.actuators.rotor_inertia)
+
+    def acceleration(self, q: np.ndarray, v: np.ndarray, command: np.ndarray) -> np.ndarray:
+        """q̈ [rad/s^2] for a (clipped) actuator command u_a held at this instant."""
+        tau = self.actuators.gain * command - self._friction * v + self.disturbance
+        if self._ideal:
+            return pin.aba(self._model, self._data, q, v, tau)
+        M = pin.crba(self._model, self._data, q)
+        M = np.triu(M) + np.triu(M, 1).T + np.diag(self.actuators.rotor_inertia)
+        return np.linalg.solve(M, tau - pin.nonLinearEffects(self._model, self._data, q, v))
+
+    def integrate(
+        self, q: np.ndarray, v: np.ndarray, command: np.ndarray, dt: float, substeps: int
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Advance (q, q̇) by dt with ``substeps`` RK4 steps, command held (ZOH) and clipped."""
+        command, _ = self.actuators.saturate(command)
+        h = dt / substeps
+        for _ in range(substeps):
+            a1 = self.acceleration(q, v, command)
+            v2 = v + 0.5 * h * a1
+            a2 = self.acceleration(q + 0.5 * h * v, v2, command)
+            v3 = v + 0.5 * h * a2
+            a3 = self.acceleration(q + 0.5 * h * v2, v3, command)
+            v4 = v + h * a3
+            a4 = self.acceleration(q + h * v3, v4, command)
+            q = q + (h / 6.0) * (v + 2.0 * v2 + 2.0 * v3 + v4)
+            v = v + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        return q, v
+
+    def energy(self, q: np.ndarray, v: np.ndarray) -> float:
+        """Kinetic plus potential energy [J] (rotor inertia included)."""
+        kinetic = pin.computeKineticEnergy(self._model, self._data, q, v)
+        kinetic += 0.5 * float(v @ (self.actuators.rotor_inertia * v))
+        return float(kinetic + pin.computePotentialEnergy(self._model, self._data, q))
+
+
+@dataclass
+class SimulationResult:
+    """Time-stamped record of a closed-loop run, with its metrics.
+
+    Arrays have a leading time axis of K samples at t = k dt (the state at the
+    beginning of each control period and the command applied over it).
+
+    Attributes:
+        t: shape (K,) [s].
+        q, v: joint positions (K, nq) [rad] and velocities (K, nv) [rad/s] (true).
+        command: u_a applied (after clipping), shape (K, nv) [N m].
+        saturated: whether each joint's command was clipped, shape (K, nv).
+        tip_position: tip origin in the base frame, shape (K, 3) [m].
+        tip_rotation: tip rotation, shape (K, 3, 3).
+        reference_position, reference_velocity: shape (K, 3) [m], [m/s].
+        reference_rotation: shape (K, 3, 3), or None without orientation.
+        coordinates: x1A (task then extra coordinates) at the true q in the chart in
+            use, shape (K, m) [m, rad]; None if the controller has no coordinates.
+        coordinate_error: Δx1A the controller saw, shape (K, m), or None.
+        chart: orientation chart in use per sample, shape (K,).
+        step_time: wall time of each controller step, shape (K,) [s].
+        dt: control period [s].
+        meta: free-form description (arm, controller settings).
+        diverged: True if the state became non-finite (the run stops there).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    command: np.ndarray
+    saturated: np.ndarray
+    tip_position: np.ndarray
+    tip_rotation: np.ndarray
+    reference_position: np.ndarray
+    reference_velocity: np.ndarray
+    reference_rotation: np.ndarray | None
+    coordinates: np.ndarray | None
+    coordinate_error: np.ndarray | None
+    chart: np.ndarray
+    step_time: np.ndarray
+    dt: float
+    meta: dict = field(default_factory=dict)
+    diverged: bool = False
+
+    # ----------------------------------------------------------------- metrics
+    @property
+    def position_error(self) -> np.ndarray:
+        """Tip position minus reference, shape (K, 3) [m]."""
+        return self.tip_position - self.reference_position
+
+    @property
+    def orientation_error(self) -> np.ndarray | None:
+        """Angle of R_refᵀ R_tip per sample, shape (K,) [rad], or None."""
+        if self.reference_rotation is None:
+            return None
+        relative = np.einsum("kji,kjl->kil", self.reference_rotation, self.tip_rotation)
+        cosine = np.clip(0.5 * (np.trace(relative, axis1=1, axis2=2) - 1.0), -1.0, 1.0)
+        return np.arccos(cosine)
+
+    def after(self, t_start: float) -> np.ndarray:
+        """Boolean mask of the samples with t >= t_start, shape (K,)."""
+        return self.t >= t_start - 1e-12
+
+    def metrics(self, t_start: float = 0.0, axes: str = "xyz") -> dict[str, object]:
+        """Summary numbers over t >= t_start (SI units; errors of the chosen axes).
+
+        Keys: ``max_position_error_mm``, ``rms_position_error_mm``,
+        ``max_orientation_error_rad`` (None without orientation), ``peak_torque_Nm``
+        (per joint), ``rms_torque_Nm`` (per joint), ``integral_u2`` (∫ Σ u_a² dt
+        [N² m² s]), ``peak_joint_speed_rad_s``, ``saturated_fraction`` (of samples
+        with any joint clipped), ``all_finite``, ``step_time_us_median``,
+        ``step_time_us_p99``, ``diverged``.
+        """
+        mask = self.after(t_start)
+        rows = ["xyz".index(a) for a in axes]
+        error = self.position_error[mask][:, rows]
+        distance = np.linalg.norm(error, axis=1)
+        command = self.command[mask]
+        orientation = self.orientation_error
+        arrays = [self.q, self.v, self.command, self.tip_position]
+        return {
+            "max_position_error_mm": float(distance.max() * 1e3) if distance.size else None,
+            "rms_position_error_mm": float(np.sqrt(np.mean(distance**2)) * 1e3)
+            if distance.size
+            else None,
+            "max_orientation_error_rad": None
+            if orientation is None
+            else float(orientation[mask].max()),
+            "peak_torque_Nm": np.abs(command).max(axis=0).tolist(),
+            "rms_torque_Nm": np.sqrt(np.mean(command**2, axis=0)).tolist(),
+            "integral_u2": float(np.sum(command**2) * self.dt),
+            "peak_joint_speed_rad_s": float(np.abs(self.v[mask]).max()),
+            "saturated_fraction": float(np.mean(np.any(self.saturated[mask], axis=1))),
+            "all_finite": bool(all(np.all(np.isfinite(a)) for a in arrays)) and not self.diverged,
+            "step_time_us_median": float(np.median(self.step_time) * 1e6),
+            "step_time_us_p99": float(np.percentile(self.step_time, 99) * 1e6),
+            "diverged": self.diverged,
+        }
+
+    # ---------------------------------------------------------------- storage
+    def save(self, path: str | Path) -> Path:
+        """Write the result to a ``.npz`` file; returns the path."""
+        path = Path(path)
+        arrays = {
+            name: getattr(self, name) for name in _ARRAY_FIELDS if getattr(self, name) is not None
+        }
+        header = {"dt": self.dt, "meta": self.meta, "diverged": self.diverged}
+        np.savez_compressed(path, header=np.array(json.dumps(header)), **arrays)
+        return path if path.suffix == ".npz" else path.with_suffix(path.suffix + ".npz")
+
+    @classmethod
+    def load(cls, path: str | Path) -> SimulationResult:
+        """Read a result written by :meth:`save`."""
+        with np.load(Path(path), allow_pickle=False) as archive:
+            header = json.loads(str(archive["header"]))
+            arrays = {name: archive[name] if name in archive else None for name in _ARRAY_FIELDS}
+        return cls(**arrays, dt=header["dt"], meta=header["meta"], diverged=header["diverged"])
+
+
+_ARRAY_FIELDS = (
+    "t",
+    "q",
+    "v",
+    "command",
+    "saturated",
+    "tip_position",
+    "tip_rotation",
+    "reference_position",
+    "reference_velocity",
+    "reference_rotation",
+    "coordinates",
+    "coordinate_error",
+    "chart",
+    "step_time",
+)
+
+
+def simulate(
+    arm: Arm,
+    controller: Controller,
+    reference: Reference,
+    q0: object,
+    *,
+    v0: object | None = None,
+    duration: float,
+    plant: Arm | Plant | None = None,
+    substeps: int = 4,
+    noise: SensorNoise | None = None,
+    disturbance: object | None = None,
+    progress: bool | Callable[[int, int], None] = False,
+) -> SimulationResult:
+    """Run ``controller`` on the plant for ``duration`` seconds tracking ``reference``.
+
+    Args:
+        arm: the controller's arm (used for the recorded tip pose).
+        controller: any controller with ``dt``, ``needs_window`` and
+            ``step_reference`` (:class:`CartesianLQController`, the baselines).
+        reference: the reference (physical, base frame).
+        q0: initial configuration, shape (nq,) [rad].
+        v0: initial joint velocity, shape (nv,) [rad/s]; default at rest.
+        duration: simulated time [s], > 0.
+        plant: the simulated arm (an :class:`Arm` or a :class:`Plant`); default the
+            controller's own model.
+        substeps: RK4 steps per control period, >= 1.
+        noise: sensor noise on the measured q, q̇.
+        disturbance: constant joint torque added to the plant, shape (nv,) [N m]
+            (only when ``plant`` is not already a :class:`Plant`).
+        progress: show a progress bar (tqdm), or a callback ``(k, K)``.
+
+    Returns:
+        The :class:`SimulationResult`.
+
+    Raises:
+        ParameterError: duration <= 0, substeps < 1.
+        ShapeError, NonFiniteError: bad q0, v0 or disturbance.
+    """
+    duration = positive_float("duration", duration)
+    if isinstance(substeps, bool) or not isinstance(substeps, int | np.integer) or substeps < 1:
+        raise ParameterError(f"substeps must be an integer >= 1, got {substeps!r}")
+    q = arm.check_configuration(q0, "q0")
+    v = np.zeros(arm.nv) if v0 is None else arm.check_velocity(v0, "v0")
+    if isinstance(plant, Plant):
+        if disturbance is not None:
+            raise ParameterError("give the disturbance to the Plant, not to simulate()")
+        sim_plant = plant
+    else:
+        sim_plant = Plant(plant or arm, disturbance=None if disturbance is None else disturbance)
+    if sim_plant.arm.nv != arm.nv:
+        raise ParameterError(f"the plant has {sim_plant.arm.nv} joints, the arm {arm.nv}")
+    dt = controller.dt
+    steps = max(1, round(duration / dt))
+    horizon = getattr(controller, "horizon", None) or 0
+    rng = np.random.default_rng(noise.seed) if noise is not None else None
+    coordinate_map = getattr(controller, "coordinates", None)
+    frame_id = arm.frame_id(getattr(getattr(controller, "task", None), "frame", None))
+    data = arm.create_data()
+
+    record = _Recorder(steps, arm, coordinate_map, reference.has_orientation)
+    controller.reset()
+    bar = _progress_bar(progress, steps)
+    diverged = False
+    for k in range(steps):
+        t = k * dt
+        if controller.needs_window:
+            window = reference.window(t, dt, horizon)
+            sample = window[0]
+            target: ReferenceSample | ReferenceWindow = window
+        else:
+            sample = reference.sample(t)
+            target = sample
+        q_measured, v_measured = q, v
+        if rng is not None:
+            q_measured = q + rng.normal(0.0, 1.0, arm.nq) * noise.position_std
+            v_measured = v + rng.normal(0.0, 1.0, arm.nv) * noise.velocity_std
+        start = time.perf_counter()
+        command = controller.step_reference(q_measured, v_measured, target)
+        elapsed = time.perf_counter() - start
+        applied, saturated = sim_plant.actuators.saturate(np.asarray(command, dtype=float))
+        diagnostics = getattr(controller, "diagnostics", None)
+        record.store(k, t, q, v, applied, saturated, sample, data, frame_id, diagnostics, elapsed)
+        q, v = sim_plant.integrate(q, v, applied, dt, substeps)
+        if bar is not None:
+            bar(k, steps)
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            diverged = True
+            record.truncate(k + 1)
+            break
+    meta = {
+        "arm": arm.name,
+        "controller": type(controller).__name__,
+        "settings": _settings(controller),
+        "duration": duration,
+        "substeps": substeps,
+        "plant": sim_plant.arm.name,
+    }
+    return record.result(dt, meta, diverged)
+
+
+class _Recorder:
+    def __init__(self, steps: int, arm: Arm, coordinate_map, has_orientation: bool) -> None:
+        self.arm, self.map = arm, coordinate_map
+        m = coordinate_map.size if coordinate_map is not None else 0
+        self.arrays = {
+            "t": np.zeros(steps),
+            "q": np.zeros((steps, arm.nq)),
+            "v": np.zeros((steps, arm.nv)),
+            "command": np.zeros((steps, arm.nv)),
+            "saturated": np.zeros((steps, arm.nv), dtype=bool),
+            "tip_position": np.zeros((steps, 3)),
+            "tip_rotation": np.zeros((steps, 3, 3)),
+            "reference_position": np.zeros((steps, 3)),
+            "reference_velocity": np.zeros((steps, 3)),
+            "reference_rotation": np.zeros((steps, 3, 3)) if has_orientation else None,
+            "coordinates": np.zeros((steps, m)) if m else None,
+            "coordinate_error": np.full((steps, m), np.nan) if m else None,
+            "chart": np.full(steps, "zyz", dtype="<U3"),
+            "step_time": np.zeros(steps),
+        }
+
+    def store(self, k, t, q, v, command, saturated, sample, data, frame_id, diagnostics, elapsed):
+        a = self.arrays
+        a["t"][k], a["q"][k], a["v"][k] = t, q, v
+        a["command"][k], a["saturated"][k], a["step_time"][k] = command, saturated, elapsed
+        pin.computeJointJacobians(self.arm.model, data, q)
+        pin.updateFramePlacements(self.arm.model, data)
+        placement = self.arm.placement_from_data(data, frame_id)
+        a["tip_position"][k] = placement.translation
+        a["tip_rotation"][k] = placement.rotation
+        a["reference_position"][k] = sample.position
+        a["reference_velocity"][k] = sample.velocity
+        if a["reference_rotation"] is not None:
+            a["reference_rotation"][k] = sample.rotation
+        chart = getattr(diagnostics, "chart", "zyz")
+        a["chart"][k] = chart
+        if a["coordinates"] is not None:
+            a["coordinates"][k] = self.map.evaluate(data, q, chart).x1
+            error = getattr(diagnostics, "error", None)
+            if error is not None:
+                a["coordinate_error"][k] = error
+
+    def truncate(self, count: int) -> None:
+        for name, array in self.arrays.items():
+            if array is not None:
+                self.arrays[name] = array[:count]
+
+    def result(self, dt: float, meta: dict, diverged: bool) -> SimulationResult:
+        return SimulationResult(**self.arrays, dt=dt, meta=meta, diverged=diverged)
+
+
+def _settings(controller: object) -> dict[str, object]:
+    names = ("riccati", "feedforward", "iterations", "horizon", "costate", "discretization", "dt")
+    return {n: getattr(controller, n) for n in names if hasattr(controller, n)}
+
+
+def _progress_bar(progress, steps: int):
+    if callable(progress):
+        return progress
+    if not progress:
+        return None
+    from tqdm.auto import tqdm
+
+    bar = tqdm(total=steps, unit="step", leave=False)
+
+    def update(k: int, total: int) -> None:
+        bar.update(1)
+        if k + 1 == total:
+            bar.close()
+
+    return update
