@@ -1,0 +1,325 @@
+"""The nonlinear plant and simulate(): energy, analytic dynamics, ZOH, variants, storage, errors.
+
+Tolerances are stated where they are used. The energy test integrates the free arm (zero
+torque, no friction) for 1 s at dt = 1 ms with 4 RK4 substeps: RK4's local error is
+O(h^5) with h = 0.25 ms, so the relative energy drift is expected far below 1e-9.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cartesian_lq import (
+    CartesianLQController,
+    NonFiniteError,
+    ParameterError,
+    RelativePosition,
+    ShapeError,
+    Weights,
+    load_arm,
+)
+from cartesian_lq.references import PaperReference
+from cartesian_lq.simulation import Plant, SensorNoise, SimulationResult, simulate
+
+HERE = Path(__file__).resolve().parent
+_spec = importlib.util.spec_from_file_location("analytic_four_link", HERE / "analytic_four_link.py")
+afl = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(afl)
+
+Q_PAPER = np.deg2rad([30.0, -60.0, 75.0, -90.0])
+ENERGY_DRIFT_TOL = 1e-9
+DYNAMICS_RTOL = 1e-10
+
+
+@pytest.fixture(scope="module")
+def four_link():
+    return load_arm("four_link_planar")
+
+
+@pytest.fixture(scope="module")
+def spatial():
+    return load_arm("macro_mini_spatial")
+
+
+class ScriptedController:
+    """A controller that returns a scripted command sequence (one row per step)."""
+
+    def __init__(self, commands: np.ndarray, dt: float = 1e-3) -> None:
+        self.commands = np.atleast_2d(commands)
+        self.dt = dt
+        self.k = 0
+
+    @property
+    def needs_window(self) -> bool:
+        return False
+
+    def step_reference(self, q, v, reference):
+        command = self.commands[min(self.k, len(self.commands) - 1)]
+        self.k += 1
+        return command
+
+    def reset(self) -> None:
+        self.k = 0
+
+
+def paper_controller(arm, dt=1e-3):
+    return CartesianLQController(
+        arm,
+        coordinates="planar",
+        dt=dt,
+        weights=Weights.paper(),
+        extra=[RelativePosition("hand", "link2_end", "xy", reference=[0.1414, 0.0])],
+        feedforward="moving",
+    )
+
+
+# --------------------------------------------------------------------------- energy
+def _energy_drift(arm, substeps: int) -> tuple[float, float]:
+    """Max relative energy drift over 1 s (dt = 1 ms) of the free arm, and its peak speed."""
+    plant = Plant(arm)
+    rng = np.random.default_rng(7)
+    q = np.asarray(arm.q_nominal, dtype=float)
+    v = rng.normal(0.0, 1.0, arm.nv)
+    zero = np.zeros(arm.nv)
+    e0 = plant.energy(q, v)
+    drift, speed = 0.0, 0.0
+    for _ in range(1000):
+        q, v = plant.integrate(q, v, zero, 1e-3, substeps)
+        drift = max(drift, abs(plant.energy(q, v) - e0) / abs(e0))
+        speed = max(speed, float(np.max(np.abs(v))))
+    return drift, speed
+
+
+def test_free_four_link_arm_conserves_energy(four_link):
+    """Planar, no gravity, speeds about 1 rad/s: drift at round-off level (measured ~1e-14)."""
+    assert not np.any(four_link.damping), "the energy test needs an arm without friction"
+    drift, speed = _energy_drift(four_link, 4)
+    assert drift < ENERGY_DRIFT_TOL, (
+        f"relative energy drift over 1 s is {drift:.3e} >= {ENERGY_DRIFT_TOL:g}"
+    )
+    assert speed > 0.1, "the arm must actually move for the test to mean anything"
+
+
+def test_free_spatial_arm_conserves_energy_to_rk4_order(spatial):
+    """With gravity the light positioner of macro_mini_spatial spins up past 100 rad/s, so
+    the drift is RK4 truncation error (measured 1.2e-7 with 4 substeps, 7e-9 with 8): it must
+    stay below 1e-6 and fall by more than 10 (order 4: 16) when the substeps double."""
+    assert not np.any(spatial.damping)
+    drift4, speed = _energy_drift(spatial, 4)
+    drift8, _ = _energy_drift(spatial, 8)
+    assert speed > 10.0
+    assert drift4 < 1e-6, f"relative energy drift {drift4:.3e} >= 1e-6 with 4 substeps"
+    assert drift8 < drift4 / 10.0, f"drift {drift4:.3e} -> {drift8:.3e}: not 4th order"
+
+
+def test_simulate_free_arm_with_zero_controller_conserves_energy(four_link):
+    """The same through simulate(): a zero command, the recorded states keep their energy."""
+    plant = Plant(four_link)
+    v0 = np.array([1.0, -0.5, 2.0, -3.0])
+    result = simulate(
+        four_link,
+        ScriptedController(np.zeros(4)),
+        PaperReference(),
+        Q_PAPER,
+        v0=v0,
+        duration=1.0,
+    )
+    energy = np.array([plant.energy(q, v) for q, v in zip(result.q, result.v, strict=True)])
+    drift = np.max(np.abs(energy - energy[0])) / energy[0]
+    assert drift < ENERGY_DRIFT_TOL, f"relative drift {drift:.3e} >= {ENERGY_DRIFT_TOL:g}"
+
+
+# ------------------------------------------------------------- analytic four-link model
+def test_plant_forward_dynamics_match_the_analytic_model(four_link):
+    """q̈ = T⁻¹ ω̇ with ω̇ from eq. (19), ω = T q̇, u_a ordinary joint torques."""
+    plant = Plant(four_link)
+    rng = np.random.default_rng(20240518)
+    T_inv = np.linalg.inv(afl.T)
+    for _ in range(50):
+        q = rng.uniform(-np.pi, np.pi, 4)
+        v = rng.normal(0.0, 2.0, 4)
+        u = rng.uniform(-100.0, 100.0, 4)
+        expected = T_inv @ afl.forward_dynamics_omega(q, afl.T @ v, u)
+        actual = plant.acceleration(q, v, u)
+        error = np.max(np.abs(actual - expected)) / max(np.max(np.abs(expected)), 1.0)
+        assert error < DYNAMICS_RTOL, (
+            f"relative error {error:.3e} >= {DYNAMICS_RTOL:g} at q={q}, v={v}, u={u}:\n"
+            f"plant {actual}\nanalytic {expected}"
+        )
+
+
+def test_one_rk4_step_matches_the_analytic_model_integrated_by_hand(four_link):
+    plant = Plant(four_link)
+    q, v, u, h = Q_PAPER, np.array([0.3, -0.2, 1.0, 0.5]), np.array([5.0, -3.0, 0.5, 0.1]), 1e-3
+
+    def f(q, v):
+        return np.linalg.inv(afl.T) @ afl.forward_dynamics_omega(q, afl.T @ v, u)
+
+    a1 = f(q, v)
+    a2 = f(q + 0.5 * h * v, v + 0.5 * h * a1)
+    a3 = f(q + 0.5 * h * (v + 0.5 * h * a1), v + 0.5 * h * a2)
+    a4 = f(q + h * (v + 0.5 * h * a2), v + h * a3)
+    v_next = v + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+    q_next = q + h / 6 * (v + 2 * (v + 0.5 * h * a1) + 2 * (v + 0.5 * h * a2) + v + h * a3)
+    q_plant, v_plant = plant.integrate(q, v, u, h, 1)
+    np.testing.assert_allclose(q_plant, q_next, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(v_plant, v_next, rtol=0, atol=1e-11)
+
+
+# ----------------------------------------------------------------------------- ZOH
+class RecordingPlant(Plant):
+    """A plant that records the command of every acceleration evaluation."""
+
+    def __init__(self, arm):
+        super().__init__(arm)
+        self.seen: list[np.ndarray] = []
+
+    def acceleration(self, q, v, command):
+        self.seen.append(np.array(command))
+        return super().acceleration(q, v, command)
+
+
+def test_command_is_held_over_the_period_and_clipped(four_link):
+    plant = RecordingPlant(four_link)
+    limits = four_link.actuators.command_limit
+    command = np.array([5000.0, -3000.0, 50.0, -500.0])  # joints 1, 2, 4 above their limits
+    clipped = np.clip(command, -limits, limits)
+    plant.integrate(Q_PAPER, np.zeros(4), command, 1e-3, 4)
+    assert len(plant.seen) == 16, "4 substeps x 4 RK4 stages"
+    for seen in plant.seen:
+        np.testing.assert_array_equal(seen, clipped)
+    q_big, v_big = Plant(four_link).integrate(Q_PAPER, np.zeros(4), command, 1e-3, 4)
+    q_ok, v_ok = Plant(four_link).integrate(Q_PAPER, np.zeros(4), clipped, 1e-3, 4)
+    np.testing.assert_array_equal(q_big, q_ok)
+    np.testing.assert_array_equal(v_big, v_ok)
+
+
+def test_simulate_records_the_clipped_command_and_steps_with_it(four_link):
+    rng = np.random.default_rng(3)
+    commands = rng.uniform(-3000.0, 3000.0, (50, 4))
+    limits = four_link.actuators.command_limit
+    result = simulate(
+        four_link, ScriptedController(commands), PaperReference(), Q_PAPER, duration=0.05
+    )
+    assert result.t.shape == (50,)
+    np.testing.assert_allclose(result.t, np.arange(50) * 1e-3, atol=1e-15)
+    expected = np.clip(commands, -limits, limits)
+    np.testing.assert_array_equal(result.command, expected)
+    np.testing.assert_array_equal(result.saturated, expected != commands)
+    assert result.saturated.any() and not result.saturated.all()
+    plant = Plant(four_link)
+    for k in range(49):  # state k+1 is state k advanced by dt under the held command k
+        q, v = plant.integrate(result.q[k], result.v[k], result.command[k], 1e-3, 4)
+        np.testing.assert_array_equal(result.q[k + 1], q)
+        np.testing.assert_array_equal(result.v[k + 1], v)
+
+
+# ----------------------------------------------------------------- plant variants
+def _robust_run(arm, seed):
+    return simulate(
+        arm,
+        paper_controller(arm),
+        PaperReference(),
+        Q_PAPER,
+        duration=0.2,
+        plant=arm.with_inertia_scaled(1.2),
+        noise=SensorNoise(position_std=1e-5, velocity_std=1e-4, seed=seed),
+        disturbance=np.array([5.0, -5.0, 0.2, -0.2]),
+    )
+
+
+def test_scaled_plant_noise_and_disturbance_run_and_are_reproducible(four_link):
+    first = _robust_run(four_link, seed=11)
+    metrics = first.metrics()
+    assert metrics["all_finite"] and not first.diverged
+    assert first.t.size == 200
+    # The loop still tracks: the 10 mm-amplitude reference is followed within 5 mm.
+    assert metrics["max_position_error_mm"] < 5.0, metrics["max_position_error_mm"]
+    again = _robust_run(four_link, seed=11)
+    np.testing.assert_array_equal(first.q, again.q)
+    np.testing.assert_array_equal(first.command, again.command)
+    other = _robust_run(four_link, seed=12)
+    assert np.max(np.abs(other.q - first.q)) > 0.0, "another seed must give another run"
+    assert first.meta["plant"] != first.meta["arm"]
+
+
+def test_the_plant_really_differs_from_the_model(four_link):
+    scaled = Plant(four_link.with_inertia_scaled(1.2))
+    nominal = Plant(four_link)
+    u = np.array([10.0, 5.0, 0.5, 0.1])
+    a_scaled = scaled.acceleration(Q_PAPER, np.zeros(4), u)
+    a_nominal = nominal.acceleration(Q_PAPER, np.zeros(4), u)
+    np.testing.assert_allclose(a_scaled, a_nominal / 1.2, rtol=1e-12)
+    disturbed = Plant(four_link, disturbance=np.array([1.0, 0.0, 0.0, 0.0]))
+    a_disturbed = disturbed.acceleration(Q_PAPER, np.zeros(4), u - np.array([1.0, 0, 0, 0]))
+    np.testing.assert_allclose(a_disturbed, a_nominal, rtol=1e-12)
+
+
+# ---------------------------------------------------------------------- storage
+def test_save_load_round_trip(four_link, tmp_path):
+    result = simulate(
+        four_link, paper_controller(four_link), PaperReference(), Q_PAPER, duration=0.03
+    )
+    path = result.save(tmp_path / "run.npz")
+    assert path.exists()
+    loaded = SimulationResult.load(path)
+    for name in (
+        "t",
+        "q",
+        "v",
+        "command",
+        "saturated",
+        "tip_position",
+        "tip_rotation",
+        "reference_position",
+        "reference_velocity",
+        "coordinates",
+        "coordinate_error",
+        "chart",
+        "step_time",
+    ):
+        np.testing.assert_array_equal(getattr(loaded, name), getattr(result, name), err_msg=name)
+    assert loaded.reference_rotation is None and result.reference_rotation is None
+    assert loaded.dt == result.dt
+    assert loaded.diverged == result.diverged
+    assert loaded.meta == result.meta
+    assert loaded.metrics() == result.metrics()
+
+
+def test_save_adds_the_npz_suffix(four_link, tmp_path):
+    result = simulate(
+        four_link, ScriptedController(np.zeros(4)), PaperReference(), Q_PAPER, duration=0.005
+    )
+    path = result.save(tmp_path / "run")
+    assert path.name == "run.npz" and path.exists()
+    np.testing.assert_array_equal(SimulationResult.load(path).q, result.q)
+
+
+# ------------------------------------------------------------------ bad arguments
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"duration": 0.0}, ParameterError, "duration"),
+        ({"duration": -1.0}, ParameterError, "duration"),
+        ({"duration": 0.01, "substeps": 0}, ParameterError, "substeps"),
+        ({"duration": 0.01, "q0": np.zeros(3)}, ShapeError, r"q0 must have shape \(4,\)"),
+        ({"duration": 0.01, "q0": [0.0, np.nan, 0.0, 0.0]}, NonFiniteError, "q0"),
+        ({"duration": 0.01, "v0": np.zeros(5)}, ShapeError, "v0"),
+        ({"duration": 0.01, "disturbance": np.zeros(2)}, ShapeError, "disturbance"),
+    ],
+)
+def test_bad_arguments_raise_named_errors(four_link, kwargs, error, match):
+    kwargs = dict(kwargs)
+    q0 = kwargs.pop("q0", Q_PAPER)
+    with pytest.raises(error, match=match):
+        simulate(four_link, ScriptedController(np.zeros(4)), PaperReference(), q0, **kwargs)
+
+
+def test_bad_arguments_are_value_errors(four_link):
+    """Callers that only know the built-ins can still catch them."""
+    with pytest.raises(ValueError):
+        simulate(four_link, ScriptedController(np.zeros(4)), PaperReference(), Q_PAPER, duration=-1)
