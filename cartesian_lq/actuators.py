@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._checks import as_vector
-from .errors import ParameterError
+from .errors import ParameterError, ShapeError
 
 
 @dataclass(frozen=True)
@@ -29,8 +29,9 @@ class Actuators:
     def __post_init__(self) -> None:
         size = np.asarray(self.gain).size
         for name in ("rotor_inertia", "damping", "gain"):
-            object.__setattr__(self, name, as_vector(name, getattr(self, name), size))
-        limit = np.asarray(self.command_limit, dtype=float)
+            # Copies: setflags below must not make the caller's arrays read-only.
+            object.__setattr__(self, name, as_vector(name, getattr(self, name), size).copy())
+        limit = np.array(self.command_limit, dtype=float)
         if limit.shape != (size,) or np.any(np.isnan(limit)) or np.any(limit <= 0.0):
             raise ParameterError(
                 f"command_limit must be {size} positive values (inf allowed), got {limit}"
@@ -57,6 +58,13 @@ class Actuators:
         return cls(zeros, zeros.copy(), np.ones(limit.size), limit)
 
     def saturate(self, command: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Clip a command to ±u_max; return (clipped, saturated flags), shapes (nv,)."""
+        """Clip a command to ±u_max; return (clipped, saturated flags), shapes (nv,).
+
+        Raises:
+            ShapeError: ``command`` does not have shape (nv,).
+        """
+        command = np.asarray(command, dtype=float)
+        if command.shape != (self.size,):
+            raise ShapeError(f"command must have shape ({self.size},), got shape {command.shape}")
         clipped = np.clip(command, -self.command_limit, self.command_limit)
         return clipped, clipped != command

@@ -16,7 +16,7 @@ import pinocchio as pin
 from . import charts
 from ._checks import as_vector
 from .actuators import Actuators
-from .errors import FrameNotFoundError, ParameterError
+from .errors import FrameNotFoundError, ParameterError, ShapeError
 from .loading import ChainModel
 
 
@@ -78,7 +78,8 @@ class Arm:
         self._rotation_world_to_base = world_to_base.rotation.T.copy()
         if q_nominal is None:
             q_nominal = _midrange(self.lower_limits, self.upper_limits)
-        self.q_nominal = self.check_configuration(q_nominal, "q_nominal")
+        # A copy: the caller's array must not become read-only below.
+        self.q_nominal = self.check_configuration(q_nominal, "q_nominal").copy()
         for array in (
             self.lower_limits,
             self.upper_limits,
@@ -193,6 +194,8 @@ class Arm:
         tau = as_vector("tau", tau, self.nv)
         if actuators is None:
             return pin.aba(self.model, self._data, q, v, tau - self.damping * v).copy()
+        if actuators.size != self.nv:
+            raise ShapeError(f"actuators describe {actuators.size} joints, the arm has {self.nv}")
         torque = actuators.gain * tau - (self.damping + actuators.damping) * v
         M = self.mass_matrix(q) + np.diag(actuators.rotor_inertia)
         rhs = torque - pin.nonLinearEffects(self.model, self._data, q, v)

@@ -107,9 +107,10 @@ class RelativePosition(ExtraCoordinate):
         ):
             raise ParameterError(f"axes must be distinct letters of 'xyz', got {self.axes!r}")
         if self.reference is not None:
-            object.__setattr__(
-                self, "reference", as_vector("extra reference", self.reference, len(self.axes))
-            )
+            # A read-only copy: the frozen block must not follow the caller's array.
+            reference = as_vector("extra reference", self.reference, len(self.axes)).copy()
+            reference.setflags(write=False)
+            object.__setattr__(self, "reference", reference)
 
     @property
     def size(self) -> int:
@@ -144,9 +145,10 @@ class JointPositions(ExtraCoordinate):
         if not self.joints:
             raise ParameterError("JointPositions needs at least one joint")
         if self.reference is not None:
-            object.__setattr__(
-                self, "reference", as_vector("extra reference", self.reference, len(self.joints))
-            )
+            # A read-only copy: the frozen block must not follow the caller's array.
+            reference = as_vector("extra reference", self.reference, len(self.joints)).copy()
+            reference.setflags(write=False)
+            object.__setattr__(self, "reference", reference)
 
     @property
     def size(self) -> int:

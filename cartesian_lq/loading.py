@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import yourdfpy
+from lxml import etree
 
 from .errors import (
     AmbiguousTipError,
@@ -119,6 +120,15 @@ def read_urdf(path: str | Path) -> yourdfpy.URDF:
     path = Path(path)
     if not path.is_file():
         raise URDFNotFoundError(f"no URDF file at {path}")
+    # yourdfpy falls back to a recovering parser on any XML error, which turns a
+    # truncated file into a smaller robot; only undeclared namespace prefixes (xacro
+    # leftovers, which yourdfpy strips) are let through.
+    parser = etree.XMLParser()
+    try:
+        etree.parse(str(path), parser)
+    except etree.XMLSyntaxError as error:
+        if any(entry.domain_name != "NAMESPACE" for entry in parser.error_log):
+            raise URDFError(f"URDF {path} is not well-formed XML: {error}") from error
     try:
         urdf = yourdfpy.URDF.load(
             str(path),
@@ -249,9 +259,11 @@ def load_chain(
             upper = limit.upper if limit.upper is not None else CONTINUOUS_RANGE_RAD
             if lower == upper:  # a continuous joint's limit tag often carries 0, 0
                 lower, upper = -CONTINUOUS_RANGE_RAD, CONTINUOUS_RANGE_RAD
-            joint.limit = yourdfpy.Limit(
-                effort=limit.effort, velocity=limit.velocity, lower=lower, upper=upper
-            )
+            # urdfdom rejects a revolute <limit> without effort and velocity; 0 means
+            # "no limit" (the Arm reads it as inf).
+            effort = limit.effort if limit.effort is not None else 0.0
+            velocity = limit.velocity if limit.velocity is not None else 0.0
+            joint.limit = yourdfpy.Limit(effort=effort, velocity=velocity, lower=lower, upper=upper)
     try:
         urdf_xml = urdf.write_xml_string()
         full_model = pin.buildModelFromXML(urdf_xml)
@@ -266,7 +278,15 @@ def load_chain(
         if name in chain_names:
             continue
         if full_model.joints[joint_id].nq != 1:
-            raise ChainError(f"joint {name!r} has {full_model.joints[joint_id].nq} coordinates")
+            # A floating or planar joint off the chain (above the base, or elsewhere in
+            # the tree) is locked at its neutral configuration.
+            if name in locked_values:
+                raise ChainError(
+                    f"joint {name!r} has {full_model.joints[joint_id].nq} coordinates and "
+                    "cannot be locked at one value; it is locked at its neutral configuration"
+                )
+            locked_ids.append(joint_id)
+            continue
         index = full_model.joints[joint_id].idx_q
         lower = full_model.lowerPositionLimit[index]
         upper = full_model.upperPositionLimit[index]
