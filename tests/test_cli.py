@@ -1,0 +1,197 @@
+"""The cartesian-lq command: every subcommand, its outputs and its exit codes."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import types
+from pathlib import Path
+
+import pytest
+
+from cartesian_lq import CATALOG, cli, figures, paper
+from cartesian_lq.figures import PAPER_FIGURES
+
+SCRIPT = Path(sys.executable).with_name("cartesian-lq")
+
+
+def assert_user_error(capsys, code: int, *words: str) -> str:
+    """Exit 2, one line on stderr naming the problem, no traceback."""
+    captured = capsys.readouterr()
+    assert code == 2, f"exit code {code}, stderr: {captured.err!r}"
+    assert "Traceback" not in captured.err + captured.out
+    lines = [line for line in captured.err.splitlines() if line.strip()]
+    assert lines, "no error message"
+    assert lines[-1].startswith("cartesian-lq: error: "), lines
+    for word in words:
+        assert word in lines[-1], f"{word!r} not in {lines[-1]!r}"
+    return lines[-1]
+
+
+def test_robots_lists_the_catalog(capsys):
+    assert cli.main(["robots"]) == 0
+    out = capsys.readouterr().out
+    header = out.splitlines()[0]
+    for column in ("name", "DoF", "tip", "source file"):
+        assert column in header
+    for name, entry in CATALOG.items():
+        row = next(line for line in out.splitlines() if line.startswith(name + " "))
+        assert entry.tip in row
+    four_link = next(line for line in out.splitlines() if line.startswith("four_link_planar"))
+    assert " 4 " in four_link and "four_link_planar.urdf" in four_link
+
+
+def test_paper_writes_figures_and_json(tmp_path, capsys):
+    out, summary = tmp_path / "figures", tmp_path / "paper.json"
+    code = cli.main(
+        ["paper", "--duration", "0.25", "--out", str(out), "--json", str(summary), "--quiet"]
+    )
+    assert code == 0
+    assert capsys.readouterr().out == "", "--quiet prints nothing"
+    assert sorted(p.name for p in out.iterdir()) == sorted(PAPER_FIGURES)
+    values = json.loads(summary.read_text())
+    for key in (
+        "dt",
+        "riccati",
+        "feedforward",
+        "iterations",
+        "duration",
+        "max_error_x_mm",
+        "max_error_y_mm",
+        "max_error_mm_whole_run",
+        "link2_x_peak_to_peak_mm",
+        "small_x_peak_to_peak_mm",
+        "outer_share_of_y_at_50ms",
+        "peak_torque_Nm",
+        "step_time_us_median",
+    ):
+        assert key in values, key
+    assert (values["riccati"], values["feedforward"], values["duration"]) == ("warm", "paper", 0.25)
+
+
+def test_paper_prints_the_claims_table_and_passes_the_options(tmp_path, capsys, monkeypatch):
+    seen = {}
+    real = paper.run_paper_experiment
+
+    def spy(**kwargs):
+        seen.update(kwargs)
+        return real(**{**kwargs, "duration": 0.21})
+
+    monkeypatch.setattr(paper, "run_paper_experiment", spy)
+    monkeypatch.setattr(figures, "write_paper_figures", lambda run, out: [])
+    code = cli.main(
+        ["paper", "--riccati", "preview", "--feedforward", "moving", "--out", str(tmp_path)]
+    )
+    assert code == 0
+    assert seen["riccati"] == "preview" and seen["horizon"] == cli.DEFAULT_PREVIEW_HORIZON
+    assert seen["feedforward"] == "moving" and seen["dt"] == 1e-3
+    out = capsys.readouterr().out
+    assert "claim of the paper" in out and "control deviation below 0.2 mm" in out
+    assert "max_error_x_mm" in out
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["paper", "--duration", "-1", "--quiet"], ["duration"]),
+        (["paper", "--dt", "0", "--quiet"], ["dt"]),
+        (["paper", "--horizon", "10", "--quiet"], ["horizon"]),
+        (["paper", "--iterations", "0", "--quiet"], ["iterations"]),
+        (["track", "nosucharm", "--quiet"], ["nosucharm"]),
+        (["track", "four_link_planar", "--tip", "nosuchframe", "--quiet"], ["nosuchframe"]),
+        (["track", "four_link_planar", "--duration", "-2", "--quiet"], ["duration"]),
+        (["track", "/no/such/arm.urdf", "--quiet"], ["/no/such/arm.urdf"]),
+    ],
+)
+def test_user_mistakes_exit_2_with_one_line(argv, words, capsys, tmp_path):
+    assert_user_error(capsys, cli.main([*argv, "--out", str(tmp_path)]), *words)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["paper", "--riccati", "psychic"],
+        ["paper", "--duration", "soon"],
+        ["track", "four_link_planar", "--q0", "a,b"],
+        ["track"],
+        ["nosuchcommand"],
+        [],
+    ],
+)
+def test_argparse_mistakes_exit_2(argv, capsys):
+    code = cli.main(argv)
+    captured = capsys.readouterr()
+    assert code == 2
+    assert "Traceback" not in captured.err
+    assert "error:" in captured.err.splitlines()[-1]
+
+
+def test_track_writes_figures_and_json(tmp_path, capsys):
+    pytest.importorskip("cartesian_lq.tracking")
+    out, summary = tmp_path / "track", tmp_path / "track.json"
+    code = cli.main(
+        [
+            "track",
+            "four_link_planar",
+            "--duration",
+            "0.1",
+            "--trajectory",
+            "line",
+            "--out",
+            str(out),
+            "--json",
+            str(summary),
+            "--quiet",
+        ]
+    )
+    assert code == 0, capsys.readouterr().err
+    names = {p.name for p in out.iterdir()}
+    assert {"track_path.png", "track_position_error.png", "track_joints.png"} <= names
+    values = json.loads(summary.read_text())
+    for key in (
+        "max_position_error_mm",
+        "rms_position_error_mm",
+        "max_orientation_error_rad",
+        "peak_torque_Nm",
+        "saturated_fraction",
+        "all_finite",
+        "step_time_us_median",
+    ):
+        assert key in values, key
+    assert values["all_finite"] is True
+
+
+def test_compare_is_wired_to_the_comparison_module(tmp_path, capsys, monkeypatch):
+    calls = {}
+
+    def run_comparison(out_dir, *, quick=False, progress=True):
+        calls.update(out_dir=out_dir, quick=quick, progress=progress)
+        return {"rows": [{"controller": "lq", "max_position_error_mm": 0.1}]}
+
+    fake = types.ModuleType("cartesian_lq.comparison")
+    fake.run_comparison = run_comparison
+    fake.format_table = lambda values: "TABLE " + values["rows"][0]["controller"]
+    monkeypatch.setitem(sys.modules, "cartesian_lq.comparison", fake)
+    summary = tmp_path / "compare.json"
+    code = cli.main(["compare", "--quick", "--out", str(tmp_path), "--json", str(summary)])
+    assert code == 0
+    assert calls == {"out_dir": str(tmp_path), "quick": True, "progress": True}
+    assert "TABLE lq" in capsys.readouterr().out
+    assert json.loads(summary.read_text())["rows"][0]["controller"] == "lq"
+
+
+def test_console_script_help():
+    command = [str(SCRIPT)] if SCRIPT.exists() else [sys.executable, "-m", "cartesian_lq.cli"]
+    done = subprocess.run([*command, "--help"], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    for word in ("robots", "paper", "track", "compare"):
+        assert word in done.stdout
+    done = subprocess.run(
+        [*command, "paper", "--duration", "-1", "--quiet"], capture_output=True, text=True
+    )
+    assert done.returncode == 2
+    assert "Traceback" not in done.stderr
+    assert done.stderr.strip().splitlines() == [
+        "cartesian-lq: error: duration must be a positive finite number, got -1.0"
+    ]
