@@ -1,8 +1,10 @@
 """The nonlinear plant and simulate(): energy, analytic dynamics, ZOH, variants, storage, errors.
 
-Tolerances are stated where they are used. The energy test integrates the free arm (zero
-torque, no friction) for 1 s at dt = 1 ms with 4 RK4 substeps: RK4's local error is
-O(h^5) with h = 0.25 ms, so the relative energy drift is expected far below 1e-9.
+Tolerances are stated where they are used. The energy tests integrate the free arm (zero
+torque, no friction) for 1 s at dt = 1 ms with 4 RK4 substeps (h = 0.25 ms): the
+four-link arm keeps its energy to a relative drift < 1e-9 (measured ~1e-14); the
+spatial macro-mini arm, whose light positioner spins past 100 rad/s under gravity,
+to < 1e-6 (measured 1.2e-7), falling with the 4th power of h.
 """
 
 from __future__ import annotations
