@@ -48,6 +48,7 @@ from .errors import (
     ParameterError,
     PreviewWindowError,
     ShapeError,
+    WeightError,
 )
 from .references import ReferenceSample, ReferenceWindow
 from .state_space import DISCRETIZATION_METHODS, discretize
@@ -191,6 +192,10 @@ class CartesianLQController:
                 f"actuators describe {self.actuators.size} joints, the arm has {arm.nv}"
             )
         self.chart_policy = chart_policy or charts.ChartPolicy()
+        if not isinstance(weights, Weights):
+            raise WeightError(
+                f"weights must be a cartesian_lq.Weights, got {type(weights).__name__}"
+            )
         self.weights = weights
         p, m_extra, nv = self.coordinates.task_size, self.coordinates.extra_size, arm.nv
         Q11, Q22, P, Qe, W = weights.resolve(p, m_extra, nv)
@@ -263,13 +268,13 @@ class CartesianLQController:
         if pose:
             positions, rotations = _poses(r1, window)
         else:
-            positions = np.asarray(r1, dtype=float)
+            positions = _numbers("r1", r1)
             rotations = None
             if not window:
-                positions = positions[None] if positions.ndim == 1 else positions
-        velocities = np.asarray(r2, dtype=float)
+                positions = _single_sample("r1", positions, p_lin)
+        velocities = _numbers("r2", r2)
         if not window:
-            velocities = velocities[None] if velocities.ndim == 1 else velocities
+            velocities = _single_sample("r2", velocities, self._p)
         count = positions.shape[0] if positions.ndim >= 1 else 0
         if window:
             needed = self.horizon + 1  # type: ignore[operator]
@@ -389,9 +394,8 @@ class CartesianLQController:
         block = charts.inverse_angular_velocity_matrix(
             old_angles, old
         ) @ charts.angular_velocity_matrix(new_angles, new)
-        T = np.eye(self._nx)
+        T = np.eye(self._nx)  # position, extra and velocity blocks unchanged
         T[3:6, 3:6] = block
-        T[self._m + 0 : self._m, :] = T[self._m + 0 : self._m, :]  # velocity block unchanged
         self._R = T.T @ self._R @ T
         self._R = 0.5 * (self._R + self._R.T)
         self._h = T.T @ self._h
@@ -556,11 +560,40 @@ def _poses(r1: object, window: bool) -> tuple[np.ndarray, np.ndarray]:
         raise ShapeError(f"pose reference has inconsistent shapes: {error}") from error
 
 
+def _numbers(name: str, value: object) -> np.ndarray:
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as error:
+        raise ShapeError(f"{name} must be an array of numbers, got {value!r}") from error
+
+
+def _single_sample(name: str, array: np.ndarray, size: int) -> np.ndarray:
+    """One reference sample of shape (size,) as a window of one, shape (1, size)."""
+    if array.shape != (size,):
+        raise ShapeError(
+            f"{name} must have shape ({size},) (one sample; only riccati='preview' takes a "
+            f"window), got shape {array.shape}"
+        )
+    return array[None]
+
+
+def _is_pose_pair(item: object) -> bool:
+    """Whether ``item`` is one (position (3,), rotation (3, 3)) pair, not a window of two."""
+    if not isinstance(item, tuple | list) or len(item) != 2:
+        return False
+    try:
+        position = np.asarray(item[0], dtype=float)
+        rotation = np.asarray(item[1], dtype=float)
+    except (TypeError, ValueError):  # e.g. a window of two (position, rotation) pairs
+        return False
+    return position.shape == (3,) and rotation.shape == (3, 3)
+
+
 def _as_sequence(r1: object) -> list[object]:
-    if isinstance(r1, pin.SE3):
+    if isinstance(r1, pin.SE3) or _is_pose_pair(r1):
         raise PreviewWindowError(
             "riccati='preview' needs a window of poses (a sequence or an (N+1, 4, 4) array), "
-            "got a single SE3"
+            "got a single pose"
         )
     if isinstance(r1, np.ndarray):
         if r1.ndim != 3:

@@ -66,7 +66,10 @@ class Weights:
 
 def _diagonal(name: str, value: WeightLike, size: int, *, positive: bool) -> np.ndarray:
     try:
-        array = np.asarray(value, dtype=float)
+        raw = np.asarray(value)
+        if raw.dtype.kind not in "iuf":  # reject strings, booleans, None, complex
+            raise TypeError(f"dtype {raw.dtype}")
+        array = raw.astype(float)
     except (TypeError, ValueError) as error:
         raise WeightError(f"{name} must be a number or {size} numbers, got {value!r}") from error
     if array.ndim == 0:
