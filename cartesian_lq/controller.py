@@ -58,8 +58,8 @@ RICCATI_MODES = ("warm", "exact", "preview")
 FEEDFORWARD_MODES = ("paper", "moving")
 COSTATE_MODES = ("passes", "stationary")
 
-_REGULARISATION = 1e-9
-"""Relative state weight added once if the very first stationary solve fails."""
+_START_DISCOUNT = 1.0 - 1e-3
+"""Discount γ of the one-off start solution when the first step is at a singularity."""
 
 
 @dataclass
@@ -126,9 +126,11 @@ class CartesianLQController:
         horizon: preview horizon N in samples (``riccati="preview"`` only), >= 1.
         actuators: actuator model (eq. 2); default ideal torque sources with the
             URDF's effort limits.
-        costate: for ``"warm"``: ``"passes"`` iterates (14) like R (the paper), or
-            ``"stationary"`` solves (14)'s stationary equation directly (one linear
-            solve per sample).
+        costate: for ``"warm"``: ``"stationary"`` (default) solves (14)'s stationary
+            equation directly (one linear solve per sample), or ``"passes"`` iterates
+            (14) like R, as the paper does. Measured on the paper's experiment at 1 ms,
+            the passes leave h up to 50 % (2 passes, paper model) or 40 % (moving
+            model) away from its stationary value while r2 changes.
         discretization: ``"euler"`` (eq. 7) or ``"zoh"`` (exact zero-order hold).
         chart_policy: when to switch between Z-Y-Z and roll-pitch-yaw.
 
@@ -153,7 +155,7 @@ class CartesianLQController:
         feedforward: str = "moving",
         horizon: int | None = None,
         actuators: Actuators | None = None,
-        costate: str = "passes",
+        costate: str = "stationary",
         discretization: str = "euler",
         chart_policy: charts.ChartPolicy | None = None,
     ) -> None:
@@ -506,14 +508,18 @@ class CartesianLQController:
                         validate=False,
                     )
                     return R, h, self.iterations, f"exact solve failed ({error}); warm passes"
-                R = self._regularised_start(Phi, Gamma, Qbar, error)
+                R, h = self._regularised_start(Phi, Gamma, Qbar, s, c, error)
+                return R, h, 0, "singular start: discounted stationary solution"
             h = lq.stationary_costate(R, Phi, Gamma, P, s, c, validate=False)
             return R, h, 0, None
         R, h = lq.warm_passes(
             self._R, self._h, Phi, Gamma, Qbar, P, s, c, self.iterations, validate=False
         )
         if self.costate == "stationary":
-            h = lq.stationary_costate(R, Phi, Gamma, P, s, c, validate=False)
+            try:
+                h = lq.stationary_costate(R, Phi, Gamma, P, s, c, validate=False)
+            except np.linalg.LinAlgError:  # exactly singular J_A: keep the passes' h
+                return R, h, self.iterations, "singular: costate from passes"
         return R, h, self.iterations, None
 
     def _regularised_start(
@@ -521,14 +527,24 @@ class CartesianLQController:
         Phi: np.ndarray,
         Gamma: np.ndarray,
         Qbar: np.ndarray,
+        s: np.ndarray,
+        c: np.ndarray | None,
         error: NoStationarySolutionError,
-    ) -> np.ndarray:
-        """First-step fallback at a singular start: solve with Qbar + ε I once."""
-        epsilon = _REGULARISATION * max(float(np.trace(Qbar)) / self._nx, 1.0)
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """First-step fallback at a singular start: the slightly discounted problem.
+
+        At an exactly singular J_A a coordinate cannot be moved, (Φ, Γ) has an
+        uncontrollable eigenvalue 1 and (13) has no stabilising solution. The
+        discounted problem (Φ, Γ scaled by √γ, γ = 1 − 1e-3, i.e. a 1 s horizon at
+        1 kHz) always has one; warm passes take over from it at the next sample.
+        """
+        root = np.sqrt(_START_DISCOUNT)
         try:
-            return lq.stationary_riccati(Phi, Gamma, Qbar + epsilon * np.eye(self._nx), self._P)
-        except NoStationarySolutionError:
+            R = lq.stationary_riccati(root * Phi, root * Gamma, Qbar, self._P)
+            h = lq.stationary_costate(R, root * Phi, root * Gamma, self._P, s, c, validate=False)
+        except (NoStationarySolutionError, np.linalg.LinAlgError):
             raise error from None
+        return R, h
 
 
 def _poses(r1: object, window: bool) -> tuple[np.ndarray, np.ndarray]:

@@ -523,7 +523,8 @@ def _tilt_through_vertical(arm: cl.Arm, duration: float):
     return q0, reference
 
 
-def test_chart_switches_through_vertical_and_back():
+@pytest.mark.parametrize(("costate", "jump_tolerance"), [("passes", 1.5), ("stationary", 3.0)])
+def test_chart_switches_through_vertical_and_back(costate, jump_tolerance):
     """ur5: the tool z axis passes through vertical (zyz theta = pi, sin theta = 0).
 
     Measured: zyz -> rpy at sample 211, back to zyz at 593; torque and physical error
@@ -533,11 +534,16 @@ def test_chart_switches_through_vertical_and_back():
     differently from the old one, so the carried R (the old cost's value function in
     new coordinates) is not the new chart's solution: 2.0 N m from exact (correction
     5.0 N m, 41 %), decaying to 0.13 N m within 55 samples (carry or not).
+
+    The cost itself changes at a switch (Q11, Q22 weigh the angles of the chart in
+    use). Passes of (14) spread that change over many samples; the stationary costate
+    takes it at once: measured torque step 0.144 N m at the switch back against at most
+    0.058 N m between other samples, hence the looser tolerance for it.
     """
     arm = arm_named("ur5")
     q0, reference = _tilt_through_vertical(arm, 0.8)
     options = dict(coordinates="pose", dt=PAPER_DT, weights=POSE_WEIGHTS)
-    controller = cl.CartesianLQController(arm, riccati="warm", **options)
+    controller = cl.CartesianLQController(arm, riccati="warm", costate=costate, **options)
     record = simulate(controller, q0, np.zeros(arm.nv), reference, 900)
     diagnostics = record["obs"]
     charts_used = [d.chart for d in diagnostics]
@@ -560,9 +566,9 @@ def test_chart_switches_through_vertical_and_back():
             assert steps[k - 1] <= np.max(np.delete(steps, k - 1)), "error jump at a switch"
     for k in switches:
         others = np.delete(jumps, [k - 1])
-        assert jumps[k - 1] <= 1.5 * others.max(), (
+        assert jumps[k - 1] <= jump_tolerance * others.max(), (
             f"torque jump {jumps[k - 1]:.3g} N m at the switch at {k}, "
-            f"largest elsewhere {others.max():.3g} (tolerance 1.5x)"
+            f"largest elsewhere {others.max():.3g} (tolerance {jump_tolerance}x)"
         )
     assert max(rotation_error) < 0.06, f"rotation error up to {max(rotation_error):.4f} rad"
     assert max(position_error) < 2e-3, f"position error up to {max(position_error):.2e} m"
