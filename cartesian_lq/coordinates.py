@@ -310,6 +310,23 @@ class CoordinateMap:
             x1, jacobian = task_value, task_jacobian
         return CoordinateValues(x1, jacobian, position, rotation, chart)
 
+    def values(self, data: pin.Data, q: np.ndarray, chart: str) -> np.ndarray:
+        """x1A only, shape (m,), from ``data`` holding frame placements at q.
+
+        Cheaper than :meth:`evaluate` (no Jacobian): ``framesForwardKinematics`` is enough.
+        """
+        placement = self.arm.placement_from_data(data, self._frame_id)
+        position = placement.translation
+        if self.task.has_orientation:
+            task_value = np.concatenate(
+                (position, charts.angles_from_rotation(placement.rotation, chart))
+            )
+        else:
+            task_value = position[self._components]
+        if not self._bound:
+            return task_value
+        return np.concatenate([task_value, *(b.value(self.arm, data, q) for b in self._bound)])
+
     def compute(self, q: object, chart: str = "zyz") -> CoordinateValues:
         """Convenience: run the kinematics at q (validated) and :meth:`evaluate`."""
         q = self.arm.check_configuration(q)

@@ -89,11 +89,16 @@ class Plant:
         self._model = arm.model
         self._data = arm.create_data()
         self._friction = arm.damping + self.actuators.damping
+        self._has_friction = bool(np.any(self._friction))
         self._ideal = not np.any(self.actuators.rotor_inertia)
 
     def acceleration(self, q: np.ndarray, v: np.ndarray, command: np.ndarray) -> np.ndarray:
-        """q̈ [rad/s^2] for a (clipped) actuator command u_a held at this instant."""
-        tau = self.actuators.gain * command - self._friction * v + self.disturbance
+        """q̈ [rad/s^2] for an actuator command u_a (not clipped here) at this instant."""
+        return self._acceleration(q, v, self.actuators.gain * command + self.disturbance)
+
+    def _acceleration(self, q: np.ndarray, v: np.ndarray, drive: np.ndarray) -> np.ndarray:
+        """q̈ for the drive torque B_a u_a + τ_d, friction and rotor inertia included."""
+        tau = drive - self._friction * v if self._has_friction else drive
         if self._ideal:
             return pin.aba(self._model, self._data, q, v, tau)
         M = pin.crba(self._model, self._data, q)
@@ -105,17 +110,21 @@ class Plant:
     ) -> tuple[np.ndarray, np.ndarray]:
         """Advance (q, q̇) by dt with ``substeps`` RK4 steps, command held (ZOH) and clipped."""
         command, _ = self.actuators.saturate(command)
+        drive = self.actuators.gain * command + self.disturbance
+        acceleration = self._acceleration
         h = dt / substeps
+        half = 0.5 * h
+        sixth = h / 6.0
         for _ in range(substeps):
-            a1 = self.acceleration(q, v, command)
-            v2 = v + 0.5 * h * a1
-            a2 = self.acceleration(q + 0.5 * h * v, v2, command)
-            v3 = v + 0.5 * h * a2
-            a3 = self.acceleration(q + 0.5 * h * v2, v3, command)
+            a1 = acceleration(q, v, drive)
+            v2 = v + half * a1
+            a2 = acceleration(q + half * v, v2, drive)
+            v3 = v + half * a2
+            a3 = acceleration(q + half * v2, v3, drive)
             v4 = v + h * a3
-            a4 = self.acceleration(q + h * v3, v4, command)
-            q = q + (h / 6.0) * (v + 2.0 * v2 + 2.0 * v3 + v4)
-            v = v + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+            a4 = acceleration(q + h * v3, v4, drive)
+            q = q + sixth * (v + 2.0 * (v2 + v3) + v4)
+            v = v + sixth * (a1 + 2.0 * (a2 + a3) + a4)
         return q, v
 
     def energy(self, q: np.ndarray, v: np.ndarray) -> float:
@@ -320,7 +329,6 @@ def simulate(
     rng = np.random.default_rng(noise.seed) if noise is not None else None
     coordinate_map = getattr(controller, "coordinates", None)
     frame_id = arm.frame_id(getattr(getattr(controller, "task", None), "frame", None))
-    data = arm.create_data()
 
     record = _Recorder(steps, arm, coordinate_map, reference.has_orientation)
     controller.reset()
@@ -344,7 +352,7 @@ def simulate(
         elapsed = time.perf_counter() - start
         applied, saturated = sim_plant.actuators.saturate(np.asarray(command, dtype=float))
         diagnostics = getattr(controller, "diagnostics", None)
-        record.store(k, t, q, v, applied, saturated, sample, data, frame_id, diagnostics, elapsed)
+        record.store(k, t, q, v, applied, saturated, sample, diagnostics, elapsed)
         q, v = sim_plant.integrate(q, v, applied, dt, substeps)
         if bar is not None:
             bar(k, steps)
@@ -352,6 +360,7 @@ def simulate(
             diverged = True
             record.truncate(k + 1)
             break
+    record.finish(frame_id)
     meta = {
         "arm": arm.name,
         "controller": type(controller).__name__,
@@ -384,26 +393,31 @@ class _Recorder:
             "step_time": np.zeros(steps),
         }
 
-    def store(self, k, t, q, v, command, saturated, sample, data, frame_id, diagnostics, elapsed):
+    def store(self, k, t, q, v, command, saturated, sample, diagnostics, elapsed):
         a = self.arrays
         a["t"][k], a["q"][k], a["v"][k] = t, q, v
         a["command"][k], a["saturated"][k], a["step_time"][k] = command, saturated, elapsed
-        pin.computeJointJacobians(self.arm.model, data, q)
-        pin.updateFramePlacements(self.arm.model, data)
-        placement = self.arm.placement_from_data(data, frame_id)
-        a["tip_position"][k] = placement.translation
-        a["tip_rotation"][k] = placement.rotation
         a["reference_position"][k] = sample.position
         a["reference_velocity"][k] = sample.velocity
         if a["reference_rotation"] is not None:
             a["reference_rotation"][k] = sample.rotation
-        chart = getattr(diagnostics, "chart", "zyz")
-        a["chart"][k] = chart
-        if a["coordinates"] is not None:
-            a["coordinates"][k] = self.map.evaluate(data, q, chart).x1
+        a["chart"][k] = getattr(diagnostics, "chart", "zyz")
+        if a["coordinate_error"] is not None:
             error = getattr(diagnostics, "error", None)
             if error is not None:
                 a["coordinate_error"][k] = error
+
+    def finish(self, frame_id: int) -> None:
+        """Tip placements and coordinates of the recorded states (kinematics only)."""
+        a, model = self.arrays, self.arm.model
+        data = self.arm.create_data()
+        for k, q in enumerate(a["q"]):
+            pin.framesForwardKinematics(model, data, q)
+            placement = self.arm.placement_from_data(data, frame_id)
+            a["tip_position"][k] = placement.translation
+            a["tip_rotation"][k] = placement.rotation
+            if a["coordinates"] is not None:
+                a["coordinates"][k] = self.map.values(data, q, str(a["chart"][k]))
 
     def truncate(self, count: int) -> None:
         for name, array in self.arrays.items():

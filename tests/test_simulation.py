@@ -174,15 +174,18 @@ def test_one_rk4_step_matches_the_analytic_model_integrated_by_hand(four_link):
 
 # ----------------------------------------------------------------------------- ZOH
 class RecordingPlant(Plant):
-    """A plant that records the command of every acceleration evaluation."""
+    """A plant that records the drive torque B_a u_a + τ_d of every RK4 stage.
+
+    Ideal actuators and no disturbance: the drive is the (clipped) command itself.
+    """
 
     def __init__(self, arm):
         super().__init__(arm)
         self.seen: list[np.ndarray] = []
 
-    def acceleration(self, q, v, command):
-        self.seen.append(np.array(command))
-        return super().acceleration(q, v, command)
+    def _acceleration(self, q, v, drive):
+        self.seen.append(np.array(drive))
+        return super()._acceleration(q, v, drive)
 
 
 def test_command_is_held_over_the_period_and_clipped(four_link):
