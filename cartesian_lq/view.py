@@ -74,7 +74,9 @@ __all__ = [
     "ViewerConnectionError",
     "build_visual_model",
     "find_browser",
+    "main",
     "screenshot",
+    "snapshot",
     "split_dae_primitives",
     "start_server",
 ]
@@ -873,3 +875,90 @@ def screenshot(
             f"stderr ends with:\n{completed.stderr[-2000:]}"
         )
     return png_path
+
+
+def snapshot(
+    arm: Arm,
+    png_path: str | Path,
+    *,
+    q: object | None = None,
+    result: SimulationResult | None = None,
+    window_size: tuple[int, int] = (1024, 768),
+    grid: bool = False,
+    direction: Sequence[float] = (1.0, 0.9, 0.55),
+    browser: str | None = None,
+) -> Path:
+    """A PNG of the arm in meshcat, rendered by headless Chromium (see :func:`screenshot`).
+
+    Args:
+        arm: the arm.
+        png_path: the PNG written.
+        q: configuration shown, shape (nq,) [rad]; default the last of ``result``, or the
+            nominal one.
+        result: a run whose reference (red) and traced tip path (blue) are drawn.
+        window_size: (width, height) [px].
+        grid: draw meshcat's ground grid.
+        direction: from the arm towards the camera (see :meth:`ArmViewer.frame_camera`).
+        browser: the Chromium executable; default :func:`find_browser`.
+
+    Returns:
+        ``png_path``.
+    """
+    if q is None:
+        q = result.q[-1] if result is not None else arm.q_nominal
+    with ArmViewer(arm) as viewer, tempfile.TemporaryDirectory(prefix="arm-scene-") as folder:
+        viewer.show_grid(grid)
+        viewer.display(q)
+        points = None
+        if result is not None:
+            viewer.draw_result_paths(result)
+            points = np.vstack((result.reference_position, result.tip_position))
+        aspect = window_size[0] / window_size[1]
+        viewer.frame_camera(q, direction=direction, points=points, aspect=aspect)
+        html = viewer.export_html(Path(folder) / "scene.html")
+        return screenshot(html, png_path, window_size=window_size, browser=browser)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m cartesian_lq.view ARM PNG``: a PNG of an arm tracking a circle.
+
+    The arm (catalog name or URDF path) tracks :func:`cartesian_lq.tracking.run_track`'s
+    default circle; the PNG shows it at the end of the run with the reference and the
+    traced tip path.
+    """
+    import argparse
+
+    from .catalog import load_arm
+    from .tracking import run_track
+
+    parser = argparse.ArgumentParser(prog="python -m cartesian_lq.view", description=main.__doc__)
+    parser.add_argument("arm", help="catalog name or URDF path")
+    parser.add_argument("png", type=Path, help="PNG file to write")
+    parser.add_argument("--duration", type=float, default=2.0, help="tracked time [s]")
+    parser.add_argument("--trajectory", default="circle", help="run_track trajectory")
+    parser.add_argument("--extent", type=float, default=None, help="trajectory size [m]")
+    parser.add_argument("--size", type=int, nargs=2, default=(1024, 768), metavar=("W", "H"))
+    parser.add_argument(
+        "--direction",
+        type=float,
+        nargs=3,
+        default=(1.0, 0.9, 0.55),
+        metavar=("X", "Y", "Z"),
+        help="from the arm towards the camera, scene frame",
+    )
+    args = parser.parse_args(argv)
+    arm = load_arm(args.arm)
+    run = run_track(arm, trajectory=args.trajectory, size=args.extent, duration=args.duration)
+    path = snapshot(
+        arm,
+        args.png,
+        result=run.result,
+        window_size=tuple(args.size),
+        direction=tuple(args.direction),
+    )
+    print(f"wrote {path} ({path.stat().st_size / 1024:.0f} KiB)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

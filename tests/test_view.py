@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import warnings
 from pathlib import Path
 
@@ -19,6 +21,15 @@ from cartesian_lq.view import ArmViewer, find_browser, screenshot, split_dae_pri
 #: about 11 % of the pixels; a blank or background-only page gives 0 %.
 MIN_ROBOT_FRACTION = 0.03
 PIXEL_TOLERANCE = 24  # of 255
+
+
+def test_the_core_does_not_import_meshcat():
+    code = (
+        "import sys, cartesian_lq; "
+        "print('meshcat' in sys.modules, 'cartesian_lq.view' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["False", "False"], out.stdout
 
 
 @pytest.fixture(scope="module")
