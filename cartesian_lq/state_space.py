@@ -30,6 +30,7 @@ from .errors import ParameterError, ShapeError, WeightError
 __all__ = [
     "DISCRETIZATION_METHODS",
     "continuous_model",
+    "descriptor_model",
     "discretize",
     "feedback_linearization",
     "linear_weight",
@@ -146,6 +147,59 @@ def discretize(
     elif method != "euler":
         choice("method", method, DISCRETIZATION_METHODS)
     return Phi, Gamma
+
+
+def descriptor_model(
+    J: np.ndarray,
+    M: np.ndarray,
+    n_qv: np.ndarray,
+    g: np.ndarray,
+    V_plus_Ca: np.ndarray,
+    Ja_diag: np.ndarray,
+    Ba_diag: np.ndarray,
+    x2: np.ndarray,
+    u_a: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The nonlinear state-space model (4), ``E(q) dx/dt = f(x, u_a)``, at one state.
+
+    ``E = blockdiag(I, M + J_a)`` and
+    ``f = [J x2; -n(q, x2) - (V + C_a) x2 - g(q) + B_a u_a]``, from (1)-(3). Inputs are
+    evaluated at the current q (this function does no kinematics); shapes are checked.
+
+    Args:
+        J: Jacobian of x1, shape (nx1, nv).
+        M: Mass matrix M(q), shape (nv, nv) [kg m^2].
+        n_qv: Coriolis and centrifugal torques n(q, x2), shape (nv,) [N m].
+        g: Gravity torques g(q), shape (nv,) [N m].
+        V_plus_Ca: Diagonal of V + C_a, shape (nv,) [N m s/rad].
+        Ja_diag: Diagonal of J_a (rotor inertia), shape (nv,) [kg m^2].
+        Ba_diag: Diagonal of B_a, shape (nv,) [N m per unit of u_a].
+        x2: Joint velocity, shape (nv,) [rad/s].
+        u_a: Actuator command, shape (nv,).
+
+    Returns:
+        ``E`` of shape (nx, nx) and ``f`` of shape (nx,), nx = nx1 + nv.
+    """
+    J = _matrix("J", J)
+    nx1, nv = J.shape
+    M = _matrix("M", M, nv, nv)
+    vectors = [
+        as_vector(name, value, nv)
+        for name, value in (
+            ("n_qv", n_qv),
+            ("g", g),
+            ("V_plus_Ca", V_plus_Ca),
+            ("Ja_diag", Ja_diag),
+            ("Ba_diag", Ba_diag),
+            ("x2", x2),
+            ("u_a", u_a),
+        )
+    ]
+    n_qv, g, V_plus_Ca, Ja_diag, Ba_diag, x2, u_a = vectors
+    E = np.eye(nx1 + nv)
+    E[nx1:, nx1:] = M + np.diag(Ja_diag)  # eq. (4)
+    f = np.concatenate((J @ x2, -n_qv - V_plus_Ca * x2 - g + Ba_diag * u_a))  # eq. (4)
+    return E, f
 
 
 def feedback_linearization(

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
+from cartesian_lq import state_space
 from cartesian_lq.errors import (
     CartesianLQError,
     NonFiniteError,
@@ -209,3 +210,28 @@ def test_weight_and_actuator_errors():
         feedback_linearization(z, z, z, np.zeros(3), np.ones(2), z)
     with pytest.raises(NonFiniteError, match="v must be finite"):
         feedback_linearization(z, z, np.array([np.nan, 0.0]), z, np.ones(2), z)
+
+
+def test_descriptor_model_under_feedback_linearization_is_the_linear_model():
+    """Eq. (4) with the command (5) gives dz/dt = A z + B u of (6) (1e-12)."""
+    rng = np.random.default_rng(11)
+    nx1, nv = 3, 3
+    J = rng.normal(size=(nx1, nv))
+    L = rng.normal(size=(nv, nv))
+    M = L @ L.T + nv * np.eye(nv)
+    n_qv, g, x2, u = (rng.normal(size=nv) for _ in range(4))
+    V_plus_Ca = rng.uniform(0.0, 1.0, nv)
+    Ja = rng.uniform(0.0, 0.5, nv)
+    Ba = rng.uniform(0.5, 2.0, nv)
+    u_a = state_space.feedback_linearization(n_qv, V_plus_Ca, x2, g, Ba, u)
+    E, f = state_space.descriptor_model(J, M, n_qv, g, V_plus_Ca, Ja, Ba, x2, u_a)
+    zdot = np.linalg.solve(E, f)
+    Minv_Ba = np.linalg.solve(M + np.diag(Ja), np.diag(Ba))
+    A, B = state_space.continuous_model(J, Minv_Ba)
+    z = np.concatenate((rng.normal(size=nx1), x2))
+    np.testing.assert_allclose(zdot, A @ z + B @ u, rtol=1e-12, atol=1e-12)
+
+
+def test_descriptor_model_checks_shapes():
+    with pytest.raises(ShapeError):
+        state_space.descriptor_model(np.eye(2), np.eye(3), *(np.zeros(3) for _ in range(7)))
