@@ -7,9 +7,9 @@ Measured bounds (dt = 1 ms, RK4 plant; reported in the README):
   nominal 0.149 mm; plant inertias x0.8 0.120 mm, x1.2 0.179 mm; sensor noise
   (1e-5 rad, 1e-3 rad/s) 0.153 mm; constant disturbance (20, 20, 2, 2) N m 0.807 mm.
   With ``feedforward="paper"`` all five lie in 3.75-4.00 mm.
-* UR5 pose circle (r = 0.1 m, 2 s), LQ moving, max error: nominal 0.071 mm, x0.8
-  0.097 mm, x1.2 0.132 mm, noise 0.075 mm, disturbance (5, 5, 5, 1, 1, 1) N m 0.143 mm;
-  orientation below 7e-4 rad in every case.
+* UR5 pose circle (r = 0.1 m, 2 s), LQ moving (default costate), max error: nominal
+  0.055 mm, x0.8 0.092 mm, x1.2 0.120 mm, noise 0.059 mm, disturbance
+  (5, 5, 5, 1, 1, 1) N m 0.139 mm; orientation below 7e-4 rad in every case.
 """
 
 from __future__ import annotations
