@@ -227,3 +227,24 @@ def test_browser_screenshot_shows_the_robot(arms, viewer_factory, tmp_path):
 
     background = image.imread(hidden)[..., :3]
     assert background.std() > 0.01, "the page rendered a uniform image"
+
+
+@pytest.mark.skipif(find_browser() is None, reason="no Chromium on the PATH (see above)")
+def test_exported_html_replays_the_animation(arms, viewer_factory, tmp_path):
+    arm = arms["ur5"]
+    result = _fake_result(arm, steps=41, dt=0.05)  # 2 s
+    result.q[:] = arm.q_nominal + np.outer(np.linspace(0.0, 1.2, 41), np.eye(arm.nq)[0])
+    viewer = viewer_factory(arm)
+    viewer.show_grid(False)
+    viewer.display(result.q[0])
+    first = screenshot(viewer.export_html(tmp_path / "first.html"), tmp_path / "first.png")
+    viewer.display(result.q[-1])
+    last = screenshot(viewer.export_html(tmp_path / "last.html"), tmp_path / "last.png")
+    viewer.animate_frames(result)  # static pose back at q[0], the animation plays on load
+    played = screenshot(viewer.export_html(tmp_path / "anim.html"), tmp_path / "anim.png")
+    # 10 s of virtual time: the 2 s animation has played and is clamped at its last frame.
+    from_last, from_first = _robot_pixels(played, last), _robot_pixels(played, first)
+    assert from_last < 0.005 < MIN_ROBOT_FRACTION < from_first, (
+        f"the played page differs from the last pose in {100 * from_last:.2f} % and from "
+        f"the first in {100 * from_first:.2f} % of the pixels"
+    )
