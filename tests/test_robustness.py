@@ -209,6 +209,31 @@ def test_exact_riccati_falls_back_at_the_wrist_singularity_and_recovers(ur5):
     assert result.metrics(0.25)["max_position_error_mm"] < 0.05
 
 
+@pytest.mark.parametrize(
+    "costate",
+    [
+        "passes",
+        pytest.param(
+            "stationary",
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="controller.py _stationary line ~520: with costate='stationary' "
+                "(the default since 0dd3582) h = lq.stationary_costate(R, ...) right after "
+                "the inner arm passes q2 = 0 on four_link_stretch gives a 2000 N m "
+                "(saturated) command at t = 1.584 s, q = (-0.045, 0.093, 0.66, -1.45); "
+                "costate='passes' peaks at 15.2 N m on the same path",
+            ),
+        ),
+    ],
+)
+def test_lq_torque_stays_moderate_through_the_stretched_inner_arm(costate, scenario_map):
+    scenario = scenario_map["four_link_stretch"]
+    controller = _lq(scenario.arm, "planar", scenario.weights, scenario.extra, costate=costate)
+    result = simulate(scenario.arm, controller, scenario.reference, scenario.q0, duration=1.7)
+    peak = float(np.abs(result.command).max())
+    assert peak < 100.0, f"peak |u_a| = {peak:.1f} N m (passes: 15.2 N m)"
+
+
 def test_the_singular_four_link_path_reaches_the_stretched_inner_arm(scenario_map):
     scenario = scenario_map["four_link_stretch"]
     controller = _lq(scenario.arm, "planar", scenario.weights, scenario.extra)
