@@ -1,0 +1,369 @@
+"""A second, independent plant: the arm's URDF simulated by MuJoCo.
+
+:class:`MujocoPlant` is a drop-in for :class:`cartesian_lq.simulation.Plant` (it
+subclasses it, so :func:`cartesian_lq.simulation.simulate` accepts it as
+``plant=MujocoPlant(arm)``), but its dynamics come from MuJoCo, a physics engine that
+shares no code with Pinocchio. It integrates the same equations (1)-(2),
+
+(M + J_a) q̈ = B_a u_a − n(q, q̇) − (V + C_a) q̇ − g(q) + τ_d,
+
+from MuJoCo's own reading of the URDF: ``qfrc_applied = B_a clip(u_a) + τ_d``, the
+command held over the control period (zero-order hold) and ``mj_step`` with MuJoCo's
+RK4 integrator at the timestep dt / substeps.
+
+How the URDF is made into the model of the :class:`Arm` (:func:`mujoco_urdf`):
+
+* The full URDF text the Arm was built from (:attr:`Arm.urdf_xml`, continuous joints
+  already made revolute) is rewritten with lxml. MuJoCo does not resolve
+  ``package://`` URIs: every mesh file name is resolved against
+  :attr:`Arm.package_dirs` (and the URDF's folder) to an absolute path.
+* Geometry plays no part in the dynamics here: contacts are off and no inertia is
+  computed from geometry (``inertiafromgeom="false"``), so the URDF's ``<inertial>``
+  are the only mass data, used as written (``balanceinertia="false"``). Visuals are
+  dropped (``discardvisual``); a collision mesh MuJoCo cannot read (COLLADA ``.dae``,
+  anything but STL/OBJ/MSH, or a missing file) is dropped too; the rest is kept for
+  viewing.
+* Every movable joint the Arm locked (off the chain, mimic, above the base) becomes a
+  fixed joint whose origin carries its locked value; floating and planar joints off
+  the chain become fixed at their neutral placement, as in :func:`load_chain`. MuJoCo's
+  degrees of freedom are then exactly the Arm's joints, matched by name.
+* Joint limits are off (the chain's ``<limit>`` removed, ``jnt_limited = 0``);
+  contacts, equality constraints, friction loss and every other constraint are
+  disabled (``mjDSBL_CONSTRAINT``); there are no springs. The viscous friction
+  V + C_a (``<dynamics damping>`` as the Arm read it plus the actuators' damping) is
+  MuJoCo's joint ``damping``; MuJoCo's Coulomb ``frictionloss`` is zero, as the
+  Pinocchio plant has none. The rotor inertia J_a is MuJoCo's joint ``armature`` (zero
+  for ideal actuators). Gravity is Pinocchio's (``arm.model.gravity``).
+
+The MuJoCo model is checked against the Arm's Pinocchio model when built (mass matrix
+and gravity torque at the nominal configuration): an Arm whose model was changed in
+memory (:meth:`Arm.with_inertia_scaled`) no longer matches its URDF text and is refused.
+
+A diverging motion gives non-finite states, as with :class:`Plant` (MuJoCo's automatic
+reset to ``qpos0`` is disabled); MuJoCo then prints its warning and appends it to
+``MUJOCO_LOG.TXT`` in the working directory.
+
+MuJoCo is an optional dependency: ``pip install -e ".[mujoco]"``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from lxml import etree
+
+from ._checks import positive_float
+from .actuators import Actuators
+from .arm import Arm
+from .errors import ShapeError, URDFError
+from .loading import resolve_package_uri
+from .simulation import Plant
+
+__all__ = ["MODEL_CHECK_RTOL", "MUJOCO_MESH_SUFFIXES", "MujocoPlant", "mujoco_urdf"]
+
+MUJOCO_MESH_SUFFIXES = (".stl", ".obj", ".msh")
+"""Mesh files MuJoCo reads; other collision meshes (COLLADA ``.dae``...) are dropped."""
+
+MODEL_CHECK_RTOL = 1e-6
+"""Relative tolerance of the build-time check of MuJoCo's M(q) and g(q) against the Arm's."""
+
+_MOVABLE = ("revolute", "continuous", "prismatic")
+_MULTI_DOF = ("floating", "planar")
+
+
+def _import_mujoco():
+    try:
+        import mujoco
+    except ImportError as error:  # pragma: no cover - exercised without the extra only
+        raise ImportError(
+            "MujocoPlant needs MuJoCo, an optional extra: pip install -e '.[mujoco]'"
+        ) from error
+    return mujoco
+
+
+# ------------------------------------------------------------------ the URDF
+def _vector(text: str | None, default: tuple[float, float, float]) -> np.ndarray:
+    return np.array([float(s) for s in text.split()]) if text else np.array(default)
+
+
+def _origin(joint: etree._Element) -> pin.SE3:
+    origin = joint.find("origin")
+    xyz = _vector(None if origin is None else origin.get("xyz"), (0.0, 0.0, 0.0))
+    rpy = _vector(None if origin is None else origin.get("rpy"), (0.0, 0.0, 0.0))
+    return pin.SE3(pin.rpy.rpyToMatrix(rpy), xyz)
+
+
+def _set_origin(joint: etree._Element, placement: pin.SE3) -> None:
+    origin = joint.find("origin")
+    if origin is None:
+        origin = etree.SubElement(joint, "origin")
+    rpy = pin.rpy.matrixToRpy(placement.rotation)
+    origin.set("xyz", " ".join(repr(float(x)) for x in placement.translation))
+    origin.set("rpy", " ".join(repr(float(x)) for x in rpy))
+
+
+def _lock(joint: etree._Element, value: float) -> None:
+    """Make ``joint`` fixed, its origin moved by its motion at ``value`` [rad or m]."""
+    kind = joint.get("type")
+    placement = _origin(joint)
+    if kind in _MOVABLE:
+        axis_element = joint.find("axis")
+        axis = _vector(None if axis_element is None else axis_element.get("xyz"), (1.0, 0, 0))
+        axis = axis / np.linalg.norm(axis)
+        if kind == "prismatic":
+            motion = pin.SE3(np.eye(3), axis * value)
+        else:
+            motion = pin.SE3(pin.exp3(axis * value), np.zeros(3))
+        placement = placement * motion
+    joint.set("type", "fixed")
+    for tag in ("axis", "limit", "dynamics", "mimic", "calibration", "safety_controller"):
+        for child in joint.findall(tag):
+            joint.remove(child)
+    _set_origin(joint, placement)
+
+
+def _mesh_file(uri: str, arm: Arm) -> Path | None:
+    path = resolve_package_uri(uri, arm.package_dirs)
+    if path is None and not uri.startswith(("package://", "file://", "/")):
+        candidate = arm.urdf_path.parent / uri
+        path = candidate if candidate.exists() else None
+    if path is None or path.suffix.lower() not in MUJOCO_MESH_SUFFIXES:
+        return None
+    return path.resolve()
+
+
+def mujoco_urdf(arm: Arm) -> str:
+    """The Arm's URDF rewritten for MuJoCo (see the module docstring).
+
+    Mesh paths absolute, visuals and unreadable collision meshes dropped, every joint
+    the Arm locked made fixed at its locked value, ``<dynamics>`` and ``<limit>`` of
+    the chain's joints removed (damping and limits are set on the compiled model), and
+    a ``<mujoco><compiler .../></mujoco>`` element that keeps the URDF's inertials.
+
+    Raises:
+        URDFError: the URDF text does not parse, or a chain joint is missing from it.
+    """
+    try:
+        text = arm.urdf_xml
+        root = etree.fromstring(text.encode("utf-8") if isinstance(text, str) else text)
+    except etree.XMLSyntaxError as error:
+        raise URDFError(f"cannot parse the URDF of {arm.name!r}: {error}") from error
+    for old in root.findall("mujoco"):
+        root.remove(old)
+    for link in root.findall("link"):
+        for visual in link.findall("visual"):
+            link.remove(visual)
+        for collision in link.findall("collision"):
+            mesh = collision.find("geometry/mesh")
+            if mesh is None:
+                continue
+            path = _mesh_file(mesh.get("filename", ""), arm)
+            if path is None:
+                link.remove(collision)
+            else:
+                mesh.set("filename", str(path))
+    found = set()
+    for joint in root.findall("joint"):
+        name, kind = joint.get("name"), joint.get("type")
+        if name in arm.joint_names:
+            found.add(name)
+            for tag in ("limit", "dynamics", "mimic", "safety_controller"):
+                for child in joint.findall(tag):
+                    joint.remove(child)
+        elif kind in _MOVABLE or kind in _MULTI_DOF:
+            _lock(joint, float(arm.locked_joints.get(name, 0.0)) if kind in _MOVABLE else 0.0)
+    missing = [name for name in arm.joint_names if name not in found]
+    if missing:
+        raise URDFError(f"the URDF of {arm.name!r} has no joints named {missing}")
+    mujoco_element = etree.SubElement(root, "mujoco")
+    etree.SubElement(
+        mujoco_element,
+        "compiler",
+        strippath="false",
+        discardvisual="true",
+        balanceinertia="false",
+        inertiafromgeom="false",
+        fusestatic="false",
+        angle="radian",
+    )
+    return etree.tostring(root, encoding="unicode")
+
+
+# ----------------------------------------------------------------- the plant
+class MujocoPlant(Plant):
+    """The arm's URDF simulated by MuJoCo, a drop-in for :class:`Plant` (eq. 1-2).
+
+    Args:
+        arm: the arm simulated; its URDF is loaded into MuJoCo.
+        actuators: actuator model; default the arm's (ideal torque sources).
+        disturbance: constant joint torque τ_d added to the dynamics, shape (nv,) [N m].
+        timestep: MuJoCo's step [s]. Default None: :meth:`integrate` takes
+            ``substeps`` MuJoCo steps of dt / substeps, the steps of :class:`Plant`.
+            If given, it ignores ``substeps`` and takes round(dt / timestep) steps
+            (at least one) of equal length covering dt exactly.
+
+    Attributes:
+        model: the compiled ``mujoco.MjModel``.
+        data: its ``mujoco.MjData`` (the plant's scratch state; not thread-safe).
+        qpos_index, dof_index: MuJoCo's qpos and dof address of each of
+            :attr:`Arm.joint_names`, shape (nv,).
+
+    Raises:
+        ImportError: MuJoCo is not installed.
+        ShapeError: ``actuators`` or ``disturbance`` do not have the arm's nv entries.
+        ParameterError: ``timestep`` is not a positive number.
+        URDFError: MuJoCo cannot compile the URDF, its degrees of freedom are not the
+            Arm's joints, or its M(q) or g(q) differ from the Arm's by more than
+            :data:`MODEL_CHECK_RTOL` (relative).
+    """
+
+    def __init__(
+        self,
+        arm: Arm,
+        actuators: Actuators | None = None,
+        disturbance: np.ndarray | None = None,
+        timestep: float | None = None,
+    ) -> None:
+        if actuators is not None and actuators.size != arm.nv:
+            raise ShapeError(f"actuators describe {actuators.size} joints, the arm has {arm.nv}")
+        super().__init__(arm, actuators, disturbance)
+        mujoco = _import_mujoco()
+        self._mujoco = mujoco
+        self.model = _compile(mujoco, arm)
+        self.data = mujoco.MjData(self.model)
+        self.qpos_index = np.array([self.model.joint(n).qposadr[0] for n in arm.joint_names])
+        self.dof_index = np.array([self.model.joint(n).dofadr[0] for n in arm.joint_names])
+        model = self.model
+        model.dof_damping[self.dof_index] = arm.damping + self.actuators.damping
+        model.dof_armature[self.dof_index] = self.actuators.rotor_inertia
+        model.dof_frictionloss[:] = 0.0
+        model.jnt_stiffness[:] = 0.0
+        model.jnt_limited[:] = 0
+        model.opt.gravity[:] = arm.model.gravity.linear
+        model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+        model.opt.disableflags |= (
+            mujoco.mjtDisableBit.mjDSBL_CONTACT | mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
+        )
+        # MuJoCo would silently reset a diverging state to qpos0; simulate() must see NaN.
+        model.opt.disableflags |= getattr(mujoco.mjtDisableBit, "mjDSBL_AUTORESET", 0)
+        self.timestep = None if timestep is None else positive_float("timestep", timestep)
+        self._moving_bodies = np.flatnonzero(model.body_weldid != 0)
+        self._check(arm.q_nominal)
+
+    # ------------------------------------------------------------ state mapping
+    def _set_state(self, q: np.ndarray, v: np.ndarray) -> None:
+        data = self.data
+        data.qpos[self.qpos_index] = q
+        data.qvel[self.dof_index] = v
+
+    def _drive(self, command: np.ndarray) -> None:
+        self.data.qfrc_applied[:] = 0.0
+        self.data.qfrc_applied[self.dof_index] = self.actuators.gain * command + self.disturbance
+
+    # ---------------------------------------------------------- the dynamics
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """MuJoCo's M(q) + J_a in the Arm's joint order, shape (nv, nv) [kg m^2]."""
+        mujoco = self._mujoco
+        q = self.arm.check_configuration(q)
+        self._set_state(q, np.zeros(self.arm.nv))
+        mujoco.mj_forward(self.model, self.data)
+        full = np.zeros((self.model.nv, self.model.nv))
+        if hasattr(self.data, "qM"):  # MuJoCo 3: mj_fullM(m, dst, M)
+            mujoco.mj_fullM(self.model, full, self.data.qM)
+        else:  # MuJoCo 4: mj_fullM(m, d, dst)
+            mujoco.mj_fullM(self.model, self.data, full)
+        return full[np.ix_(self.dof_index, self.dof_index)]
+
+    def bias(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """MuJoCo's ``qfrc_bias`` = n(q, q̇) + g(q), shape (nv,) [N m] (no friction)."""
+        q = self.arm.check_configuration(q)
+        v = self.arm.check_velocity(v)
+        self._set_state(q, v)
+        self._mujoco.mj_forward(self.model, self.data)
+        return self.data.qfrc_bias[self.dof_index].copy()
+
+    def acceleration(self, q: np.ndarray, v: np.ndarray, command: np.ndarray) -> np.ndarray:
+        """q̈ [rad/s^2] for an actuator command u_a (not clipped here), from MuJoCo."""
+        self._set_state(self.arm.check_configuration(q), self.arm.check_velocity(v))
+        self._drive(np.asarray(command, dtype=float))
+        self._mujoco.mj_forward(self.model, self.data)
+        return self.data.qacc[self.dof_index].copy()
+
+    def integrate(
+        self, q: np.ndarray, v: np.ndarray, command: np.ndarray, dt: float, substeps: int
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Advance (q, q̇) by dt with MuJoCo RK4 steps, the command held (ZOH) and clipped.
+
+        Args:
+            q: configuration, shape (nq,) [rad].
+            v: joint velocity, shape (nv,) [rad/s].
+            command: actuator command u_a, shape (nv,), clipped to the actuator limits.
+            dt: control period [s].
+            substeps: MuJoCo steps per period (unless ``timestep`` was given).
+
+        Returns:
+            (q, q̇) after dt, shapes (nq,), (nv,); non-finite if the motion diverged.
+        """
+        mujoco = self._mujoco
+        command, _ = self.actuators.saturate(command)
+        model, data = self.model, self.data
+        steps = substeps if self.timestep is None else max(1, round(dt / self.timestep))
+        model.opt.timestep = dt / steps
+        self._set_state(q, v)
+        self._drive(command)
+        data.time = 0.0
+        for _ in range(steps):
+            mujoco.mj_step(model, data)
+        return data.qpos[self.qpos_index].copy(), data.qvel[self.dof_index].copy()
+
+    def energy(self, q: np.ndarray, v: np.ndarray) -> float:
+        """Kinetic plus potential energy [J] from MuJoCo (rotor inertia included).
+
+        The potential counts only the bodies that move, as Pinocchio does (bodies welded
+        to the world add a constant that MuJoCo would include).
+        """
+        mujoco = self._mujoco
+        self._set_state(self.arm.check_configuration(q), self.arm.check_velocity(v))
+        mujoco.mj_forward(self.model, self.data)
+        mujoco.mj_energyVel(self.model, self.data)  # 1/2 q̇ᵀ (M + J_a) q̇
+        bodies = self._moving_bodies
+        heights = self.data.xipos[bodies] @ self.model.opt.gravity
+        potential = -float(self.model.body_mass[bodies] @ heights)
+        return float(self.data.energy[1]) + potential
+
+    # ---------------------------------------------------------------- checks
+    def _check(self, q: np.ndarray) -> None:
+        """Refuse a MuJoCo model whose M(q) or g(q) is not the Arm's."""
+        arm = self.arm
+        expected_M = arm.mass_matrix(q) + np.diag(self.actuators.rotor_inertia)
+        found_M = self.mass_matrix(q)
+        expected_g = arm.gravity(q)
+        found_g = self.bias(q, np.zeros(arm.nv))
+        error_M = np.abs(found_M - expected_M).max() / np.abs(expected_M).max()
+        # Relative to |g| where |g| > 1 N m, absolute below (g = 0 for a horizontal arm).
+        error_g = np.abs(found_g - expected_g).max() / max(np.abs(expected_g).max(), 1.0)
+        if not (error_M <= MODEL_CHECK_RTOL and error_g <= MODEL_CHECK_RTOL):
+            raise URDFError(
+                f"MuJoCo's model of the URDF of {arm.name!r} differs from the Arm's Pinocchio "
+                f"model at q_nominal: relative difference of M(q) {error_M:.3g}, of g(q) "
+                f"{error_g:.3g}, expected <= {MODEL_CHECK_RTOL:g} (an Arm changed in memory, "
+                "e.g. by with_inertia_scaled, no longer matches its URDF)"
+            )
+
+
+def _compile(mujoco, arm: Arm):
+    """Compile the rewritten URDF; check that its dofs are exactly the Arm's joints."""
+    xml = mujoco_urdf(arm)
+    try:
+        model = mujoco.MjModel.from_xml_string(xml)
+    except Exception as error:  # MuJoCo raises ValueError with its compiler message
+        raise URDFError(f"MuJoCo cannot compile the URDF of {arm.name!r}: {error}") from error
+    names = [model.joint(i).name for i in range(model.njnt)]
+    if sorted(names) != sorted(arm.joint_names) or model.nv != arm.nv or model.nq != arm.nq:
+        raise URDFError(
+            f"MuJoCo's joints of {arm.name!r} are {names} (nq={model.nq}, nv={model.nv}); "
+            f"expected the Arm's {list(arm.joint_names)}"
+        )
+    return model
