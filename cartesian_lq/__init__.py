@@ -27,6 +27,16 @@ from .weights import Weights
 
 __version__ = "0.1.0"
 
+
+def __getattr__(name: str) -> object:
+    """Import :mod:`cartesian_lq.view` on first use, so the core runs without meshcat."""
+    if name == "view":
+        import importlib
+
+        return importlib.import_module(".view", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 __all__ = [
     "CATALOG",
     "Actuators",

@@ -266,6 +266,8 @@ def load_chain(
             joint.limit = yourdfpy.Limit(effort=effort, velocity=velocity, lower=lower, upper=upper)
     try:
         urdf_xml = urdf.write_xml_string()
+        if isinstance(urdf_xml, bytes):
+            urdf_xml = urdf_xml.decode("utf-8")
         full_model = pin.buildModelFromXML(urdf_xml)
     except Exception as error:
         raise URDFError(f"Pinocchio cannot build URDF {path}: {error}") from error

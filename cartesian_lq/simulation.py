@@ -145,7 +145,8 @@ class SimulationResult:
         t: shape (K,) [s].
         q, v: joint positions (K, nq) [rad] and velocities (K, nv) [rad/s] (true).
         command: u_a applied (after clipping), shape (K, nv) [N m].
-        saturated: whether each joint's command was clipped, shape (K, nv).
+        saturated: whether each joint's command was clipped, by the controller
+            (its diagnostics) or by the plant's limits, shape (K, nv).
         tip_position: tip origin in the base frame, shape (K, 3) [m].
         tip_rotation: tip rotation, shape (K, 3, 3).
         reference_position, reference_velocity: shape (K, 3) [m], [m/s].
@@ -352,6 +353,9 @@ def simulate(
         elapsed = time.perf_counter() - start
         applied, saturated = sim_plant.actuators.saturate(np.asarray(command, dtype=float))
         diagnostics = getattr(controller, "diagnostics", None)
+        flags = getattr(diagnostics, "saturated", None)
+        if flags is not None:  # the controller clipped its own command already
+            saturated = saturated | flags
         record.store(k, t, q, v, applied, saturated, sample, diagnostics, elapsed)
         q, v = sim_plant.integrate(q, v, applied, dt, substeps)
         if bar is not None:

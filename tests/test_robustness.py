@@ -217,8 +217,8 @@ def test_exact_riccati_falls_back_at_the_wrist_singularity_and_recovers(ur5):
             "stationary",
             marks=pytest.mark.xfail(
                 strict=True,
-                reason="controller.py _stationary line ~520: with costate='stationary' "
-                "(the default since 0dd3582) h = lq.stationary_costate(R, ...) right after "
+                reason="known limit of the costate='stationary' option (hence not the "
+                "default): h = lq.stationary_costate(R, ...) right after "
                 "the inner arm passes q2 = 0 on four_link_stretch gives a 2000 N m "
                 "(saturated) command at t = 1.584 s, q = (-0.045, 0.093, 0.66, -1.45); "
                 "costate='passes' peaks at 15.2 N m on the same path",

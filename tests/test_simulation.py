@@ -328,3 +328,24 @@ def test_bad_arguments_are_value_errors(four_link):
     """Callers that only know the built-ins can still catch them."""
     with pytest.raises(ValueError):
         simulate(four_link, ScriptedController(np.zeros(4)), PaperReference(), Q_PAPER, duration=-1)
+
+
+def test_saturation_flags_come_from_the_controller_that_clips_its_own_command(four_link):
+    """The LQ controller saturates before the plant sees the command: its flags count."""
+    from cartesian_lq import CartesianLQController, RelativePosition, Weights
+    from cartesian_lq.actuators import Actuators
+
+    tight = Actuators(np.zeros(4), np.zeros(4), np.ones(4), np.full(4, 0.5))
+    controller = CartesianLQController(
+        four_link,
+        coordinates="planar",
+        dt=1e-3,
+        weights=Weights.paper(),
+        extra=[RelativePosition("hand", "link2_end", "xy", reference=[0.1414, 0.0])],
+        actuators=tight,
+    )
+    result = simulate(four_link, controller, PaperReference(), Q_PAPER, duration=0.02)
+    assert result.saturated.any(), "0.5 N m limits must saturate on the paper reference"
+    at_limit = np.isclose(np.abs(result.command), 0.5)
+    np.testing.assert_array_equal(result.saturated, at_limit)
+    assert result.metrics()["saturated_fraction"] > 0.0
