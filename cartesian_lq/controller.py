@@ -31,18 +31,27 @@ Two reference models (``feedforward``):
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import functools
+import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
 import scipy.linalg
 
-from . import charts, lq
+from . import _kernels, charts, lq
 from ._checks import as_array, as_vector, choice, positive_float
 from .actuators import Actuators
 from .arm import Arm
-from .coordinates import CoordinateMap, ExtraCoordinate, TaskCoordinates
+from .coordinates import (
+    TASK_KINDS,
+    CoordinateMap,
+    ExtraCoordinate,
+    TaskCoordinates,
+    _BoundJointPositions,
+    _BoundRelativePosition,
+)
 from .errors import (
     NoStationarySolutionError,
     ParameterError,
@@ -57,6 +66,7 @@ from .weights import Weights
 RICCATI_MODES = ("warm", "exact", "preview")
 FEEDFORWARD_MODES = ("paper", "moving")
 COSTATE_MODES = ("passes", "stationary")
+IMPLEMENTATIONS = ("fast", "reference")
 
 _START_DISCOUNT = 1.0 - 1e-3
 """Discount γ of the one-off start solution when the first step is at a singularity."""
@@ -86,24 +96,36 @@ class StepDiagnostics:
     fallback: str | None
     error: np.ndarray
     correction: np.ndarray
-    _Phi: np.ndarray = field(repr=False)
-    _Gamma: np.ndarray = field(repr=False)
-    _Qbar: np.ndarray = field(repr=False)
-    _P: np.ndarray = field(repr=False)
-    _R: np.ndarray = field(repr=False)
+    _model: Callable[[], tuple[np.ndarray, ...]] | tuple[np.ndarray, ...] = field(repr=False)
+
+    def linear_model(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(Φ, Γ, Qbar, P, R) of this step, built on access (the fast path never forms Φ, Γ).
+
+        Shapes (nx, nx), (nx, nv), (nx, nx), (nv, nv), (nx, nx).
+        """
+        if not isinstance(self._model, tuple):
+            self._model = self._model()  # type: ignore[assignment]
+        return self._model  # type: ignore[return-value]
+
+    # The matrices one by one (for tests and debugging).
+    _Phi = property(lambda self: self.linear_model()[0])
+    _Gamma = property(lambda self: self.linear_model()[1])
+    _Qbar = property(lambda self: self.linear_model()[2])
+    _P = property(lambda self: self.linear_model()[3])
+    _R = property(lambda self: self.linear_model()[4])
 
     @property
     def riccati_residual(self) -> float:
         """‖R − pass(R)‖_F / ‖R‖_F of the R used in this step (computed on access)."""
-        return lq.riccati_residual(
-            self._R, self._Phi, self._Gamma, self._Qbar, self._P, validate=False
-        )
+        Phi, Gamma, Qbar, P, R = self.linear_model()
+        return lq.riccati_residual(R, Phi, Gamma, Qbar, P, validate=False)
 
     @property
     def spectral_radius(self) -> float:
         """Spectral radius of Φ − ΓK of this step's linear model (computed on access)."""
-        K = lq.lq_gain(self._R, self._Phi, self._Gamma, self._P, validate=False)
-        return lq.closed_loop_spectral_radius(self._Phi, self._Gamma, K, validate=False)
+        Phi, Gamma, _Qbar, P, R = self.linear_model()
+        K = lq.lq_gain(R, Phi, Gamma, P, validate=False)
+        return lq.closed_loop_spectral_radius(Phi, Gamma, K, validate=False)
 
 
 class CartesianLQController:
@@ -126,13 +148,28 @@ class CartesianLQController:
         horizon: preview horizon N in samples (``riccati="preview"`` only), >= 1.
         actuators: actuator model (eq. 2); default ideal torque sources with the
             URDF's effort limits.
-        costate: for ``"warm"``: ``"stationary"`` (default) solves (14)'s stationary
-            equation directly (one linear solve per sample), or ``"passes"`` iterates
-            (14) like R, as the paper does. Measured on the paper's experiment at 1 ms,
-            the passes leave h up to 50 % (2 passes, paper model) or 40 % (moving
-            model) away from its stationary value while r2 changes.
+        costate: for ``"warm"``: ``"passes"`` (default) iterates (14) like R, as the
+            paper does, or ``"stationary"`` solves (14)'s stationary equation directly
+            (one linear solve per sample). Measured at 1 ms on the paper's experiment,
+            the passes leave h up to 50 % (2 passes, paper model) or 40 % (moving model)
+            from its stationary value while r2 changes, yet they are the better default:
+            with the moving model the stationary h asks for J q̇ = r2 exactly, which near
+            a singular J_A demands huge speeds (2000 N m, saturated, just past the
+            four-link arm's stretched inner arm, against 15 N m with passes; twice the
+            peak torque on the paper's experiment for 0.14 instead of 0.15 mm error).
         discretization: ``"euler"`` (eq. 7) or ``"zoh"`` (exact zero-order hold).
         chart_policy: when to switch between Z-Y-Z and roll-pitch-yaw.
+        implementation: ``"fast"`` (default) runs the per-step linear algebra of the
+            ``"warm"`` and ``"preview"`` modes in one compiled kernel
+            (:mod:`cartesian_lq._kernels`, numba); ``"reference"`` is the plain numpy
+            implementation of :mod:`cartesian_lq.lq` and :mod:`cartesian_lq.state_space`
+            that the tests compare the fast one against, step by step. ``"exact"``, the
+            first step of ``"warm"`` (the stationary start) and every step the kernel
+            reports as unusual (non-finite input, exact chart singularity, S not
+            positive definite) run the reference code in both. The fast path calls no
+            BLAS, so it is single-threaded whatever the BLAS thread pool; for the
+            reference and ``"exact"`` in a servo loop, pin BLAS to one thread with
+            :func:`servo_threads`.
 
     Raises:
         ParameterError: bad dt, iterations, horizon or option name.
@@ -155,9 +192,10 @@ class CartesianLQController:
         feedforward: str = "moving",
         horizon: int | None = None,
         actuators: Actuators | None = None,
-        costate: str = "stationary",
+        costate: str = "passes",
         discretization: str = "euler",
         chart_policy: charts.ChartPolicy | None = None,
+        implementation: str = "fast",
     ) -> None:
         self.arm = arm
         self.dt = positive_float("dt", dt)
@@ -165,6 +203,7 @@ class CartesianLQController:
         self.feedforward = choice("feedforward", feedforward, FEEDFORWARD_MODES)
         self.costate = choice("costate", costate, COSTATE_MODES)
         self.discretization = choice("discretization", discretization, DISCRETIZATION_METHODS)
+        self.implementation = choice("implementation", implementation, IMPLEMENTATIONS)
         if isinstance(iterations, bool) or not isinstance(iterations, (int, np.integer)):
             raise ParameterError(f"iterations must be an integer >= 1, got {iterations!r}")
         if iterations < 1:
@@ -215,6 +254,9 @@ class CartesianLQController:
         self._data = arm.create_data()
         self._frame_id = arm.frame_id(coordinates.frame)
         self._angle_rows = np.flatnonzero(self.coordinates.angle_mask)
+        self._fast: _FastPath | None = None
+        if self.implementation == "fast" and self.riccati != "exact":
+            self._fast = _FastPath.build(self)
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -338,6 +380,13 @@ class CartesianLQController:
             ShapeError, NonFiniteError: q, v, r1 or r2 malformed.
             PreviewWindowError: a preview controller got no window or a short one.
         """
+        fast = self._fast
+        if fast is not None and (self._R is not None or fast.window):
+            q_plain, v_plain = fast.plain(q, self.arm.nq), fast.plain(v, self.arm.nv)
+            if q_plain is not None and v_plain is not None:
+                parsed = fast.parse(self, r1, r2)
+                if parsed is not None:
+                    return self._command(q_plain, v_plain, *parsed)
         q = as_vector("q", q, self.arm.nq)
         v = as_vector("v", v, self.arm.nv)
         positions, rotations, velocities = self._reference_arrays(r1, r2)
@@ -352,6 +401,13 @@ class CartesianLQController:
         (x, y for ``"planar"``); for ``"pose"`` its rotation and angular velocity are
         used (a sample without orientation raises ShapeError).
         """
+        fast = self._fast
+        if fast is not None and (self._R is not None or fast.window):
+            q_plain, v_plain = fast.plain(q, self.arm.nq), fast.plain(v, self.arm.nv)
+            if q_plain is not None and v_plain is not None:
+                parsed = fast.parse_reference(self, reference)
+                if parsed is not None:
+                    return self._command(q_plain, v_plain, *parsed)
         if isinstance(reference, ReferenceSample):
             sample = reference
             positions = sample.position[None]
@@ -410,6 +466,23 @@ class CartesianLQController:
         rotations: np.ndarray | None,
         velocities: np.ndarray,
     ) -> np.ndarray:
+        """The command for validated arrays: the fast kernel where it applies."""
+        fast = self._fast
+        if fast is not None and (self._R is not None or self.riccati == "preview"):
+            command = fast.command(self, q, v, positions, rotations, velocities)
+            if command is not None:
+                return command
+        return self._command_reference(q, v, positions, rotations, velocities)
+
+    def _command_reference(
+        self,
+        q: np.ndarray,
+        v: np.ndarray,
+        positions: np.ndarray,
+        rotations: np.ndarray | None,
+        velocities: np.ndarray,
+    ) -> np.ndarray:
+        """The plain numpy implementation of one step (the reference of the fast path)."""
         model, data, arm, dt = self.arm.model, self._data, self.arm, self.dt
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
@@ -472,13 +545,23 @@ class CartesianLQController:
             fallback=fallback,
             error=error,
             correction=u,
-            _Phi=Phi,
-            _Gamma=Gamma,
-            _Qbar=Qbar,
-            _P=P,
-            _R=R,
+            _model=(Phi, Gamma, Qbar, P, R),
         )
         return command
+
+    def _fast_matrices(
+        self, J: np.ndarray, M: np.ndarray, R: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(Φ, Γ, Qbar, P, R) of a fast step, from its J_A and mass matrix (diagnostics)."""
+        M = np.triu(M) + np.triu(M, 1).T + np.diag(self.actuators.rotor_inertia)
+        Minv_Ba = scipy.linalg.cho_solve(scipy.linalg.cho_factor(M), np.diag(self._gain))
+        Phi, Gamma = discretize(J, Minv_Ba, self.dt, self.discretization, validate=False)
+        m, p = self._m, self._p
+        J_task = J[:p]
+        Qbar = np.zeros((self._nx, self._nx))
+        Qbar[np.arange(m), np.arange(m)] = self._x1_weight
+        Qbar[m:, m:] = J_task.T @ (self._Q22[:, None] * J_task) + np.diag(self._W)
+        return Phi, Gamma, Qbar, self._P, R
 
     def _stationary(
         self,
@@ -545,6 +628,350 @@ class CartesianLQController:
         except (NoStationarySolutionError, np.linalg.LinAlgError):
             raise error from None
         return R, h
+
+
+def servo_threads(threads: int = 1):
+    """Context manager that limits the BLAS thread pool (threadpoolctl), e.g. ``1``.
+
+    The fast path calls no BLAS; the reference implementation and ``"exact"`` do, and
+    on a loaded machine a multi-threaded BLAS call on a small matrix can stall for
+    milliseconds. Use ``with servo_threads(): ...`` around a servo loop or simulation.
+    """
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=threads, user_api="blas")
+
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_NO_ROTATION = np.zeros((1, 3, 3))
+_REDO = _kernels.NON_FINITE | _kernels.CHART_SINGULAR | _kernels.NOT_POSITIVE_DEFINITE
+
+
+class _FastPath:
+    """Configuration, buffers and per-step glue of the compiled kernel (one controller).
+
+    Everything that can be decided once is decided here: the kernel's integer and
+    float configuration, the frames whose placements the extra coordinates need, and
+    the buffers a single reference sample is copied into.
+    """
+
+    def __init__(self) -> None:
+        self.cfg_i = np.zeros(0, dtype=np.int64)
+        self.cfg_f = np.zeros(0)
+        self.extra_frames: list[int] = []
+        self.H_extra = np.zeros((0, 4, 4))
+        self.J_extra = np.zeros((0, 6, 1))
+
+    @classmethod
+    def build(cls, controller: CartesianLQController) -> _FastPath | None:
+        """The fast path of ``controller``, or None if its coordinates cannot be compiled."""
+        arm, cmap = controller.arm, controller.coordinates
+        m, p, nv = controller._m, controller._p, arm.nv
+        self = cls()
+        K = _kernels
+        cfg_i = np.zeros(K.I_EXTRA + 4 * (m - p), dtype=np.int64)
+        cfg_i[K.I_M], cfg_i[K.I_P], cfg_i[K.I_NV] = m, p, nv
+        kind = controller.task.kind
+        cfg_i[K.I_KIND] = {"pose": K.KIND_POSE, "position": K.KIND_POSITION}.get(
+            kind, K.KIND_PLANAR
+        )
+        for i, component in enumerate(TASK_KINDS[kind][:3]):
+            cfg_i[K.I_COMPONENTS + i] = component
+        cfg_i[K.I_ZOH] = controller.discretization == "zoh"
+        cfg_i[K.I_MOVING] = controller.feedforward == "moving"
+        cfg_i[K.I_STATIONARY] = controller.costate == "stationary"
+        cfg_i[K.I_ITERATIONS] = controller.iterations
+        cfg_i[K.I_PREVIEW] = controller.riccati == "preview"
+        tip = controller._frame_id
+
+        def slot(frame_id: int) -> int:
+            if frame_id == tip:
+                return -1
+            if frame_id not in self.extra_frames:
+                self.extra_frames.append(frame_id)
+            return self.extra_frames.index(frame_id)
+
+        row = K.I_EXTRA
+        for bound in cmap._bound:
+            if type(bound) is _BoundJointPositions:
+                for index in bound.indices:
+                    cfg_i[row : row + 4] = (K.EXTRA_JOINT, index, 0, 0)
+                    row += 4
+            elif type(bound) is _BoundRelativePosition:
+                a, b = slot(bound.frame_id), slot(bound.origin_id)
+                for axis in bound.rows:
+                    cfg_i[row : row + 4] = (K.EXTRA_RELATIVE, a, b, axis)
+                    row += 4
+            else:  # a user-defined extra coordinate: only the reference can evaluate it
+                return None
+        self.cfg_i = cfg_i
+        layout = K.float_layout(m, p, nv)
+        cfg_f = np.zeros(layout["base_translation"][1])
+        actuators = controller.actuators
+        values = {
+            "dt": controller.dt,
+            "x1_weight": controller._x1_weight,
+            "Q22": controller._Q22,
+            "W": controller._W,
+            "P": np.diag(controller._P),
+            "gain": actuators.gain,
+            "friction": controller._friction,
+            "limit": actuators.command_limit,
+            "rotor": actuators.rotor_inertia,
+            "extra_reference": cmap.extra_reference,
+            "rotation_world_to_base": arm._rotation_world_to_base.ravel(),
+            "base_translation": arm.base_in_world.translation,
+        }
+        for name, (start, stop) in layout.items():
+            cfg_f[start:stop] = values[name]
+        self.cfg_f = cfg_f
+        self.H_extra = np.zeros((len(self.extra_frames), 4, 4))
+        self.J_extra = np.zeros((len(self.extra_frames), 6, nv))
+        self.pose = controller.task.has_orientation
+        self.p = p
+        self.p_lin = 3 if self.pose else p
+        self.window = controller.riccati == "preview"
+        self.samples = (controller.horizon or 0) + 1
+        self.position = np.zeros((1, self.p_lin))
+        self.rotation = np.zeros((1, 3, 3))
+        self.velocity = np.zeros((1, p))
+        self.base_is_world = arm._base_is_world
+        self.rotation_world_to_base = arm._rotation_world_to_base
+        self.plain_policy = type(controller.chart_policy) is charts.ChartPolicy
+        self.sizes = (m, nv, m + nv)
+        return self
+
+    # ---------------------------------------------------------------- inputs
+    @staticmethod
+    def plain(x: object, size: int) -> np.ndarray | None:
+        """``x`` itself if it is a contiguous float64 vector of shape (size,), else None."""
+        if (
+            type(x) is np.ndarray
+            and x.dtype == np.float64
+            and x.shape == (size,)
+            and x.flags.c_contiguous
+        ):
+            return x
+        return None
+
+    def parse(self, controller: CartesianLQController, r1: object, r2: object):
+        """(positions, rotations, velocities) for the common input types, else None.
+
+        Values are not checked here: the kernel reports non-finite input, and the
+        reference parsing then raises its error.
+        """
+        if type(r2) is not np.ndarray or r2.dtype != np.float64:
+            return None
+        if self.window:
+            count = self.samples
+            if r2.ndim != 2 or r2.shape[0] < count or r2.shape[1] != self.p:
+                return None
+            if type(r1) is not np.ndarray or r1.dtype != np.float64 or r1.shape[0] < count:
+                return None
+            if self.pose:
+                if r1.shape[1:] != (4, 4):
+                    return None
+                return (
+                    np.ascontiguousarray(r1[:count, :3, 3]),
+                    np.ascontiguousarray(r1[:count, :3, :3]),
+                    np.ascontiguousarray(r2[:count]),
+                )
+            if r1.shape[1:] != (self.p,):
+                return None
+            return np.ascontiguousarray(r1[:count]), None, np.ascontiguousarray(r2[:count])
+        if r2.shape != (self.p,):
+            return None
+        if self.pose:
+            if type(r1) is pin.SE3:
+                self.position[0] = r1.translation
+                self.rotation[0] = r1.rotation
+            elif type(r1) is np.ndarray and r1.shape == (4, 4) and r1.dtype == np.float64:
+                self.position[0] = r1[:3, 3]
+                self.rotation[0] = r1[:3, :3]
+            else:
+                return None
+            self.velocity[0] = r2
+            return self.position, self.rotation, self.velocity
+        if type(r1) is not np.ndarray or r1.shape != (self.p,) or r1.dtype != np.float64:
+            return None
+        self.position[0] = r1
+        self.velocity[0] = r2
+        return self.position, None, self.velocity
+
+    def parse_reference(
+        self, controller: CartesianLQController, reference: ReferenceSample | ReferenceWindow
+    ):
+        """(positions, rotations, velocities) from a reference sample or window, or None."""
+        p = self.p
+        if isinstance(reference, ReferenceSample):
+            if self.window:
+                return None
+            if self.pose:
+                if reference.rotation is None or reference.angular_velocity is None:
+                    return None
+                self.position[0] = reference.position
+                self.rotation[0] = reference.rotation
+                self.velocity[0, :3] = reference.velocity
+                self.velocity[0, 3:] = reference.angular_velocity
+                return self.position, self.rotation, self.velocity
+            self.position[0] = reference.position[:p]
+            self.velocity[0] = reference.velocity[:p]
+            return self.position, None, self.velocity
+        if not self.window:
+            return None
+        count = self.samples
+        positions = reference.positions
+        if positions.shape[0] < count:
+            return None
+        if self.pose:
+            if reference.rotations is None or reference.angular_velocities is None:
+                return None
+            velocities = np.hstack(
+                (reference.velocities[:count], reference.angular_velocities[:count])
+            )
+            return (
+                np.ascontiguousarray(positions[:count]),
+                np.ascontiguousarray(reference.rotations[:count]),
+                velocities,
+            )
+        return (
+            np.ascontiguousarray(positions[:count, :p]),
+            None,
+            np.ascontiguousarray(reference.velocities[:count, :p]),
+        )
+
+    # ----------------------------------------------------------------- chart
+    def select_chart(self, controller: CartesianLQController, H: np.ndarray) -> bool:
+        """:meth:`CartesianLQController._select_chart` from the world placement H."""
+        if not self.plain_policy:
+            return controller._select_chart(self.base_rotation(H))
+        if self.base_is_world:
+            r20, r22 = H[2, 0], H[2, 2]
+        else:
+            row = self.rotation_world_to_base[2] @ H[:3, :3]
+            r20, r22 = row[0], row[2]
+        policy, current = controller.chart_policy, controller._chart
+
+        def measure(chart: str) -> float:  # charts.singularity_measure
+            entry = min(1.0, max(-1.0, float(r22 if chart == "zyz" else r20)))
+            return math.sqrt(1.0 - entry * entry)
+
+        preferred = measure(policy.preferred)
+        new = current
+        if current == policy.preferred:
+            if preferred < policy.switch_below:
+                new = policy.fallback
+        elif preferred > policy.return_above or measure(current) < policy.switch_below:
+            new = policy.preferred
+        if new == current:
+            return False
+        if controller._R is not None:
+            controller._carry_warm_start(self.base_rotation(H), current, new)
+        controller._chart = new
+        return True
+
+    def base_rotation(self, H: np.ndarray) -> np.ndarray:
+        """The tracked frame's rotation in the base frame, (3, 3)."""
+        if self.base_is_world:
+            return np.array(H[:3, :3])
+        return self.rotation_world_to_base @ H[:3, :3]
+
+    # ------------------------------------------------------------------ step
+    def command(
+        self,
+        controller: CartesianLQController,
+        q: np.ndarray,
+        v: np.ndarray,
+        positions: np.ndarray,
+        rotations: np.ndarray | None,
+        velocities: np.ndarray,
+    ) -> np.ndarray | None:
+        """One step through the kernel; None if the reference must redo it."""
+        model, data, frame = controller.arm.model, controller._data, controller._frame_id
+        pin.computeJointJacobians(model, data, q)
+        H = pin.updateFramePlacement(model, data, frame).homogeneous
+        J_frame = pin.getFrameJacobian(model, data, frame, _LWA)
+        for slot, extra_frame in enumerate(self.extra_frames):
+            self.H_extra[slot] = pin.updateFramePlacement(model, data, extra_frame).homogeneous
+            self.J_extra[slot] = pin.getFrameJacobian(model, data, extra_frame, _LWA)
+        switched = self.pose and self.select_chart(controller, H)
+        M = pin.crba(model, data, q)
+        nle = pin.nonLinearEffects(model, data, q, v)
+        m, nv, nx = self.sizes
+        R_new = np.empty((nx, nx))
+        h_new = np.empty(nx)
+        J_A = np.empty((m, nv))
+        out = np.empty(3 * nv + m)
+        R0, h0 = controller._R, controller._h
+        if R0 is None:  # preview: no warm start
+            R0, h0 = R_new, h_new
+        elif not R0.flags.c_contiguous:
+            R0 = np.ascontiguousarray(R0)
+        if not (positions.flags.c_contiguous and velocities.flags.c_contiguous):
+            positions = np.ascontiguousarray(positions)
+            velocities = np.ascontiguousarray(velocities)
+        if rotations is None:
+            rotations = _NO_ROTATION
+        elif not rotations.flags.c_contiguous:
+            rotations = np.ascontiguousarray(rotations)
+        status = _kernels.servo_step(
+            H,
+            J_frame,
+            self.H_extra,
+            self.J_extra,
+            q,
+            v,
+            M,
+            nle,
+            positions,
+            rotations,
+            velocities,
+            0 if controller._chart == "zyz" else 1,
+            R0,
+            h0,
+            R_new,
+            h_new,
+            J_A,
+            out,
+            self.cfg_i,
+            self.cfg_f,
+        )
+        if status & _REDO:
+            if status & _kernels.NON_FINITE:
+                _raise_non_finite(controller, q, v, positions, rotations, velocities)
+            command = controller._command_reference(q, v, positions, rotations, velocities)
+            if switched:
+                controller._diagnostics.chart_switched = True  # type: ignore[union-attr]
+            return command
+        fallback = None
+        if status & _kernels.COSTATE_SINGULAR:
+            fallback = "singular: costate from passes"
+        if self.window:
+            passes = controller.horizon
+        else:
+            passes = controller.iterations
+            controller._R, controller._h = R_new, h_new
+        controller._diagnostics = StepDiagnostics(
+            passes=passes,  # type: ignore[arg-type]
+            saturated=out[2 * nv + m :] != 0.0,
+            chart=controller._chart,
+            chart_switched=switched,
+            fallback=fallback,
+            error=out[2 * nv : 2 * nv + m],
+            correction=out[nv : 2 * nv],
+            _model=functools.partial(controller._fast_matrices, J_A, M, R_new),
+        )
+        return out[:nv]
+
+
+def _raise_non_finite(controller, q, v, positions, rotations, velocities) -> None:
+    """Raise the reference's NonFiniteError for inputs the kernel found non-finite."""
+    as_vector("q", q, controller.arm.nq)
+    as_vector("v", v, controller.arm.nv)
+    as_array("r1 (position)", positions, positions.shape)
+    if controller.task.has_orientation:
+        as_array("r1 (rotation)", rotations, rotations.shape)
+    as_array("r2", velocities, velocities.shape)
 
 
 def _poses(r1: object, window: bool) -> tuple[np.ndarray, np.ndarray]:
