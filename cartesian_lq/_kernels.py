@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 NON_FINITE = 1
@@ -175,6 +174,70 @@ def _inverse_rate_map(angles, chart, E):
 
 
 # ------------------------------------------------------------------- dense helpers
+# Plain loops over C-contiguous arrays. Inner loops run over whole rows taken as 1-D
+# views (C[i], B[k]) from column 0, so that numba can drop its negative-index checks and
+# LLVM vectorises them (offsets in the inner index cost a factor 5). The sums run four
+# terms at a time in a fixed order: IEEE arithmetic, no reassociation by the compiler.
+
+
+@njit(cache=True)
+def _gemm(C, c_row, A, a_row, a_col, B, b_row, n, K, r, alpha):
+    """C[c_row+i, j] += alpha Σ_k A[a_row+i, a_col+k] B[b_row+k, j], i < n, k < K, j < r."""
+    for i in range(n):
+        c = C[c_row + i]
+        a = A[a_row + i]
+        k = 0
+        while k + 4 <= K:
+            a0 = alpha * a[a_col + k]
+            a1 = alpha * a[a_col + k + 1]
+            a2 = alpha * a[a_col + k + 2]
+            a3 = alpha * a[a_col + k + 3]
+            b0 = B[b_row + k]
+            b1 = B[b_row + k + 1]
+            b2 = B[b_row + k + 2]
+            b3 = B[b_row + k + 3]
+            for j in range(r):
+                c[j] += a0 * b0[j] + a1 * b1[j] + a2 * b2[j] + a3 * b3[j]
+            k += 4
+        while k < K:
+            a0 = alpha * a[a_col + k]
+            b0 = B[b_row + k]
+            for j in range(r):
+                c[j] += a0 * b0[j]
+            k += 1
+
+
+@njit(cache=True)
+def _gemm_t(C, A, a_row, a_col, B, b_row, n, K, r, alpha, upper):
+    """C[i, j] += alpha Σ_k A[a_row+k, a_col+i] B[b_row+k, j] (j >= i only if upper)."""
+    k = 0
+    while k + 4 <= K:
+        x0 = A[a_row + k]
+        x1 = A[a_row + k + 1]
+        x2 = A[a_row + k + 2]
+        x3 = A[a_row + k + 3]
+        b0 = B[b_row + k]
+        b1 = B[b_row + k + 1]
+        b2 = B[b_row + k + 2]
+        b3 = B[b_row + k + 3]
+        for i in range(n):
+            a0 = alpha * x0[a_col + i]
+            a1 = alpha * x1[a_col + i]
+            a2 = alpha * x2[a_col + i]
+            a3 = alpha * x3[a_col + i]
+            c = C[i]
+            for j in range(i if upper else 0, r):
+                c[j] += a0 * b0[j] + a1 * b1[j] + a2 * b2[j] + a3 * b3[j]
+        k += 4
+    while k < K:
+        x0 = A[a_row + k]
+        b0 = B[b_row + k]
+        for i in range(n):
+            a0 = alpha * x0[a_col + i]
+            c = C[i]
+            for j in range(i if upper else 0, r):
+                c[j] += a0 * b0[j]
+        k += 1
 
 
 @njit(cache=True)
@@ -206,31 +269,30 @@ def _forward(C, B, X):
     for i in range(n):
         for j in range(r):
             X[i, j] = B[i, j]
-        for k in range(i):
-            c = C[i, k]
-            for j in range(r):
-                X[i, j] -= c * X[k, j]
+        _gemm(X, i, C, i, 0, X, 0, 1, i, r, -1.0)
         d = 1.0 / C[i, i]
         for j in range(r):
             X[i, j] *= d
-    return X
 
 
 @njit(cache=True)
 def _backward(C, B, X):
     """X = C⁻ᵀ B for lower triangular C (n, n) and B (n, r)."""
     n, r = B.shape
-    for i in range(n - 1, -1, -1):
+    for step in range(n):
+        i = n - 1 - step
+        x = X[i]
+        b = B[i]
         for j in range(r):
-            X[i, j] = B[i, j]
+            x[j] = b[j]
         for k in range(i + 1, n):
             c = C[k, i]
+            xk = X[k]
             for j in range(r):
-                X[i, j] -= c * X[k, j]
+                x[j] -= c * xk[j]
         d = 1.0 / C[i, i]
         for j in range(r):
-            X[i, j] *= d
-    return X
+            x[j] *= d
 
 
 @njit(cache=True)
@@ -289,51 +351,84 @@ def _lu_solve(A, b, x):
     return True
 
 
+@njit(cache=True)
+def _matvec(A, x, y, has_x):
+    """Set y = A x (y = 0 if not has_x)."""
+    n, r = A.shape
+    for i in range(n):
+        t = 0.0
+        if has_x:
+            for k in range(r):
+                t += A[i, k] * x[k]
+        y[i] = t
+
+
+# ------------------------------------------------------------------------ workspace
+
+
+def workspace_size(m: int, p: int, nv: int, samples: int) -> int:
+    """Number of floats of the work array :func:`servo_step` needs."""
+    nx = m + nv
+    return (
+        2 * nx * nx  # R ping-pong buffer, dense costate matrix
+        + 2 * nx * nv  # AV, K
+        + 2 * nv * nx  # L, X
+        + 5 * nv * nv  # S, C, Y, Ma, Pp
+        + nv * nv  # Qv
+        + 3 * m * nv  # Jd, G1, T
+        + 6 * nv  # Jlin, Jang
+        + samples * (p + 2 * nx)  # r2, s, c
+        + 8 * nx  # h buffer, w, b, z, Phiz, ...
+        + 8 * nv  # g, y, rhs, h2, ...
+        + 2 * m  # x1, h1
+        + 32  # position, rotation, angles, E, reference angles
+    )
+
+
+@njit(cache=True)
+def _take(ws, offset, rows, cols):
+    """A (rows, cols) C-contiguous view of ws at offset, and the next offset."""
+    size = rows * cols
+    return ws[offset : offset + size].reshape((rows, cols)), offset + size
+
+
 # ----------------------------------------------------------------------- Riccati
 
 
 @njit(cache=True)
-def _factor(R, Jd, G1, zoh, Pp, AV, L, S, C, X):
-    """S' = P' + Γ'ᵀRΓ', its Cholesky factor C, AV = R[:, m:] + R[:, :m] Jd and X = C⁻¹Γ'ᵀRΦ.
+def _factor(R, Jd, G1, zoh, Pp, work):
+    """Fill S' = P' + Γ'ᵀRΓ', its Cholesky factor C, AV and X = C⁻¹Γ'ᵀRΦ; False if not PD.
 
-    Γ'ᵀRΦ = L = [R21 + G1ᵀR11, AV[m:] + G1ᵀ AV[:m]] (Φ = [[I, Jd], [0, I]]).
+    AV = (RΦ)[:, m:] = R[:, :m] Jd + R[:, m:] and L = Γ'ᵀRΦ = [R21 + G1ᵀR11, AV[m:] +
+    G1ᵀAV[:m]] (Φ = [[I, Jd], [0, I]], Γ' = [[G1], [I]]).
     """
+    AV, L, S, C, X, Y, T = work[0], work[1], work[2], work[3], work[4], work[5], work[6]
     m, nv = Jd.shape
     nx = m + nv
-    # AV = (R Φ)[:, m:] = R[:, :m] Jd + R[:, m:]
     for i in range(nx):
         for j in range(nv):
             AV[i, j] = R[i, m + j]
-        for k in range(m):
-            r = R[i, k]
-            if r != 0.0:
-                for j in range(nv):
-                    AV[i, j] += r * Jd[k, j]
+    _gemm(AV, 0, R, 0, 0, Jd, 0, nx, m, nv, 1.0)
     for i in range(nv):
         for j in range(m):
             L[i, j] = R[m + i, j]
         for j in range(nv):
             L[i, m + j] = AV[m + i, j]
-        for j in range(nv):
             S[i, j] = Pp[i, j] + R[m + i, m + j]
     if zoh:
-        # L += G1ᵀ [R11, AV[:m]];  S += G1ᵀ R12 + R21 G1 + G1ᵀ R11 G1
-        for k in range(m):
-            for i in range(nv):
-                g = G1[k, i]
-                for j in range(m):
-                    L[i, j] += g * R[k, j]
-                for j in range(nv):
-                    L[i, m + j] += g * AV[k, j]
-        # RG = R[:, m:] + R[:, :m] G1 (top m rows): T[k, j] = R[k, m+j] + sum_l R[k, l] G1[l, j]
+        _gemm_t(L, G1, 0, 0, R, 0, nv, m, m, 1.0, False)
+        Y[:, :] = 0.0
+        _gemm_t(Y, G1, 0, 0, AV, 0, nv, m, nv, 1.0, False)
+        for i in range(nv):
+            for j in range(nv):
+                L[i, m + j] += Y[i, j]
+        # S += G1ᵀ (R12 + R11 G1) + R21 G1
         for k in range(m):
             for j in range(nv):
-                t = R[k, m + j]
-                for ll in range(m):
-                    t += R[k, ll] * G1[ll, j]
-                # S[i, j] += G1[k, i] * T[k, j]  and  (R21 G1)[i, j] = sum_k R[m+i, k] G1[k, j]
-                for i in range(nv):
-                    S[i, j] += G1[k, i] * t + R[m + i, k] * G1[k, j]
+                T[k, j] = R[k, m + j]
+        _gemm(T, 0, R, 0, 0, G1, 0, m, m, nv, 1.0)
+        _gemm_t(S, G1, 0, 0, T, 0, nv, m, nv, 1.0, False)
+        _gemm(S, 0, R, m, 0, G1, 0, nv, m, nv, 1.0)
     if not _cholesky(S, C):
         return False
     _forward(C, L, X)
@@ -341,115 +436,95 @@ def _factor(R, Jd, G1, zoh, Pp, AV, L, S, C, X):
 
 
 @njit(cache=True)
-def _riccati_pass(R, h, Jd, G1, zoh, Pp, Qd, Qv, s, c, has_c, R_new, h_new, work):
-    """One pass of eqs. (12)-(14) from (R, h) into (R_new, h_new); False if S' is not PD."""
-    AV, L, S, C, X, w, g, y = work
+def _costate_rhs(R, Jd, G1, zoh, h, c, has_c, s, X_or_K, solve_C, work, w, g, y, out):
+    """Set out = Φᵀw − Kᵀ Γ'ᵀ w + s with w = h + R c (the right side of eq. 14).
+
+    Kᵀv is Xᵀ C⁻¹ v (solve_C, X = C⁻¹ Γ'ᵀRΦ) or Kᵀ v (K given).
+    """
     m, nv = Jd.shape
     nx = m + nv
-    if not _factor(R, Jd, G1, zoh, Pp, AV, L, S, C, X):
-        return False
-    # costate (14): w = h' + R' c;  h = Φᵀw − Kᵀ Γ'ᵀ w + s with Kᵀ v = Xᵀ C⁻¹ v
+    _matvec(R, c, w, has_c)
     for i in range(nx):
-        w[i] = h[i]
-    if has_c:
-        for i in range(nx):
-            t = 0.0
-            for k in range(nx):
-                t += R[i, k] * c[k]
-            w[i] += t
+        w[i] += h[i]
     for i in range(nv):
-        t = w[m + i]
-        if zoh:
-            for k in range(m):
-                t += G1[k, i] * w[k]
-        g[i] = t
-    _forward_vector(C, g, y)
-    for i in range(m):
-        h_new[i] = w[i] + s[i]
-    for j in range(nv):
-        t = w[m + j] + s[m + j]
+        g[i] = w[m + i]
+    if zoh:
         for k in range(m):
-            t += Jd[k, j] * w[k]
-        h_new[m + j] = t
-    for k in range(nv):
-        yk = y[k]
-        for i in range(nx):
-            h_new[i] -= X[k, i] * yk
-    # R (13) = Qbar + ΦᵀRΦ − XᵀX; ΦᵀRΦ = [[R11, AV[:m]], [AV[:m]ᵀ, Jdᵀ AV[:m] + AV[m:]]]
-    for i in range(nx):
-        for j in range(i, nx):
-            R_new[i, j] = 0.0
-    for k in range(nv):
-        for i in range(nx):
-            xi = X[k, i]
-            if xi != 0.0:
-                for j in range(i, nx):
-                    R_new[i, j] -= xi * X[k, j]
+            a = w[k]
+            for i in range(nv):
+                g[i] += G1[k, i] * a
+    if solve_C:
+        _forward_vector(work[3], g, y)
+    else:
+        for i in range(nv):
+            y[i] = g[i]
     for i in range(m):
-        for j in range(i, m):
+        out[i] = w[i] + s[i]
+    for j in range(nv):
+        out[m + j] = w[m + j] + s[m + j]
+    for k in range(m):
+        a = w[k]
+        for j in range(nv):
+            out[m + j] += Jd[k, j] * a
+    for k in range(nv):
+        a = y[k]
+        for i in range(nx):
+            out[i] -= X_or_K[k, i] * a
+
+
+@njit(cache=True)
+def _riccati_pass(R, h, Jd, Pp, Qd, Qv, G1, zoh, s, c, has_c, R_new, h_new, work, vectors):
+    """One pass of eqs. (12)-(14) from (R, h) into (R_new, h_new); False if S' is not PD.
+
+    R (13) = Qbar + ΦᵀRΦ − XᵀX, symmetrised, with ΦᵀRΦ = [[R11, AV[:m]], [AV[:m]ᵀ,
+    Jdᵀ AV[:m] + AV[m:]]]; h (14) = (Φ − Γ'K)ᵀ(h' + R'c) + s.
+    """
+    m, nv = Jd.shape
+    nx = m + nv
+    AV, X, Y = work[0], work[4], work[5]
+    if not _factor(R, Jd, G1, zoh, Pp, work):
+        return False
+    w, g, y = vectors[0], vectors[1], vectors[2]
+    _costate_rhs(R, Jd, G1, zoh, h, c, has_c, s, X, True, work, w, g, y, h_new)
+    # −XᵀX in full: each entry and its mirror are the same products summed in the same
+    # order, so the result is exactly symmetric (full rows vectorise better than halves).
+    R_new[:, :] = 0.0
+    _gemm_t(R_new, X, 0, 0, X, 0, nx, nv, nx, -1.0, False)
+    for i in range(m):
+        for j in range(m):
             R_new[i, j] += R[i, j]
         R_new[i, i] += Qd[i]
         for j in range(nv):
             R_new[i, m + j] += AV[i, j]
-    # Y22 = Jdᵀ AV[:m] + AV[m:], symmetrised with Qv into the upper triangle
+            R_new[m + j, i] += AV[i, j]
     for i in range(nv):
         for j in range(nv):
-            S[i, j] = AV[m + i, j]
-    for k in range(m):
-        for i in range(nv):
-            a = Jd[k, i]
-            if a != 0.0:
-                for j in range(nv):
-                    S[i, j] += a * AV[k, j]
+            Y[i, j] = AV[m + i, j]
+    _gemm_t(Y, Jd, 0, 0, AV, 0, nv, m, nv, 1.0, False)
     for i in range(nv):
-        for j in range(i, nv):
-            R_new[m + i, m + j] += 0.5 * (S[i, j] + S[j, i]) + Qv[i, j]
-    for i in range(nx):
-        for j in range(i + 1, nx):
-            R_new[j, i] = R_new[i, j]
+        for j in range(nv):
+            R_new[m + i, m + j] += 0.5 * (Y[i, j] + Y[j, i]) + 0.5 * (Qv[i, j] + Qv[j, i])
     return True
 
 
 @njit(cache=True)
-def _stationary_costate(R, Jd, G1, zoh, Pp, s, c, has_c, h, work, K, A):
-    """Solve (I − A_clᵀ) h = A_clᵀ R c + s (eq. 14 at its fixed point); False if singular."""
-    AV, L, S, C, X, w, g, _y = work
+def _stationary_costate(R, Jd, G1, zoh, s, c, has_c, h, work, vectors, K, A):
+    """Solve (I − A_clᵀ) h = A_clᵀ R c + s (eq. 14 at its fixed point); False if singular.
+
+    ``work`` must hold the factorisation of R (:func:`_factor`).
+    """
     m, nv = Jd.shape
     nx = m + nv
-    if not _factor(R, Jd, G1, zoh, Pp, AV, L, S, C, X):
-        return False
+    C, X = work[3], work[4]
+    w, g, y, b, rhs, h2 = vectors[0], vectors[1], vectors[2], vectors[3], vectors[4], vectors[5]
     _backward(C, X, K)  # K = S'⁻¹ Γ'ᵀ R Φ
-    # b = A_clᵀ (R c) + s = Φᵀw − Kᵀ Γ'ᵀ w + s with w = R c
-    b = np.empty(nx)
+    zero = vectors[6]
     for i in range(nx):
-        w[i] = 0.0
-    if has_c:
-        for i in range(nx):
-            t = 0.0
-            for k in range(nx):
-                t += R[i, k] * c[k]
-            w[i] = t
-    for i in range(nv):
-        t = w[m + i]
-        if zoh:
-            for k in range(m):
-                t += G1[k, i] * w[k]
-        g[i] = t
-    for i in range(m):
-        b[i] = w[i] + s[i]
-    for j in range(nv):
-        t = w[m + j] + s[m + j]
-        for k in range(m):
-            t += Jd[k, j] * w[k]
-        b[m + j] = t
-    for k in range(nv):
-        for i in range(nx):
-            b[i] -= K[k, i] * g[k]
+        zero[i] = 0.0
+    _costate_rhs(R, Jd, G1, zoh, zero, c, has_c, s, K, False, work, w, g, y, b)
     if not zoh and m == nv:
         # I − A_clᵀ = [[0, K1ᵀ], [−Jdᵀ, K2ᵀ]]: K1ᵀ h2 = b1, then Jdᵀ h1 = K2ᵀ h2 − b2
-        A1 = np.empty((nv, nv))
-        rhs = np.empty(nv)
-        h2 = np.empty(nv)
+        A1 = work[5]
         for i in range(nv):
             for j in range(nv):
                 A1[i, j] = K[j, i]
@@ -463,11 +538,8 @@ def _stationary_costate(R, Jd, G1, zoh, Pp, s, c, has_c, h, work, K, A):
             rhs[i] = t
             for j in range(m):
                 A1[i, j] = Jd[j, i]
-        h1 = np.empty(m)
-        if not _lu_solve(A1, rhs, h1):
+        if not _lu_solve(A1, rhs, h):  # h1 into h[:m]
             return False
-        for i in range(m):
-            h[i] = h1[i]
         for i in range(nv):
             h[m + i] = h2[i]
         return True
@@ -478,7 +550,7 @@ def _stationary_costate(R, Jd, G1, zoh, Pp, s, c, has_c, h, work, K, A):
     for j in range(m):  # (I − Φ)ᵀ = [[0, 0], [−Jdᵀ, 0]]
         for i in range(nv):
             A[m + i, j] = -Jd[j, i]
-    for r in range(nv):  # (Γ'K)ᵀ[i, r-th velocity row] = K[r, i]
+    for r in range(nv):
         for i in range(nx):
             A[i, m + r] += K[r, i]
     if zoh:
@@ -524,6 +596,7 @@ def servo_step(
     out,
     cfg_i,
     cfg_f,
+    ws,
 ):
     """One control step after Pinocchio; returns the status bits (0: all as asked).
 
@@ -548,6 +621,7 @@ def servo_step(
         out: [u_a saturated (nv), u (nv), error (m), saturated flags (nv)].
         cfg_i: integer configuration (the ``I_*`` offsets).
         cfg_f: float configuration (see :func:`float_layout`).
+        ws: work array of :func:`workspace_size` floats.
     """
     m, p, nv = cfg_i[I_M], cfg_i[I_P], cfg_i[I_NV]
     kind = cfg_i[I_KIND]
@@ -564,6 +638,7 @@ def servo_step(
         and (kind != KIND_POSE or _all_finite(ref_rotation))
     ):
         return NON_FINITE
+    samples = ref_velocity.shape[0]
     # ---- configuration
     o = 0
     dt = cfg_f[o]
@@ -590,13 +665,46 @@ def servo_step(
     o += 9
     tb = cfg_f[o : o + 3]
 
+    # ---- work arrays
+    o = 0
+    R_b, o = _take(ws, o, nx, nx)
+    A, o = _take(ws, o, nx, nx)
+    AV, o = _take(ws, o, nx, nv)
+    K, o = _take(ws, o, nv, nx)
+    L, o = _take(ws, o, nv, nx)
+    X, o = _take(ws, o, nv, nx)
+    S, o = _take(ws, o, nv, nv)
+    C, o = _take(ws, o, nv, nv)
+    Y, o = _take(ws, o, nv, nv)
+    Ma, o = _take(ws, o, nv, nv)
+    Pp, o = _take(ws, o, nv, nv)
+    Qv, o = _take(ws, o, nv, nv)
+    Jd, o = _take(ws, o, m, nv)
+    G1, o = _take(ws, o, m, nv)
+    T, o = _take(ws, o, m, nv)
+    Jlin, o = _take(ws, o, 3, nv)
+    Jang, o = _take(ws, o, 3, nv)
+    r2, o = _take(ws, o, samples, p)
+    s_all, o = _take(ws, o, samples, nx)
+    c_all, o = _take(ws, o, samples, nx)
+    nxv, o = _take(ws, o, 8, nx)
+    nvv, o = _take(ws, o, 8, nv)
+    x1, o = _take(ws, o, 1, m)
+    small, o = _take(ws, o, 1, 32)
+    x1 = x1[0]
+    position = small[0, 0:3]
+    rotation = small[0, 3:12].reshape((3, 3))
+    angles = small[0, 12:15]
+    E = small[0, 15:24].reshape((3, 3))
+    reference_angles = small[0, 24:27]
+    h_b, z, Phiz = nxv[0], nxv[1], nxv[2]
+    vectors = (nxv[3], nvv[0], nvv[1], nxv[4], nvv[2], nvv[3], nxv[5])
+    work = (AV, L, S, C, X, Y, T)
+
     # ---- coordinates x1A and J_A (CoordinateMap.evaluate), error z
     J = J_out
-    x1 = np.empty(m)
-    position = np.empty(3)
-    rotation = np.empty((3, 3))
-    Jlin = np.zeros((3, nv))
-    Jang = np.zeros((3, nv))
+    Jlin[:, :] = 0.0
+    Jang[:, :] = 0.0
     for i in range(3):
         t = 0.0
         for k in range(3):
@@ -612,9 +720,6 @@ def servo_step(
             for j in range(nv):
                 Jlin[i, j] += r * J_frame[k, j]
                 Jang[i, j] += r * J_frame[3 + k, j]
-    angles = np.empty(3)
-    E = np.empty((3, 3))
-    reference_angles = np.empty(3)
     if kind == KIND_POSE:
         _angles(rotation, chart, angles)
         if not _inverse_rate_map(angles, chart, E):
@@ -624,10 +729,7 @@ def servo_step(
             x1[3 + i] = angles[i]
             for j in range(nv):
                 J[i, j] = Jlin[i, j]
-                t = 0.0
-                for k in range(3):
-                    t += E[i, k] * Jang[k, j]
-                J[3 + i, j] = t
+                J[3 + i, j] = E[i, 0] * Jang[0, j] + E[i, 1] * Jang[1, j] + E[i, 2] * Jang[2, j]
     else:
         for i in range(p):
             axis = cfg_i[I_COMPONENTS + i]
@@ -660,7 +762,6 @@ def servo_step(
                     ta += Rb[axis, k] * Ja[k, j]
                     tb_ += Rb[axis, k] * Jb[k, j]
                 J[row, j] = ta - tb_
-    z = np.empty(nx)
     if kind == KIND_POSE:
         _angles(ref_rotation[0], chart, reference_angles)
         for i in range(3):
@@ -675,8 +776,6 @@ def servo_step(
         z[m + j] = v[j]
 
     # ---- reference velocities in chart coordinates, s and c of every sample
-    samples = ref_velocity.shape[0]
-    r2 = np.empty((samples, p))
     for k in range(samples):
         for i in range(p):
             r2[k, i] = ref_velocity[k, i]
@@ -685,12 +784,13 @@ def servo_step(
             if not _inverse_rate_map(reference_angles, chart, E):
                 return CHART_SINGULAR
             for i in range(3):
-                t = 0.0
-                for j in range(3):
-                    t += E[i, j] * ref_velocity[k, 3 + j]
-                r2[k, 3 + i] = t
-    s_all = np.zeros((samples, nx))
-    c_all = np.zeros((samples, nx))
+                r2[k, 3 + i] = (
+                    E[i, 0] * ref_velocity[k, 3]
+                    + E[i, 1] * ref_velocity[k, 4]
+                    + E[i, 2] * ref_velocity[k, 5]
+                )
+    s_all[:, :] = 0.0
+    c_all[:, :] = 0.0
     for k in range(samples):
         for i in range(p):
             weighted = -r2[k, i] * Q22[i]
@@ -700,33 +800,25 @@ def servo_step(
                 c_all[k, i] = -dt * r2[k, i]
 
     # ---- model: Jd, G1, P' = M_a diag(P / b^2) M_a / dt^2, Qbar = diag(Qd) (+) Qv
-    Jd = np.empty((m, nv))
     for i in range(m):
         for j in range(nv):
             Jd[i, j] = J[i, j] * dt
-    G1 = np.empty((m, nv))
-    if zoh:
-        for i in range(m):
-            for j in range(nv):
-                G1[i, j] = 0.5 * Jd[i, j]
-    Ma = np.empty((nv, nv))
+            G1[i, j] = 0.5 * Jd[i, j]
     for i in range(nv):
         for j in range(i, nv):
             Ma[i, j] = M[i, j]
             Ma[j, i] = M[i, j]
         Ma[i, i] += rotor[i]
-    Pp = np.zeros((nv, nv))
     scale = 1.0 / (dt * dt)
-    for k in range(nv):
-        d = P[k] / (gain[k] * gain[k]) * scale
-        for i in range(nv):
-            a = Ma[i, k] * d
-            for j in range(nv):
-                Pp[i, j] += a * Ma[k, j]
+    for i in range(nv):  # T-free: Y = M_a diag(d)
+        for k in range(nv):
+            Y[i, k] = Ma[i, k] * (P[k] / (gain[k] * gain[k]) * scale)
+    Pp[:, :] = 0.0
+    _gemm(Pp, 0, Y, 0, 0, Ma, 0, nv, nv, nv, 1.0)
     for i in range(nv):  # exactly symmetric
         for j in range(i + 1, nv):
             Pp[j, i] = Pp[i, j]
-    Qv = np.zeros((nv, nv))
+    Qv[:, :] = 0.0
     for k in range(p):
         for i in range(nv):
             a = J[k, i] * Q22[k]
@@ -737,54 +829,52 @@ def servo_step(
         Qv[i, i] += W[i]
 
     # ---- Riccati: warm passes from (R0, h0), or the preview sweep from 0
-    work = (
-        np.empty((nx, nv)),
-        np.empty((nv, nx)),
-        np.empty((nv, nv)),
-        np.empty((nv, nv)),
-        np.empty((nv, nx)),
-        np.empty(nx),
-        np.empty(nv),
-        np.empty(nv),
-    )
-    R_a = np.empty((nx, nx))
-    h_a = np.empty(nx)
     if preview:
-        for i in range(nx):
-            h_out[i] = 0.0
-            for j in range(nx):
-                R_out[i, j] = 0.0
         passes = samples - 1
-        first = samples - 1
+        R_out[:, :] = 0.0
+        h_out[:] = 0.0
     else:
-        for i in range(nx):
-            h_out[i] = h0[i]
-            for j in range(nx):
-                R_out[i, j] = R0[i, j]
         passes = cfg_i[I_ITERATIONS]
-        first = 0
+        R_out[:, :] = R0
+        h_out[:] = h0
+    # ping-pong between (R_out, h_out) and (R_b, h_b); an odd count ends in the buffer
+    R_cur, h_cur, R_nxt, h_nxt = R_out, h_out, R_b, h_b
     for n in range(passes):
-        k = first - n if preview else 0
+        k = samples - 1 - n if preview else 0
         if not _riccati_pass(
-            R_out, h_out, Jd, G1, zoh, Pp, x1_weight, Qv, s_all[k], c_all[k], moving, R_a, h_a, work
+            R_cur,
+            h_cur,
+            Jd,
+            Pp,
+            x1_weight,
+            Qv,
+            G1,
+            zoh,
+            s_all[k],
+            c_all[k],
+            moving,
+            R_nxt,
+            h_nxt,
+            work,
+            vectors,
         ):
             return NOT_POSITIVE_DEFINITE
-        R_out[:, :] = R_a
-        h_out[:] = h_a
+        R_cur, h_cur, R_nxt, h_nxt = R_nxt, h_nxt, R_cur, h_cur
+    if passes % 2 == 1:
+        R_out[:, :] = R_b
+        h_out[:] = h_b
+    if not _factor(R_out, Jd, G1, zoh, Pp, work):
+        return NOT_POSITIVE_DEFINITE
     if not preview and cfg_i[I_STATIONARY] != 0:
-        K = np.empty((nv, nx))
-        if not _stationary_costate(
-            R_out, Jd, G1, zoh, Pp, s_all[0], c_all[0], moving, h_a, work, K, R_a
+        if _stationary_costate(
+            R_out, Jd, G1, zoh, s_all[0], c_all[0], moving, h_b, work, vectors, K, A
         ):
-            status |= COSTATE_SINGULAR
+            h_out[:] = h_b
         else:
-            h_out[:] = h_a
+            status |= COSTATE_SINGULAR
 
     # ---- control (11): u' = −S'⁻¹ Γ'ᵀ (R (Φ z + c) + h), u = B⁻¹ u'
-    AV, L, S, C, X, w, g, y = work
-    if not _factor(R_out, Jd, G1, zoh, Pp, AV, L, S, C, X):
-        return NOT_POSITIVE_DEFINITE
-    Phiz = np.empty(nx)
+    w, g, y = vectors[0], vectors[1], vectors[2]
     for i in range(m):
         t = z[i] + c_all[0, i]
         for j in range(nv):
@@ -792,17 +882,15 @@ def servo_step(
         Phiz[i] = t
     for j in range(nv):
         Phiz[m + j] = z[m + j] + c_all[0, m + j]
+    _matvec(R_out, Phiz, w, True)
     for i in range(nx):
-        t = h_out[i]
-        for k in range(nx):
-            t += R_out[i, k] * Phiz[k]
-        w[i] = t
+        w[i] += h_out[i]
     for i in range(nv):
-        t = w[m + i]
-        if zoh:
-            for k in range(m):
-                t += G1[k, i] * w[k]
-        g[i] = t
+        g[i] = w[m + i]
+    if zoh:
+        for k in range(m):
+            for i in range(nv):
+                g[i] += G1[k, i] * w[k]
     _forward_vector(C, g, y)
     _backward_vector(C, y, g)  # g = S'⁻¹ Γ'ᵀ w
     # u = −B⁻¹ g, B⁻¹ = diag(1/b) M_a / dt; u_a = (n + g + (V + C_a) v) / b + u (eq. 5)

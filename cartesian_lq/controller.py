@@ -31,7 +31,6 @@ Two reference models (``feedforward``):
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -386,7 +385,9 @@ class CartesianLQController:
             if q_plain is not None and v_plain is not None:
                 parsed = fast.parse(self, r1, r2)
                 if parsed is not None:
-                    return self._command(q_plain, v_plain, *parsed)
+                    command = fast.command(self, q_plain, v_plain, *parsed)
+                    if command is not None:
+                        return command
         q = as_vector("q", q, self.arm.nq)
         v = as_vector("v", v, self.arm.nv)
         positions, rotations, velocities = self._reference_arrays(r1, r2)
@@ -407,7 +408,9 @@ class CartesianLQController:
             if q_plain is not None and v_plain is not None:
                 parsed = fast.parse_reference(self, reference)
                 if parsed is not None:
-                    return self._command(q_plain, v_plain, *parsed)
+                    command = fast.command(self, q_plain, v_plain, *parsed)
+                    if command is not None:
+                        return command
         if isinstance(reference, ReferenceSample):
             sample = reference
             positions = sample.position[None]
@@ -469,6 +472,10 @@ class CartesianLQController:
         """The command for validated arrays: the fast kernel where it applies."""
         fast = self._fast
         if fast is not None and (self._R is not None or self.riccati == "preview"):
+            positions = np.ascontiguousarray(positions)
+            velocities = np.ascontiguousarray(velocities)
+            if rotations is not None:
+                rotations = np.ascontiguousarray(rotations)
             command = fast.command(self, q, v, positions, rotations, velocities)
             if command is not None:
                 return command
@@ -738,7 +745,10 @@ class _FastPath:
         self.base_is_world = arm._base_is_world
         self.rotation_world_to_base = arm._rotation_world_to_base
         self.plain_policy = type(controller.chart_policy) is charts.ChartPolicy
+        policy = controller.chart_policy
+        self.policy = (policy.preferred, policy.switch_below, policy.return_above)
         self.sizes = (m, nv, m + nv)
+        self.ws = np.zeros(_kernels.workspace_size(m, p, nv, max(1, self.samples)))
         return self
 
     # ---------------------------------------------------------------- inputs
@@ -843,6 +853,8 @@ class _FastPath:
     # ----------------------------------------------------------------- chart
     def select_chart(self, controller: CartesianLQController, H: np.ndarray) -> bool:
         """:meth:`CartesianLQController._select_chart` from the world placement H."""
+        if not (math.isfinite(H[2, 0]) and math.isfinite(H[2, 2])):
+            return False  # a non-finite q: the kernel reports it, the reference raises
         if not self.plain_policy:
             return controller._select_chart(self.base_rotation(H))
         if self.base_is_world:
@@ -850,19 +862,19 @@ class _FastPath:
         else:
             row = self.rotation_world_to_base[2] @ H[:3, :3]
             r20, r22 = row[0], row[2]
-        policy, current = controller.chart_policy, controller._chart
-
-        def measure(chart: str) -> float:  # charts.singularity_measure
-            entry = min(1.0, max(-1.0, float(r22 if chart == "zyz" else r20)))
-            return math.sqrt(1.0 - entry * entry)
-
-        preferred = measure(policy.preferred)
+        # charts.singularity_measure of both charts, then ChartPolicy.select
+        zyz = min(1.0, max(-1.0, float(r22)))
+        rpy = min(1.0, max(-1.0, float(r20)))
+        zyz, rpy = math.sqrt(1.0 - zyz * zyz), math.sqrt(1.0 - rpy * rpy)
+        preferred, switch_below, return_above = self.policy
+        current = controller._chart
+        measure_preferred = zyz if preferred == "zyz" else rpy
         new = current
-        if current == policy.preferred:
-            if preferred < policy.switch_below:
-                new = policy.fallback
-        elif preferred > policy.return_above or measure(current) < policy.switch_below:
-            new = policy.preferred
+        if current == preferred:
+            if measure_preferred < switch_below:
+                new = controller.chart_policy.fallback
+        elif measure_preferred > return_above or (zyz if current == "zyz" else rpy) < switch_below:
+            new = preferred
         if new == current:
             return False
         if controller._R is not None:
@@ -907,13 +919,8 @@ class _FastPath:
             R0, h0 = R_new, h_new
         elif not R0.flags.c_contiguous:
             R0 = np.ascontiguousarray(R0)
-        if not (positions.flags.c_contiguous and velocities.flags.c_contiguous):
-            positions = np.ascontiguousarray(positions)
-            velocities = np.ascontiguousarray(velocities)
         if rotations is None:
             rotations = _NO_ROTATION
-        elif not rotations.flags.c_contiguous:
-            rotations = np.ascontiguousarray(rotations)
         status = _kernels.servo_step(
             H,
             J_frame,
@@ -935,6 +942,7 @@ class _FastPath:
             out,
             self.cfg_i,
             self.cfg_f,
+            self.ws,
         )
         if status & _REDO:
             if status & _kernels.NON_FINITE:
@@ -951,17 +959,58 @@ class _FastPath:
         else:
             passes = controller.iterations
             controller._R, controller._h = R_new, h_new
-        controller._diagnostics = StepDiagnostics(
-            passes=passes,  # type: ignore[arg-type]
-            saturated=out[2 * nv + m :] != 0.0,
-            chart=controller._chart,
-            chart_switched=switched,
-            fallback=fallback,
-            error=out[2 * nv : 2 * nv + m],
-            correction=out[nv : 2 * nv],
-            _model=functools.partial(controller._fast_matrices, J_A, M, R_new),
+        controller._diagnostics = _FastDiagnostics(
+            passes, controller._chart, switched, fallback, out, m, nv, (controller, J_A, M, R_new)
         )
         return out[:nv]
+
+
+class _FastDiagnostics(StepDiagnostics):
+    """:class:`StepDiagnostics` of a fast step: arrays sliced from the kernel's output on access."""
+
+    def __init__(
+        self,
+        passes: int,
+        chart: str,
+        switched: bool,
+        fallback: str | None,
+        out: np.ndarray,
+        m: int,
+        nv: int,
+        model: tuple,
+    ) -> None:
+        self.passes = passes
+        self.chart = chart
+        self.chart_switched = switched
+        self.fallback = fallback
+        self._out = out
+        self._sizes = (m, nv)
+        self._model = model  # (controller, J_A, M, R): built by linear_model()
+
+    @property
+    def saturated(self) -> np.ndarray:  # type: ignore[override]
+        """Per joint, whether the command was clipped, shape (nv,)."""
+        m, nv = self._sizes
+        return self._out[2 * nv + m :] != 0.0
+
+    @property
+    def error(self) -> np.ndarray:  # type: ignore[override]
+        """Δx1A, shape (m,) [m, rad]."""
+        m, nv = self._sizes
+        return self._out[2 * nv : 2 * nv + m]
+
+    @property
+    def correction(self) -> np.ndarray:  # type: ignore[override]
+        """U of eq. (5), shape (nv,) [N m]."""
+        nv = self._sizes[1]
+        return self._out[nv : 2 * nv]
+
+    def linear_model(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(Φ, Γ, Qbar, P, R) of this step (see :meth:`StepDiagnostics.linear_model`)."""
+        if len(self._model) == 4:
+            controller, J_A, M, R = self._model
+            self._model = controller._fast_matrices(J_A, M, R)
+        return self._model  # type: ignore[return-value]
 
 
 def _raise_non_finite(controller, q, v, positions, rotations, velocities) -> None:

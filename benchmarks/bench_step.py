@@ -1,0 +1,230 @@
+"""Per-step cost of the LQ controller: warm (1, 2, 3 passes), exact, preview (25, 50, 100).
+
+Each arm first tracks its default trajectory with :func:`cartesian_lq.run_track` (a short
+closed-loop run); the recorded states and reference samples are then replayed through
+each controller variant, so that warm passes see a slowly changing Φ, Γ as in a servo
+loop. Per variant: a warm-up, then the wall time of each :meth:`step_reference` call
+(the public per-step API, reference conversion included). Every ratio is measured in
+the same run: ``speedup_vs_exact`` divides the arm's ``exact`` median by the row's.
+
+Usage::
+
+    python benchmarks/bench_step.py --json step.json [--quick] [--arms panda chain30]
+
+BLAS is pinned to one thread (:func:`cartesian_lq.controller.servo_threads`); the fast
+path calls no BLAS anyway, ``exact`` and the reference implementation do.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from chain_urdf import write_chain
+
+import cartesian_lq as cl
+from cartesian_lq.controller import servo_threads
+from cartesian_lq.tracking import run_track
+
+CATALOG_ARMS = {
+    "four_link_planar": "planar",
+    "panda": "pose",
+    "ur5": "pose",
+    "macro_mini_spatial": "position",
+}
+CHAINS = (10, 20, 30, 50)
+DT = 1e-3
+
+
+def machine_info() -> dict[str, object]:
+    """CPU, cores, load, BLAS thread pools and library versions."""
+    import numba
+    import pinocchio
+    import scipy
+    from threadpoolctl import threadpool_info
+
+    cpu = platform.processor()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "load_average": os.getloadavg() if hasattr(os, "getloadavg") else None,
+        "blas": [
+            {"api": i.get("internal_api"), "threads": i.get("num_threads")}
+            for i in threadpool_info()
+        ],
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "pinocchio": pinocchio.__version__,
+        "numba": numba.__version__,
+    }
+
+
+def load(name: str, folder: str) -> tuple[cl.Arm, str]:
+    """An arm by catalog name or ``chain<n>``, and its task coordinates."""
+    if name.startswith("chain"):
+        return cl.load_arm(write_chain(int(name[5:]), folder)), "position"
+    return cl.load_arm(name), CATALOG_ARMS[name]
+
+
+def trajectory(arm: cl.Arm, coordinates: str, duration: float):
+    """A short closed-loop run: the controller settings, the states and the reference."""
+    run = run_track(arm, coordinates=coordinates, duration=duration, dt=DT)
+    if not run.summary["all_finite"]:
+        raise RuntimeError(f"{arm.name}: the trajectory run diverged")
+    return run
+
+
+def controller_for(run, **options) -> cl.CartesianLQController:
+    c = run.controller
+    return cl.CartesianLQController(
+        run.arm,
+        coordinates=c.task,
+        dt=c.dt,
+        weights=c.weights,
+        extra=c.coordinates.extra,
+        **options,
+    )
+
+
+def time_steps(controller, states, references, steps: int, warmup: int) -> np.ndarray:
+    """Wall time [s] of ``steps`` calls after ``warmup``, replaying the recorded states."""
+    q, v = states
+    K = q.shape[0]
+    controller.reset()
+    times = np.empty(steps)
+    clock = time.perf_counter
+    for k in range(warmup + steps):
+        i = k % (2 * K - 2)  # there and back: no jump in the state
+        i = i if i < K else 2 * K - 2 - i
+        start = clock()
+        controller.step_reference(q[i], v[i], references[i])
+        elapsed = clock() - start
+        if k >= warmup:
+            times[k - warmup] = elapsed
+    return times
+
+
+def bench_arm(name: str, folder: str, quick: bool) -> list[dict[str, object]]:
+    arm, coordinates = load(name, folder)
+    run = trajectory(arm, coordinates, 0.15 if quick else 0.5)
+    result = run.result
+    states = (np.ascontiguousarray(result.q), np.ascontiguousarray(result.v))
+    samples = [run.reference.sample(t) for t in result.t]
+    scale = 0.1 if quick else 1.0
+    rows: list[dict[str, object]] = []
+
+    def measure(mode: str, references, steps: int, **options) -> dict[str, object]:
+        controller = controller_for(run, riccati=mode, **options)
+        times = time_steps(controller, states, references, max(20, int(steps * scale)), 50)
+        row = {
+            "arm": name,
+            "nv": arm.nv,
+            "coordinates": coordinates,
+            "mode": mode,
+            "implementation": options.get("implementation", "fast"),
+            "passes": options.get("iterations") if mode == "warm" else None,
+            "horizon": options.get("horizon"),
+            "steps": times.size,
+            "median_us": float(np.median(times) * 1e6),
+            "p99_us": float(np.percentile(times, 99) * 1e6),
+        }
+        print(
+            f"{name:20s} {mode:8s} {row['implementation']:9s} passes={row['passes']!s:4s} "
+            f"horizon={row['horizon']!s:4s} median {row['median_us']:9.1f} us  "
+            f"p99 {row['p99_us']:9.1f} us",
+            flush=True,
+        )
+        return row
+
+    exact = measure("exact", samples, 300)
+    rows.append(exact)
+    for passes in (1, 2, 3):
+        rows.append(measure("warm", samples, 3000, iterations=passes))
+    rows.append(measure("warm", samples, 300, iterations=2, implementation="reference"))
+    for horizon in (25, 50, 100):
+        windows = [run.reference.window(t, DT, horizon) for t in result.t]
+        rows.append(measure("preview", windows, 1000 if horizon < 100 else 500, horizon=horizon))
+    for row in rows:
+        row["speedup_vs_exact"] = exact["median_us"] / row["median_us"]
+    return rows
+
+
+COMPILE_SCRIPT = """
+import time
+t0 = time.perf_counter()
+import numpy as np, cartesian_lq as cl
+t1 = time.perf_counter()
+arm = cl.load_arm("panda")
+from cartesian_lq.tracking import run_track
+run = run_track(arm, duration=0.003)
+t2 = time.perf_counter()
+print(t1 - t0, t2 - t1)
+"""
+
+
+def compile_times() -> dict[str, float]:
+    """Import and first-run times in fresh processes: cold numba cache, then warm."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        times = {}
+        for label in ("cold_cache", "warm_cache"):
+            output = subprocess.run(
+                [sys.executable, "-c", COMPILE_SCRIPT], env=env, capture_output=True, text=True
+            )
+            if output.returncode != 0:
+                raise RuntimeError(output.stderr)
+            import_s, first_s = map(float, output.stdout.split())
+            times[f"{label}_import_s"] = import_s
+            times[f"{label}_first_run_s"] = first_s
+    return times
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", type=Path, help="write the numbers to this file")
+    parser.add_argument("--quick", action="store_true", help="a tenth of the steps")
+    parser.add_argument(
+        "--arms",
+        nargs="*",
+        default=[*CATALOG_ARMS, *(f"chain{n}" for n in CHAINS)],
+        help="catalog names and chain<n>",
+    )
+    parser.add_argument("--no-compile", action="store_true", help="skip the compile timing")
+    args = parser.parse_args(argv)
+    report: dict[str, object] = {"command": " ".join(["python", *sys.argv])}
+    with servo_threads(1):
+        report["machine"] = machine_info()
+        rows = []
+        with tempfile.TemporaryDirectory() as folder:
+            for name in args.arms:
+                rows.extend(bench_arm(name, folder, args.quick))
+    report["rows"] = rows
+    if not args.no_compile:
+        report["compile"] = compile_times()
+        print("compile:", report["compile"])
+    if args.json:
+        args.json.write_text(json.dumps(report, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,229 @@
+"""The compiled fast path (implementation="fast") against the numpy reference, step by step.
+
+Each case replays the states of a short closed-loop run (``run_track``) through two
+controllers with the same settings, one per implementation, each keeping its own warm
+start, and requires at every step:
+
+* torques equal within 1e-9 relative to the largest torque of the step;
+* the same chart, chart switch, fallback and saturation flags;
+* the coordinate error equal within 1e-12 (1e-9 of 1 mm or 1 mrad, or of the error) and
+  the correction u within 1e-9 of the step's largest torque;
+* the Riccati residual of the step equal within 1e-6 relative (it is a small
+  difference of two nearly equal matrices, so rounding shows more in it).
+
+The kernels are compiled once per machine (numba ``cache=True``), later processes load
+them from the cache.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import cartesian_lq as cl
+from cartesian_lq import _kernels
+from cartesian_lq.actuators import Actuators
+from cartesian_lq.errors import NonFiniteError, ShapeError
+from cartesian_lq.tracking import run_track
+
+ARMS = cl.catalog_names()
+STEPS = 40
+TORQUE_RTOL = 1e-9
+RESIDUAL_RTOL = 1e-6
+
+
+@functools.cache
+def tracked(name: str, coordinates: str | None = None, duration: float = 0.05):
+    """A short default tracking run of a catalog arm (states and reference to replay)."""
+    run = run_track(name, coordinates=coordinates, duration=duration)
+    assert run.summary["all_finite"]
+    return run
+
+
+def controller(run, implementation: str, **options) -> cl.CartesianLQController:
+    c = run.controller
+    return cl.CartesianLQController(
+        run.arm,
+        coordinates=c.task,
+        dt=c.dt,
+        weights=c.weights,
+        extra=c.coordinates.extra,
+        implementation=implementation,
+        **options,
+    )
+
+
+def close(a: np.ndarray, b: np.ndarray, rtol: float, what: str, scale: float = 0.0) -> None:
+    """|a - b| <= rtol * max(|b|, scale) elementwise-max."""
+    scale = max(float(np.max(np.abs(b))) if b.size else 0.0, scale, 1e-300)
+    difference = float(np.max(np.abs(a - b))) if b.size else 0.0
+    assert difference <= rtol * scale, (
+        f"{what}: fast {a} vs reference {b}: max difference {difference:.3e} > "
+        f"{rtol:g} x {scale:.3e}"
+    )
+
+
+def compare_step(fast, reference, u_fast, u_reference, where: str) -> None:
+    close(u_fast, u_reference, TORQUE_RTOL, f"torque at {where}")
+    d, e = fast.diagnostics, reference.diagnostics
+    assert (d.chart, d.chart_switched, d.fallback, d.passes) == (
+        e.chart,
+        e.chart_switched,
+        e.fallback,
+        e.passes,
+    ), f"diagnostics at {where}: fast {d} vs reference {e}"
+    np.testing.assert_array_equal(d.saturated, e.saturated, err_msg=f"saturated at {where}")
+    # the error relative to 1 mm / 1 mrad, the correction relative to the step's torques
+    close(d.error, e.error, TORQUE_RTOL, f"error at {where}", scale=1e-3)
+    torque = float(np.max(np.abs(u_reference)))
+    close(d.correction, e.correction, TORQUE_RTOL, f"correction at {where}", scale=torque)
+
+
+def replay(run, steps: int = STEPS, states=None, residual_every: int = 10, **options) -> list:
+    """Step both implementations along the run's states; returns the reference diagnostics."""
+    fast = controller(run, "fast", **options)
+    reference = controller(run, "reference", **options)
+    assert (fast._fast is not None) == (options.get("riccati") != "exact")
+    result = run.result
+    q, v = (result.q, result.v) if states is None else states
+    horizon = options.get("horizon")
+    seen = []
+    for k in range(min(steps, q.shape[0])):
+        t = k * run.controller.dt
+        target = (
+            run.reference.sample(t)
+            if horizon is None
+            else run.reference.window(t, run.controller.dt, horizon)
+        )
+        u_fast = fast.step_reference(q[k], v[k], target)
+        u_reference = reference.step_reference(q[k], v[k], target)
+        where = f"{run.arm.name} step {k} {options}"
+        compare_step(fast, reference, u_fast, u_reference, where)
+        if k % residual_every == residual_every - 1:
+            a, b = fast.diagnostics.riccati_residual, reference.diagnostics.riccati_residual
+            assert abs(a - b) <= RESIDUAL_RTOL * b + 1e-14, f"residual at {where}: {a} vs {b}"
+        seen.append(reference.diagnostics)
+    return seen
+
+
+# ------------------------------------------------------------------------- cases
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_every_catalog_arm_default_warm_step(name):
+    replay(tracked(name))
+
+
+WARM_VARIANTS = [
+    dict(iterations=1),
+    dict(iterations=3),
+    dict(iterations=2, costate="passes"),
+    dict(iterations=1, costate="passes", feedforward="paper"),
+    dict(iterations=2, feedforward="paper"),
+    dict(iterations=2, discretization="zoh"),
+    dict(iterations=3, discretization="zoh", costate="passes", feedforward="paper"),
+]
+
+
+@pytest.mark.parametrize("options", WARM_VARIANTS, ids=lambda o: "-".join(map(str, o.values())))
+@pytest.mark.parametrize("name", ["four_link_planar", "panda", "macro_mini_spatial"])
+def test_warm_variants(name, options):
+    replay(tracked(name), riccati="warm", **options)
+
+
+@pytest.mark.parametrize("name", ["four_link_planar", "panda", "ur5"])
+@pytest.mark.parametrize(
+    "options",
+    [dict(horizon=5), dict(horizon=12, feedforward="paper"), dict(horizon=8, discretization="zoh")],
+    ids=str,
+)
+def test_preview(name, options):
+    replay(tracked(name), steps=15, residual_every=5, riccati="preview", **options)
+
+
+@pytest.mark.parametrize("name", ["four_link_planar", "panda"])
+def test_exact_is_the_reference_in_both(name):
+    replay(tracked(name), steps=10, riccati="exact")
+
+
+def test_chart_switches_on_a_pose_task():
+    """Panda states that tilt the tool from vertical (Z-Y-Z singular) to 60 deg and back."""
+    run = tracked("panda", duration=0.2)
+    q0 = np.asarray(run.result.q[0])
+    tilt = np.radians(60.0) * np.sin(np.linspace(0.0, np.pi, 120)) ** 2
+    q = np.repeat(q0[None], tilt.size, axis=0)
+    q[:, 5] += tilt  # joint 6 tilts the hand
+    v = np.gradient(q, 1e-3, axis=0)
+    seen = replay(run, steps=tilt.size, states=(q, v), iterations=2)
+    assert sum(d.chart_switched for d in seen) >= 2, "the path must switch charts both ways"
+
+
+def test_saturation_and_non_ideal_actuators():
+    """Rotor inertia, gains and low command limits: M + J_a, B_a and the clipping."""
+    run = tracked("ur5")
+    nv = run.arm.nv
+    actuators = Actuators(
+        rotor_inertia=np.linspace(0.05, 0.2, nv),
+        damping=np.full(nv, 0.3),
+        gain=np.linspace(2.0, 0.5, nv),
+        command_limit=np.full(nv, 3.0),
+    )
+    seen = replay(run, actuators=actuators, iterations=2)
+    assert any(np.any(d.saturated) for d in seen), "the low limits must clip some commands"
+
+
+def test_step_input_forms_agree():
+    """SE3, (4, 4) and (position, rotation) pair inputs, and lists, give the same torques."""
+    run = tracked("panda")
+    fast = controller(run, "fast")
+    reference = controller(run, "reference")
+    q, v = run.result.q, run.result.v
+    for k in range(5):
+        sample = run.reference.sample(k * 1e-3)
+        pose = pin.SE3(sample.rotation, sample.position)
+        r2 = np.concatenate((sample.velocity, sample.angular_velocity))
+        forms = [pose, pose.homogeneous, (sample.position, sample.rotation)]
+        r1 = forms[k % 3]
+        u_fast = fast.step(q[k].tolist(), v[k], r1, list(r2))
+        u_reference = reference.step(q[k], v[k], forms[(k + 1) % 3], r2)
+        compare_step(fast, reference, u_fast, u_reference, f"input form {k}")
+
+
+def test_bad_input_raises_the_reference_errors_on_the_fast_path():
+    run = tracked("panda")
+    fast = controller(run, "fast")
+    q, v = run.result.q[0], run.result.v[0]
+    sample = run.reference.sample(0.0)
+    fast.step_reference(q, v, sample)  # the first step (exact start) is the reference's
+    bad = q.copy()
+    bad[2] = np.nan
+    with pytest.raises(NonFiniteError, match="q"):
+        fast.step_reference(bad, v, sample)
+    r1 = pin.SE3(sample.rotation, sample.position).homogeneous
+    with pytest.raises(NonFiniteError, match="r2"):
+        fast.step(q, v, r1, np.array([0.0, np.inf, 0.0, 0.0, 0.0, 0.0]))
+    with pytest.raises(ShapeError):
+        fast.step(q, v, r1, np.zeros(5))
+    # the warm start survived the rejected steps
+    fast.step_reference(q, v, sample)
+    assert fast.diagnostics.fallback is None
+
+
+def test_status_bits_are_distinct_powers_of_two():
+    bits = [
+        _kernels.NON_FINITE,
+        _kernels.CHART_SINGULAR,
+        _kernels.NOT_POSITIVE_DEFINITE,
+        _kernels.COSTATE_SINGULAR,
+    ]
+    assert sorted(bits) == [1, 2, 4, 8]
+
+
+def test_reference_implementation_is_selectable_and_validated():
+    run = tracked("four_link_planar")
+    assert controller(run, "reference")._fast is None
+    with pytest.raises(cl.ParameterError, match="implementation"):
+        controller(run, "turbo")
