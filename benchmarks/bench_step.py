@@ -140,7 +140,10 @@ def bench_arm(name: str, folder: str, quick: bool) -> list[dict[str, object]]:
             "nv": arm.nv,
             "coordinates": coordinates,
             "mode": mode,
-            "implementation": options.get("implementation", "fast"),
+            # "exact" runs scipy's DARE in both implementations
+            "implementation": "reference"
+            if mode == "exact"
+            else options.get("implementation", "fast"),
             "passes": options.get("iterations") if mode == "warm" else None,
             "horizon": options.get("horizon"),
             "steps": times.size,
@@ -198,6 +201,24 @@ def compile_times() -> dict[str, float]:
     return times
 
 
+def markdown(report: dict) -> str:
+    """The rows as a markdown table, one line per arm and variant."""
+    lines = [
+        "| arm | nv | mode | passes / N | median [us] | p99 [us] | speedup vs exact |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for row in report["rows"]:
+        mode = row["mode"] if row["implementation"] == "fast" else f"{row['mode']} (reference)"
+        if row["mode"] == "exact":
+            mode = "exact (scipy DARE)"
+        size = row["passes"] if row["mode"] == "warm" else row["horizon"]
+        lines.append(
+            f"| {row['arm']} | {row['nv']} | {mode} | {size if size is not None else ''} | "
+            f"{row['median_us']:.1f} | {row['p99_us']:.1f} | {row['speedup_vs_exact']:.1f} |"
+        )
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", type=Path, help="write the numbers to this file")
@@ -209,7 +230,11 @@ def main(argv: list[str] | None = None) -> int:
         help="catalog names and chain<n>",
     )
     parser.add_argument("--no-compile", action="store_true", help="skip the compile timing")
+    parser.add_argument("--table", type=Path, help="print the table of a JSON file and exit")
     args = parser.parse_args(argv)
+    if args.table:
+        print(markdown(json.loads(args.table.read_text())))
+        return 0
     report: dict[str, object] = {"command": " ".join(["python", *sys.argv])}
     with servo_threads(1):
         report["machine"] = machine_info()
@@ -223,6 +248,7 @@ def main(argv: list[str] | None = None) -> int:
         print("compile:", report["compile"])
     if args.json:
         args.json.write_text(json.dumps(report, indent=1))
+    print(markdown(report))
     return 0
 
 
