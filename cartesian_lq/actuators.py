@@ -43,6 +43,7 @@ class Actuators:
             raise ParameterError(f"every actuator gain must be non-zero, got {self.gain}")
         for name in ("rotor_inertia", "damping", "gain", "command_limit"):
             getattr(self, name).setflags(write=False)
+        object.__setattr__(self, "_negative_limit", -self.command_limit)
 
     @property
     def size(self) -> int:
@@ -66,5 +67,5 @@ class Actuators:
         command = np.asarray(command, dtype=float)
         if command.shape != (self.size,):
             raise ShapeError(f"command must have shape ({self.size},), got shape {command.shape}")
-        clipped = np.clip(command, -self.command_limit, self.command_limit)
-        return clipped, clipped != command
+        clipped = np.minimum(np.maximum(command, self._negative_limit), self.command_limit)
+        return clipped, clipped != command  # NaN stays NaN (and is flagged)

@@ -41,7 +41,7 @@ from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, RotationSpline, Slerp
 
 from ._checks import as_array, as_vector
-from .errors import NonFiniteError, ParameterError, ShapeError
+from .errors import NonFiniteError, ParameterError, PreviewWindowError, ShapeError
 
 __all__ = [
     "CallableReference",
@@ -313,15 +313,44 @@ class ReferenceWindow:
 
     def __getitem__(self, index: int) -> ReferenceSample:
         k = operator.index(index)
-        if self.rotations is None or self.angular_velocities is None:
-            return ReferenceSample(self.times[k], self.positions[k], self.velocities[k])
-        return ReferenceSample(
-            self.times[k],
-            self.positions[k],
-            self.velocities[k],
-            self.rotations[k],
-            self.angular_velocities[k],
-        )
+        if not -len(self) <= k < len(self):
+            raise IndexError(f"sample {k} of a window of {len(self)}")
+        return self._sample_view(k % len(self))
+
+    def _sample_view(self, k: int) -> ReferenceSample:
+        """Sample k as read-only views of this window's checked arrays (no copy, no check)."""
+        sample = object.__new__(ReferenceSample)
+        rotations, omegas = self.rotations, self.angular_velocities
+        set_field = object.__setattr__
+        set_field(sample, "time", float(self.times[k]))
+        set_field(sample, "position", self.positions[k])
+        set_field(sample, "velocity", self.velocities[k])
+        set_field(sample, "rotation", None if rotations is None else rotations[k])
+        set_field(sample, "angular_velocity", None if omegas is None else omegas[k])
+        return sample
+
+    def segment(self, start: int, steps: int) -> ReferenceWindow:
+        """Samples ``start .. start + steps`` as a window of read-only views (no copy).
+
+        Raises:
+            PreviewWindowError: the window holds fewer samples than asked for.
+        """
+        stop = start + steps + 1
+        if start < 0 or steps < 0 or stop > len(self):
+            raise PreviewWindowError(
+                f"samples {start}..{stop - 1} asked of a window of {len(self)}"
+            )
+        window = object.__new__(ReferenceWindow)
+        rotations, omegas = self.rotations, self.angular_velocities
+        for name, value in (
+            ("times", self.times[start:stop]),
+            ("positions", self.positions[start:stop]),
+            ("velocities", self.velocities[start:stop]),
+            ("rotations", None if rotations is None else rotations[start:stop]),
+            ("angular_velocities", None if omegas is None else omegas[start:stop]),
+        ):
+            object.__setattr__(window, name, value)
+        return window
 
     @property
     def has_orientation(self) -> bool:

@@ -208,7 +208,12 @@ def test_simulate_records_the_clipped_command_and_steps_with_it(four_link):
     commands = rng.uniform(-3000.0, 3000.0, (50, 4))
     limits = four_link.actuators.command_limit
     result = simulate(
-        four_link, ScriptedController(commands), PaperReference(), Q_PAPER, duration=0.05
+        four_link,
+        ScriptedController(commands),
+        PaperReference(),
+        Q_PAPER,
+        duration=0.05,
+        substeps=4,
     )
     assert result.t.shape == (50,)
     np.testing.assert_allclose(result.t, np.arange(50) * 1e-3, atol=1e-15)
