@@ -65,6 +65,7 @@ from .weights import Weights
 RICCATI_MODES = ("warm", "exact", "preview")
 FEEDFORWARD_MODES = ("paper", "moving")
 COSTATE_MODES = ("passes", "stationary")
+PREVIEW_TERMINALS = ("zero", "stationary")
 IMPLEMENTATIONS = ("fast", "reference")
 
 _START_DISCOUNT = 1.0 - 1e-3
@@ -145,6 +146,13 @@ class CartesianLQController:
         feedforward: reference model, ``"moving"`` (default, tracks best) or
             ``"paper"`` (eq. 8-14 as printed); see the module docstring.
         horizon: preview horizon N in samples (``riccati="preview"`` only), >= 1.
+        preview_terminal: boundary of the preview sweep: ``"zero"`` (R(N) = 0,
+            h(N) = 0, as the paper states) or ``"stationary"`` (R(N), h(N) the
+            stationary solution for the window's last sample, kept up by warm passes
+            from sample to sample). Measured: with ``"zero"`` a 50-sample horizon does
+            not stabilise the redundant arms (the small manipulator's slow modes lie
+            beyond the horizon and drift); ``"stationary"`` is the usual receding-
+            horizon remedy. It runs the reference implementation.
         actuators: actuator model (eq. 2); default ideal torque sources with the
             URDF's effort limits.
         costate: for ``"warm"``: ``"passes"`` (default) iterates (14) like R, as the
@@ -190,6 +198,7 @@ class CartesianLQController:
         iterations: int = 2,
         feedforward: str = "moving",
         horizon: int | None = None,
+        preview_terminal: str = "zero",
         actuators: Actuators | None = None,
         costate: str = "passes",
         discretization: str = "euler",
@@ -222,6 +231,7 @@ class CartesianLQController:
             raise ParameterError(f"horizon is only used with riccati='preview' (got {horizon})")
         else:
             self.horizon = None
+        self.preview_terminal = choice("preview_terminal", preview_terminal, PREVIEW_TERMINALS)
         if isinstance(coordinates, str):
             coordinates = TaskCoordinates(coordinates)
         self.task = coordinates
@@ -254,7 +264,8 @@ class CartesianLQController:
         self._frame_id = arm.frame_id(coordinates.frame)
         self._angle_rows = np.flatnonzero(self.coordinates.angle_mask)
         self._fast: _FastPath | None = None
-        if self.implementation == "fast" and self.riccati != "exact":
+        terminal = self.riccati == "preview" and self.preview_terminal == "stationary"
+        if self.implementation == "fast" and self.riccati != "exact" and not terminal:
             self._fast = _FastPath.build(self)
         self.reset()
 
@@ -533,8 +544,16 @@ class CartesianLQController:
         passes = 0
         P = self._P
         if self.riccati == "preview":
-            R, h = lq.preview_sweep(Phi, Gamma, Qbar, P, s_all, c_all, validate=False)
-            passes = self.horizon  # type: ignore[assignment]
+            terminal = None
+            if self.preview_terminal == "stationary":
+                c_last = None if c_all is None else c_all[-1]
+                R_T, h_T, passes, fallback = self._stationary(Phi, Gamma, Qbar, s_all[-1], c_last)
+                self._R, self._h = R_T, h_T
+                terminal = (R_T, h_T)
+            R, h = lq.preview_sweep(
+                Phi, Gamma, Qbar, P, s_all, c_all, terminal=terminal, validate=False
+            )
+            passes += self.horizon  # type: ignore[operator]
         else:
             s = s_all[0]
             c = None if c_all is None else c_all[0]

@@ -580,6 +580,7 @@ def preview_sweep(
     s_seq: np.ndarray,
     c_seq: np.ndarray | None = None,
     *,
+    terminal: tuple[np.ndarray, np.ndarray] | None = None,
     validate: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Finite-horizon backward sweep of (12)-(14) over a known reference window.
@@ -598,6 +599,8 @@ def preview_sweep(
             Row 0 is not used.
         c_seq: Affine drifts for samples k, ..., k+N, shape (N + 1, nx), or ``None``
             for 0. Row 0 is not used here (it goes to :func:`control`).
+        terminal: ``(R, h)`` after the window instead of ``(0, 0)``, e.g. the
+            stationary solution (a receding-horizon terminal cost).
         validate: Check shapes, finiteness and weights.
 
     Returns:
@@ -622,8 +625,13 @@ def preview_sweep(
         if c_seq is not None:
             c_seq = as_array("c_seq", c_seq, shape)
     nx = Phi.shape[0]
-    R = np.zeros((nx, nx))
-    h = np.zeros(nx)
+    if terminal is None:
+        R, h = np.zeros((nx, nx)), np.zeros(nx)
+    else:
+        R, h = terminal
+        if validate:
+            R = _check_psd("terminal R", R, nx)
+            h = as_vector("terminal h", h, nx)
     for j in range(s_seq.shape[0] - 1, 0, -1):
         R, h, _K = _pass(R, h, Phi, Gamma, Qbar, P, s_seq[j], None if c_seq is None else c_seq[j])
     return R, h

@@ -436,7 +436,16 @@ class _Recorder:
 
 
 def _settings(controller: object) -> dict[str, object]:
-    names = ("riccati", "feedforward", "iterations", "horizon", "costate", "discretization", "dt")
+    names = (
+        "riccati",
+        "feedforward",
+        "iterations",
+        "horizon",
+        "preview_terminal",
+        "costate",
+        "discretization",
+        "dt",
+    )
     return {n: getattr(controller, n) for n in names if hasattr(controller, n)}
 
 

@@ -7,8 +7,10 @@ import json
 import numpy as np
 import pytest
 
+from cartesian_lq import CartesianLQController
 from cartesian_lq.comparison import (
     CONTROLLERS,
+    DT,
     PREVIEW_HORIZON,
     format_table,
     make_controller,
@@ -74,7 +76,8 @@ def test_scenarios_start_on_their_reference():
 
 @pytest.mark.xfail(
     strict=True,
-    reason=f"riccati='preview' with horizon {PREVIEW_HORIZON} (R(N) = 0, eq. 13) is not "
+    reason=f"riccati='preview' with horizon {PREVIEW_HORIZON} and R(N) = 0 (the paper's "
+    "boundary; preview_terminal='stationary' is the remedy, tested below) is not "
     "stabilising on these redundant arms: macro_mini diverges at t = 2.55 s (error "
     "2.4 m, 3000 N m) after the mini joints drift; four_link_stretch reaches 3.9 mm and "
     "381 N m at t ~ 1 s. Horizon 200 tracks both (0.007 and 0.009 mm)",
@@ -88,3 +91,31 @@ def test_lq_preview_stays_bounded_on_the_redundant_scenarios(name):
     )
     metrics = result.metrics(0.0, scenario.axes)
     assert metrics["max_position_error_mm"] < 1.0, metrics["max_position_error_mm"]
+
+
+@pytest.mark.parametrize("name", ["macro_mini", "four_link_stretch"])
+def test_lq_preview_with_a_stationary_terminal_cost_stays_bounded(name):
+    """The receding-horizon remedy: R(N), h(N) = the stationary solution (kept by passes).
+
+    Measured at horizon 50: macro_mini 0.0052 mm, four_link_stretch 0.0136 mm (against
+    2.3 m and 3.9 mm with R(N) = 0); peak torques 334 and 37 N m.
+    """
+    scenario = {s.name: s for s in scenarios()}[name]
+    controller = CartesianLQController(
+        scenario.arm,
+        coordinates=scenario.coordinates,
+        dt=DT,
+        weights=scenario.weights,
+        extra=scenario.extra,
+        riccati="preview",
+        feedforward="moving",
+        horizon=PREVIEW_HORIZON,
+        preview_terminal="stationary",
+    )
+    result = simulate(
+        scenario.arm, controller, scenario.reference, scenario.q0, duration=scenario.duration
+    )
+    metrics = result.metrics(0.0, scenario.axes)
+    assert metrics["all_finite"]
+    assert metrics["max_position_error_mm"] < 0.05, metrics["max_position_error_mm"]
+    assert np.all(np.abs(result.command) <= scenario.arm.effort_limits + 1e-9)

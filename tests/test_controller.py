@@ -865,3 +865,18 @@ def test_errors_are_library_errors_and_value_errors():
         NoStationarySolutionError,
     ):
         assert issubclass(error, CartesianLQError) and issubclass(error, ValueError)
+
+
+def test_preview_terminal_option_is_checked_and_reported():
+    arm = arm_named("four_link_planar")
+    with pytest.raises(cl.ParameterError, match="preview_terminal"):
+        cl.CartesianLQController(
+            arm,
+            coordinates="planar",
+            dt=PAPER_DT,
+            weights=cl.Weights.paper(),
+            extra=PAPER_EXTRA,
+            riccati="preview",
+            horizon=10,
+            preview_terminal="infinite",
+        )

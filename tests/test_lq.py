@@ -454,3 +454,19 @@ def test_weight_and_parameter_errors():
                         iterations=iterations)  # fmt: skip
     with pytest.raises(ParameterError, match="dt"):
         stationary_costate_paper_closed_form(pb.Q22, pb.r2, 0.0, 2)
+
+
+def test_preview_sweep_from_the_stationary_terminal_stays_stationary():
+    """Sweeping back from (R_s, h_s) with a constant linear term leaves them unchanged."""
+    rng = np.random.default_rng(5)
+    nv = 2
+    J = rng.normal(size=(nv, nv)) + 2 * np.eye(nv)
+    Phi, Gamma = discretize(J, np.eye(nv), 0.01)
+    Qbar = np.diag([10.0, 10.0, 0.1, 0.1])
+    P = 0.01 * np.eye(nv)
+    s = rng.normal(size=2 * nv)
+    R = stationary_riccati(Phi, Gamma, Qbar, P)
+    h = stationary_costate(R, Phi, Gamma, P, s)
+    R1, h1 = preview_sweep(Phi, Gamma, Qbar, P, np.tile(s, (30, 1)), terminal=(R, h))
+    np.testing.assert_allclose(R1, R, rtol=1e-9, atol=1e-9 * np.abs(R).max())
+    np.testing.assert_allclose(h1, h, rtol=1e-9, atol=1e-9 * np.abs(h).max())
