@@ -2,8 +2,8 @@
 
 Runs :func:`cartesian_lq.paper.run_paper_experiment` (the official number), then the
 same closed loop through :func:`cartesian_lq.simulate` with a timed plant, to split
-the wall time into controller steps, plant integration (RK4 on ABA, 4 substeps) and
-the rest (recording, reference sampling). Both controller implementations.
+the wall time into controller steps, plant integration (RK4 on ABA, the default 2
+substeps) and the rest (recording, reference sampling). Both controller implementations.
 
 Usage::
 

@@ -126,12 +126,17 @@ def _paper(args: argparse.Namespace) -> int:
         progress=_progress(args.quiet) or False,
     )
     values = paper.summary(run)
+    claims = paper.claims(values)
     paths = figures.write_paper_figures(run, args.out)
-    _say(args.quiet, paper.format_claims_table(paper.claims(values)))
+    _say(args.quiet, paper.format_claims_table(claims))
     _say(args.quiet)
     _say(args.quiet, paper.format_summary(values))
     _say(args.quiet)
     _say(args.quiet, f"{len(paths)} figures written to {Path(args.out)}")
+    values["claims"] = [
+        {"claim": c.text, "measured": c.measured, "holds": c.holds, "criterion": c.note}
+        for c in claims
+    ]
     _write_json(args.json, values, args.quiet)
     return 0
 
