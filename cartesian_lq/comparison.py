@@ -11,7 +11,9 @@ Controllers:
 * ``LQ moving``: warm Riccati passes with the reference's motion in the model
   (``feedforward="moving"``);
 * ``LQ preview``: finite-horizon preview over the next :data:`PREVIEW_HORIZON`
-  samples (``riccati="preview"``, ``feedforward="moving"``);
+  samples (``riccati="preview"``, ``feedforward="moving"``), R(N) = 0 as the paper;
+* ``LQ preview+terminal``: the same with the stationary terminal cost
+  (``preview_terminal="stationary"``);
 * ``RR+PD``: resolved-rate IK (damped least squares) + computed-torque joint PD
   (:class:`~cartesian_lq.baselines.ResolvedRateController`), the "conventional"
   scheme of the paper's introduction;
@@ -91,7 +93,14 @@ PREVIEW_HORIZON = 50
 LQ_WEIGHTS = Weights(task=1e8, velocity=1e4, torque=0.01, extra=1e4)
 """LQ weights for the arms other than the paper's: the paper's magnitudes."""
 
-CONTROLLERS = ("LQ warm/paper", "LQ moving", "LQ preview", "RR+PD", "OSC")
+CONTROLLERS = (
+    "LQ warm/paper",
+    "LQ moving",
+    "LQ preview",
+    "LQ preview+terminal",
+    "RR+PD",
+    "OSC",
+)
 """Names of the compared controllers, in table order."""
 
 _Arrays = tuple[np.ndarray, np.ndarray, "np.ndarray | None", "np.ndarray | None"]
@@ -284,6 +293,12 @@ def make_controller(
         "LQ warm/paper": {"riccati": "warm", "feedforward": "paper"},
         "LQ moving": {"riccati": "warm", "feedforward": "moving"},
         "LQ preview": {"riccati": "preview", "feedforward": "moving", "horizon": PREVIEW_HORIZON},
+        "LQ preview+terminal": {
+            "riccati": "preview",
+            "feedforward": "moving",
+            "horizon": PREVIEW_HORIZON,
+            "preview_terminal": "stationary",
+        },
     }
     if name in lq_settings:
         return CartesianLQController(
