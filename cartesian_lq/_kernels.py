@@ -45,11 +45,21 @@ NOT_POSITIVE_DEFINITE = 4
 """A Cholesky factorisation of S met a non-positive pivot."""
 COSTATE_SINGULAR = 8
 """The stationary costate system is exactly singular; h is the passes' h."""
+CHART_SWITCH = 16
+"""The chart policy asks for the other chart: nothing else was done. The caller carries
+the warm start over, switches and calls again with ``chart + CHART_FIXED``."""
+CHART_FIXED = 2
+"""Added to ``chart``: use that chart, do not select (non-default policy, or the call
+after a switch)."""
 
 # Integer configuration (cfg_i) layout.
 I_M, I_P, I_NV, I_KIND, I_ZOH, I_MOVING, I_STATIONARY, I_ITERATIONS, I_PREVIEW = range(9)
 I_COMPONENTS = 9  # 3 slots: task components for "position"/"planar"
-I_EXTRA = 12  # 4 ints per extra row: kind (0 relative position, 1 joint), a, b, axis
+I_FRAMES = 12  # number of extra frames (relative-position extras)
+I_SAMPLES = 13  # reference samples per step (1, or N + 1 for preview)
+I_FLOATS = 14  # length of the float configuration at the head of the work array
+I_PREFERRED = 15  # the chart policy's preferred chart (0 Z-Y-Z, 1 roll-pitch-yaw)
+I_EXTRA = 16  # 4 ints per extra row: kind (0 relative position, 1 joint), a, b, axis
 KIND_POSE, KIND_POSITION, KIND_PLANAR = 0, 1, 2
 EXTRA_RELATIVE, EXTRA_JOINT = 0, 1
 
@@ -73,6 +83,8 @@ def float_layout(m: int, p: int, nv: int) -> dict[str, tuple[int, int]]:
         ("extra_reference", m - p),
         ("rotation_world_to_base", 9),
         ("base_translation", 3),
+        ("chart_row", 3),  # row 2 of the world -> base rotation (e_z if the base is world)
+        ("chart_policy", 2),  # switch_below, return_above
     )
     layout, start = {}, 0
     for name, size in sizes:
@@ -366,30 +378,43 @@ def _matvec(A, x, y, has_x):
 # ------------------------------------------------------------------------ workspace
 
 
-def workspace_size(m: int, p: int, nv: int, samples: int) -> int:
-    """Number of floats of the work array :func:`servo_step` needs."""
+def _scratch_rows(m, p, nv, samples):
+    """Rows of the nx-column and nv-column blocks of the scratch space."""
     nx = m + nv
-    return (
-        2 * nx * nx  # R ping-pong buffer, dense costate matrix
-        + 2 * nx * nv  # AV, K
-        + 2 * nv * nx  # L, X
-        + 5 * nv * nv  # S, C, Y, Ma, Pp
-        + nv * nv  # Qv
-        + 3 * m * nv  # Jd, G1, T
-        + 6 * nv  # Jlin, Jang
-        + samples * (p + 2 * nx)  # r2, s, c
-        + 8 * nx  # h buffer, w, b, z, Phiz, ...
-        + 8 * nv  # g, y, rhs, h2, ...
-        + 2 * m  # x1, h1
-        + 32  # position, rotation, angles, E, reference angles
-    )
+    # nx columns: R ping-pong buffer, dense costate matrix (nx rows each); K, L, X (nv
+    # rows each); 8 vectors (h buffer, w, b, z, Phiz, ...); s and c of every sample
+    rows_x = 2 * nx + 3 * nv + 8 + 2 * samples
+    # nv columns: AV (nx rows); S, C, Y, Ma, Pp, Qv (nv rows each); Jd, G1, T (m rows
+    # each); Jlin, Jang (3 rows each); 8 vectors (g, y, rhs, h2, ...)
+    rows_v = nx + 6 * nv + 3 * m + 6 + 8
+    return rows_x, rows_v
+
+
+def workspace_size(m: int, p: int, nv: int, samples: int) -> int:
+    """Number of floats of the scratch space :func:`servo_step` needs."""
+    rows_x, rows_v = _scratch_rows(m, p, nv, samples)
+    # r2 (samples, p); rotation and E (2, 3, 3); x1, position, angles, reference angles
+    return rows_x * (m + nv) + rows_v * nv + samples * p + 18 + m + 9
+
+
+_scratch_rows_compiled = njit(cache=True)(_scratch_rows)
 
 
 @njit(cache=True)
-def _take(ws, offset, rows, cols):
-    """A (rows, cols) C-contiguous view of ws at offset, and the next offset."""
-    size = rows * cols
-    return ws[offset : offset + size].reshape((rows, cols)), offset + size
+def _scratch(ws, m, p, nv, samples):
+    """The scratch blocks: (rows_x, nx), (rows_v, nv), r2 (samples, p), (2, 3, 3), vectors."""
+    rows_x, rows_v = _scratch_rows_compiled(m, p, nv, samples)
+    nx = m + nv
+    o = 0
+    WX = ws[o : o + rows_x * nx].reshape((rows_x, nx))
+    o += rows_x * nx
+    WV = ws[o : o + rows_v * nv].reshape((rows_v, nv))
+    o += rows_v * nv
+    r2 = ws[o : o + samples * p].reshape((samples, p))
+    o += samples * p
+    W3 = ws[o : o + 18].reshape((2, 3, 3))
+    o += 18
+    return WX, WV, r2, W3, ws[o : o + m + 9]
 
 
 # ----------------------------------------------------------------------- Riccati
@@ -568,14 +593,135 @@ def _stationary_costate(R, Jd, G1, zoh, s, c, has_c, h, work, vectors, K, A):
 
 @njit(cache=True)
 def _all_finite(a):
-    for x in a.ravel():
-        if not math.isfinite(x):
+    """Whether every entry of the 1-D array a is finite."""
+    for i in range(a.shape[0]):
+        if not math.isfinite(a[i]):
             return False
     return True
 
 
+def packed_layout(
+    m: int, p: int, nv: int, frames: int, samples: int, pose: bool
+) -> dict[str, tuple[int, ...]]:
+    """Offsets and shapes of the blocks at the head of :func:`servo_step`'s work array.
+
+    Each entry is (start, *shape): the float configuration (:func:`float_layout`), the
+    extra frames' placements and Jacobians (written by the caller every step), the
+    reference samples (positions, rotations, velocities), then the kernel's scratch.
+    """
+    p_lin = 3 if pose else p
+    floats = float_layout(m, p, nv)["chart_policy"][1]
+    blocks = (
+        ("cfg_f", (floats,)),
+        ("H_extra", (frames, 4, 4)),
+        ("J_extra", (frames, 6, nv)),
+        ("ref_position", (samples, p_lin)),
+        ("ref_rotation", (samples, 3, 3)),
+        ("ref_velocity", (samples, p)),
+    )
+    layout, start = {}, 0
+    for name, shape in blocks:
+        size = 1
+        for n in shape:
+            size *= n
+        layout[name] = (start, *shape)
+        start += size
+    layout["scratch"] = (start, workspace_size(m, p, nv, samples))
+    return layout
+
+
+def packed_size(m: int, p: int, nv: int, frames: int, samples: int, pose: bool) -> int:
+    """Number of floats of :func:`servo_step`'s work array."""
+    start, size = packed_layout(m, p, nv, frames, samples, pose)["scratch"]
+    return start + size
+
+
 @njit(cache=True)
-def servo_step(
+def _switch_chart(H, current, preferred, policy):
+    """ChartPolicy.select (default policy) from the world placement H: True to switch.
+
+    ``policy`` = [chart row (3), switch_below, return_above]; as
+    ``_FastPath.select_chart``, no switch for a non-finite H.
+    """
+    if not (math.isfinite(H[2, 0]) and math.isfinite(H[2, 2])):
+        return False
+    r20 = policy[0] * H[0, 0] + policy[1] * H[1, 0] + policy[2] * H[2, 0]
+    r22 = policy[0] * H[0, 2] + policy[1] * H[1, 2] + policy[2] * H[2, 2]
+    switch_below, return_above = policy[3], policy[4]
+    zyz = min(1.0, max(-1.0, r22))
+    rpy = min(1.0, max(-1.0, r20))
+    zyz, rpy = math.sqrt(1.0 - zyz * zyz), math.sqrt(1.0 - rpy * rpy)
+    measure_preferred = zyz if preferred == 0 else rpy
+    if current == preferred:
+        return measure_preferred < switch_below
+    return measure_preferred > return_above or (zyz if current == 0 else rpy) < switch_below
+
+
+@njit(cache=True)
+def servo_step(H, J_frame, q, v, M, nle, R0, h0, R_out, h_out, out, chart, cfg_i, ws):
+    """One control step after Pinocchio, packed arguments; returns the status bits.
+
+    As :func:`_step`, with the configuration, the extra frames, the reference samples
+    and the scratch space in the one work array ``ws`` (:func:`packed_layout`), and J_A
+    after the other outputs: ``out`` = [u_a (nv), u (nv), error (m), saturated flags
+    (nv), J_A (m, nv) row by row]. Fewer arguments: numba's dispatch costs ~50 ns each.
+    """
+    m, p, nv = cfg_i[I_M], cfg_i[I_P], cfg_i[I_NV]
+    frames, samples, floats = cfg_i[I_FRAMES], cfg_i[I_SAMPLES], cfg_i[I_FLOATS]
+    pose = cfg_i[I_KIND] == KIND_POSE
+    p_lin = 3 if pose else p
+    if chart >= CHART_FIXED:
+        chart -= CHART_FIXED
+    elif pose and _switch_chart(H, chart, cfg_i[I_PREFERRED], ws[floats - 5 : floats]):
+        return CHART_SWITCH
+    # the reference block (positions, rotations, velocities) is contiguous; rotations
+    # are zero (never written) without orientation
+    start = floats + frames * (16 + 6 * nv)
+    stop = start + samples * (p_lin + 9 + p)
+    if not (_all_finite(q) and _all_finite(v) and _all_finite(ws[start:stop])):
+        return NON_FINITE
+    o = 0
+    cfg_f = ws[o : o + floats]
+    o += floats
+    H_extra = ws[o : o + frames * 16].reshape((frames, 4, 4))
+    o += frames * 16
+    J_extra = ws[o : o + frames * 6 * nv].reshape((frames, 6, nv))
+    o += frames * 6 * nv
+    ref_position = ws[o : o + samples * p_lin].reshape((samples, p_lin))
+    o += samples * p_lin
+    ref_rotation = ws[o : o + samples * 9].reshape((samples, 3, 3))
+    o += samples * 9
+    ref_velocity = ws[o : o + samples * p].reshape((samples, p))
+    o += samples * p
+    n_out = 3 * nv + m
+    J_out = out[n_out : n_out + m * nv].reshape((m, nv))
+    return _step(
+        H,
+        J_frame,
+        H_extra,
+        J_extra,
+        q,
+        v,
+        M,
+        nle,
+        ref_position,
+        ref_rotation,
+        ref_velocity,
+        chart,
+        R0,
+        h0,
+        R_out,
+        h_out,
+        J_out,
+        out,
+        cfg_i,
+        cfg_f,
+        ws[o:],
+    )
+
+
+@njit(cache=True)
+def _step(
     H,
     J_frame,
     H_extra,
@@ -630,14 +776,6 @@ def servo_step(
     preview = cfg_i[I_PREVIEW] != 0
     nx = m + nv
     status = 0
-    if not (
-        _all_finite(q)
-        and _all_finite(v)
-        and _all_finite(ref_position)
-        and _all_finite(ref_velocity)
-        and (kind != KIND_POSE or _all_finite(ref_rotation))
-    ):
-        return NON_FINITE
     samples = ref_velocity.shape[0]
     # ---- configuration
     o = 0
@@ -666,37 +804,32 @@ def servo_step(
     tb = cfg_f[o : o + 3]
 
     # ---- work arrays
-    o = 0
-    R_b, o = _take(ws, o, nx, nx)
-    A, o = _take(ws, o, nx, nx)
-    AV, o = _take(ws, o, nx, nv)
-    K, o = _take(ws, o, nv, nx)
-    L, o = _take(ws, o, nv, nx)
-    X, o = _take(ws, o, nv, nx)
-    S, o = _take(ws, o, nv, nv)
-    C, o = _take(ws, o, nv, nv)
-    Y, o = _take(ws, o, nv, nv)
-    Ma, o = _take(ws, o, nv, nv)
-    Pp, o = _take(ws, o, nv, nv)
-    Qv, o = _take(ws, o, nv, nv)
-    Jd, o = _take(ws, o, m, nv)
-    G1, o = _take(ws, o, m, nv)
-    T, o = _take(ws, o, m, nv)
-    Jlin, o = _take(ws, o, 3, nv)
-    Jang, o = _take(ws, o, 3, nv)
-    r2, o = _take(ws, o, samples, p)
-    s_all, o = _take(ws, o, samples, nx)
-    c_all, o = _take(ws, o, samples, nx)
-    nxv, o = _take(ws, o, 8, nx)
-    nvv, o = _take(ws, o, 8, nv)
-    x1, o = _take(ws, o, 1, m)
-    small, o = _take(ws, o, 1, 32)
-    x1 = x1[0]
-    position = small[0, 0:3]
-    rotation = small[0, 3:12].reshape((3, 3))
-    angles = small[0, 12:15]
-    E = small[0, 15:24].reshape((3, 3))
-    reference_angles = small[0, 24:27]
+    # Matrices with the same number of columns are row blocks of one 2-D view (a
+    # reshape costs ~45 ns in numba, a row slice of a C-contiguous array ~1 ns).
+    WX, WV, r2, W3, small = _scratch(ws, m, p, nv, samples)
+    R_b, A, K = WX[0:nx], WX[nx : 2 * nx], WX[2 * nx : 2 * nx + nv]
+    o = 2 * nx + nv
+    L, X = WX[o : o + nv], WX[o + nv : o + 2 * nv]
+    o += 2 * nv
+    nxv = WX[o : o + 8]
+    o += 8
+    s_all, c_all = WX[o : o + samples], WX[o + samples : o + 2 * samples]
+    AV = WV[0:nx]
+    o = nx
+    S, C, Y = WV[o : o + nv], WV[o + nv : o + 2 * nv], WV[o + 2 * nv : o + 3 * nv]
+    o += 3 * nv
+    Ma, Pp, Qv = WV[o : o + nv], WV[o + nv : o + 2 * nv], WV[o + 2 * nv : o + 3 * nv]
+    o += 3 * nv
+    Jd, G1, T = WV[o : o + m], WV[o + m : o + 2 * m], WV[o + 2 * m : o + 3 * m]
+    o += 3 * m
+    Jlin, Jang = WV[o : o + 3], WV[o + 3 : o + 6]
+    o += 6
+    nvv = WV[o : o + 8]
+    rotation, E = W3[0], W3[1]
+    x1 = small[0:m]
+    position = small[m : m + 3]
+    angles = small[m + 3 : m + 6]
+    reference_angles = small[m + 6 : m + 9]
     h_b, z, Phiz = nxv[0], nxv[1], nxv[2]
     vectors = (nxv[3], nvv[0], nvv[1], nxv[4], nvv[2], nvv[3], nxv[5])
     work = (AV, L, S, C, X, Y, T)

@@ -391,14 +391,12 @@ class CartesianLQController:
             PreviewWindowError: a preview controller got no window or a short one.
         """
         fast = self._fast
-        if fast is not None and (self._R is not None or fast.window):
-            q_plain, v_plain = fast.plain(q, self.arm.nq), fast.plain(v, self.arm.nv)
-            if q_plain is not None and v_plain is not None:
-                parsed = fast.parse(self, r1, r2)
-                if parsed is not None:
-                    command = fast.command(self, q_plain, v_plain, *parsed)
-                    if command is not None:
-                        return command
+        if fast is not None and (self._R is not None or fast.window) and fast.plain(q, v):
+            parsed = fast.parse(self, r1, r2)
+            if parsed is not None:
+                command = fast.command(self, q, v, *parsed)
+                if command is not None:
+                    return command
         q = as_vector("q", q, self.arm.nq)
         v = as_vector("v", v, self.arm.nv)
         positions, rotations, velocities = self._reference_arrays(r1, r2)
@@ -414,14 +412,12 @@ class CartesianLQController:
         used (a sample without orientation raises ShapeError).
         """
         fast = self._fast
-        if fast is not None and (self._R is not None or fast.window):
-            q_plain, v_plain = fast.plain(q, self.arm.nq), fast.plain(v, self.arm.nv)
-            if q_plain is not None and v_plain is not None:
-                parsed = fast.parse_reference(self, reference)
-                if parsed is not None:
-                    command = fast.command(self, q_plain, v_plain, *parsed)
-                    if command is not None:
-                        return command
+        if fast is not None and (self._R is not None or fast.window) and fast.plain(q, v):
+            parsed = fast.parse_reference(self, reference)
+            if parsed is not None:
+                command = fast.command(self, q, v, *parsed)
+                if command is not None:
+                    return command
         if isinstance(reference, ReferenceSample):
             sample = reference
             positions = sample.position[None]
@@ -483,10 +479,7 @@ class CartesianLQController:
         """The command for validated arrays: the fast kernel where it applies."""
         fast = self._fast
         if fast is not None and (self._R is not None or self.riccati == "preview"):
-            positions = np.ascontiguousarray(positions)
-            velocities = np.ascontiguousarray(velocities)
-            if rotations is not None:
-                rotations = np.ascontiguousarray(rotations)
+            positions, rotations, velocities = fast.load(positions, rotations, velocities)
             command = fast.command(self, q, v, positions, rotations, velocities)
             if command is not None:
                 return command
@@ -669,7 +662,9 @@ def servo_threads(threads: int = 1):
 
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-_NO_ROTATION = np.zeros((1, 3, 3))
+_NDARRAY = np.ndarray
+_FLOAT64 = np.dtype(np.float64)
+_UNIT_STRIDE = (8,)
 _REDO = _kernels.NON_FINITE | _kernels.CHART_SINGULAR | _kernels.NOT_POSITIVE_DEFINITE
 
 
@@ -687,6 +682,7 @@ class _FastPath:
         self.extra_frames: list[int] = []
         self.H_extra = np.zeros((0, 4, 4))
         self.J_extra = np.zeros((0, 6, 1))
+        self.ws = np.zeros(0)
 
     @classmethod
     def build(cls, controller: CartesianLQController) -> _FastPath | None:
@@ -730,10 +726,11 @@ class _FastPath:
                     row += 4
             else:  # a user-defined extra coordinate: only the reference can evaluate it
                 return None
-        self.cfg_i = cfg_i
         layout = K.float_layout(m, p, nv)
-        cfg_f = np.zeros(layout["base_translation"][1])
+        cfg_f = np.zeros(layout["chart_policy"][1])
         actuators = controller.actuators
+        policy = controller.chart_policy
+        cfg_i[K.I_PREFERRED] = 0 if policy.preferred == "zyz" else 1
         values = {
             "dt": controller.dt,
             "x1_weight": controller._x1_weight,
@@ -747,41 +744,77 @@ class _FastPath:
             "extra_reference": cmap.extra_reference,
             "rotation_world_to_base": arm._rotation_world_to_base.ravel(),
             "base_translation": arm.base_in_world.translation,
+            "chart_row": (0.0, 0.0, 1.0) if arm._base_is_world else arm._rotation_world_to_base[2],
+            "chart_policy": (policy.switch_below, policy.return_above),
         }
         for name, (start, stop) in layout.items():
             cfg_f[start:stop] = values[name]
         self.cfg_f = cfg_f
-        self.H_extra = np.zeros((len(self.extra_frames), 4, 4))
-        self.J_extra = np.zeros((len(self.extra_frames), 6, nv))
         self.pose = controller.task.has_orientation
         self.p = p
         self.p_lin = 3 if self.pose else p
         self.window = controller.riccati == "preview"
         self.samples = (controller.horizon or 0) + 1
-        self.position = np.zeros((1, self.p_lin))
-        self.rotation = np.zeros((1, 3, 3))
-        self.velocity = np.zeros((1, p))
+        frames = len(self.extra_frames)
+        cfg_i[K.I_FRAMES] = frames
+        cfg_i[K.I_SAMPLES] = self.samples
+        cfg_i[K.I_FLOATS] = cfg_f.size
+        self.cfg_i = cfg_i
+        # One work array: configuration, extra frames, reference samples, scratch; the
+        # views below are made once and written in place every step.
+        packed = K.packed_layout(m, p, nv, frames, self.samples, self.pose)
+        self.ws = np.zeros(K.packed_size(m, p, nv, frames, self.samples, self.pose))
+
+        def view(name: str) -> np.ndarray:
+            start, *shape = packed[name]
+            return self.ws[start : start + math.prod(shape)].reshape(shape)
+
+        view("cfg_f")[:] = cfg_f
+        self.H_extra = view("H_extra")
+        self.J_extra = view("J_extra")
+        self.position = view("ref_position")
+        self.rotation = view("ref_rotation")
+        self.velocity = view("ref_velocity")
+        self.q_shape = (arm.nq,)
+        self.v_shape = (nv,)
+        self.model = arm.model
+        self.frame = controller._frame_id
+        self.n_out = 3 * nv + m
+        self.m_nv = m * nv
+        self.passes = controller.horizon if self.window else controller.iterations
         self.base_is_world = arm._base_is_world
         self.rotation_world_to_base = arm._rotation_world_to_base
         self.plain_policy = type(controller.chart_policy) is charts.ChartPolicy
         policy = controller.chart_policy
         self.policy = (policy.preferred, policy.switch_below, policy.return_above)
         self.sizes = (m, nv, m + nv)
-        self.ws = np.zeros(_kernels.workspace_size(m, p, nv, max(1, self.samples)))
+        self.nx = m + nv
         return self
 
     # ---------------------------------------------------------------- inputs
-    @staticmethod
-    def plain(x: object, size: int) -> np.ndarray | None:
-        """``x`` itself if it is a contiguous float64 vector of shape (size,), else None."""
-        if (
-            type(x) is np.ndarray
-            and x.dtype == np.float64
-            and x.shape == (size,)
-            and x.flags.c_contiguous
-        ):
-            return x
-        return None
+    def plain(self, q: object, v: object) -> bool:
+        """Whether q and v are contiguous float64 vectors of the arm's sizes."""
+        return (
+            type(q) is _NDARRAY
+            and type(v) is _NDARRAY
+            and q.dtype is _FLOAT64  # type: ignore[attr-defined]
+            and v.dtype is _FLOAT64  # type: ignore[attr-defined]
+            and q.shape == self.q_shape  # type: ignore[attr-defined]
+            and v.shape == self.v_shape  # type: ignore[attr-defined]
+            and q.strides == _UNIT_STRIDE  # type: ignore[attr-defined]
+            and v.strides == _UNIT_STRIDE  # type: ignore[attr-defined]
+        )
+
+    def load(
+        self, positions: np.ndarray, rotations: np.ndarray | None, velocities: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
+        """Copy validated reference arrays (K = samples rows) into the work array's views."""
+        self.position[:] = positions
+        self.velocity[:] = velocities
+        if rotations is None:
+            return self.position, None, self.velocity
+        self.rotation[:] = rotations
+        return self.position, self.rotation, self.velocity
 
     def parse(self, controller: CartesianLQController, r1: object, r2: object):
         """(positions, rotations, velocities) for the common input types, else None.
@@ -800,14 +833,15 @@ class _FastPath:
             if self.pose:
                 if r1.shape[1:] != (4, 4):
                     return None
-                return (
-                    np.ascontiguousarray(r1[:count, :3, 3]),
-                    np.ascontiguousarray(r1[:count, :3, :3]),
-                    np.ascontiguousarray(r2[:count]),
-                )
+                self.position[:] = r1[:count, :3, 3]
+                self.rotation[:] = r1[:count, :3, :3]
+                self.velocity[:] = r2[:count]
+                return self.position, self.rotation, self.velocity
             if r1.shape[1:] != (self.p,):
                 return None
-            return np.ascontiguousarray(r1[:count]), None, np.ascontiguousarray(r2[:count])
+            self.position[:] = r1[:count]
+            self.velocity[:] = r2[:count]
+            return self.position, None, self.velocity
         if r2.shape != (self.p,):
             return None
         if self.pose:
@@ -855,19 +889,14 @@ class _FastPath:
         if self.pose:
             if reference.rotations is None or reference.angular_velocities is None:
                 return None
-            velocities = np.hstack(
-                (reference.velocities[:count], reference.angular_velocities[:count])
-            )
-            return (
-                np.ascontiguousarray(positions[:count]),
-                np.ascontiguousarray(reference.rotations[:count]),
-                velocities,
-            )
-        return (
-            np.ascontiguousarray(positions[:count, :p]),
-            None,
-            np.ascontiguousarray(reference.velocities[:count, :p]),
-        )
+            self.position[:] = positions[:count]
+            self.rotation[:] = reference.rotations[:count]
+            self.velocity[:, :3] = reference.velocities[:count]
+            self.velocity[:, 3:] = reference.angular_velocities[:count]
+            return self.position, self.rotation, self.velocity
+        self.position[:] = positions[:count, :p]
+        self.velocity[:] = reference.velocities[:count, :p]
+        return self.position, None, self.velocity
 
     # ----------------------------------------------------------------- chart
     def select_chart(self, controller: CartesianLQController, H: np.ndarray) -> bool:
@@ -901,6 +930,11 @@ class _FastPath:
         controller._chart = new
         return True
 
+    def chart_code(self, controller: CartesianLQController) -> int:
+        """The kernel's chart argument: 0 Z-Y-Z, 1 roll-pitch-yaw, + CHART_FIXED to keep it."""
+        code = 0 if controller._chart == "zyz" else 1
+        return code if self.plain_policy else code + _kernels.CHART_FIXED
+
     def base_rotation(self, H: np.ndarray) -> np.ndarray:
         """The tracked frame's rotation in the base frame, (3, 3)."""
         if self.base_is_world:
@@ -917,52 +951,76 @@ class _FastPath:
         rotations: np.ndarray | None,
         velocities: np.ndarray,
     ) -> np.ndarray | None:
-        """One step through the kernel; None if the reference must redo it."""
-        model, data, frame = controller.arm.model, controller._data, controller._frame_id
+        """One step through the kernel; None if the reference must redo it.
+
+        The reference samples are already in the work array's views (:meth:`parse`,
+        :meth:`parse_reference`, :meth:`load`); ``positions`` etc. are those views.
+        """
+        model, data, frame = self.model, controller._data, self.frame
         pin.computeJointJacobians(model, data, q)
         H = pin.updateFramePlacement(model, data, frame).homogeneous
         J_frame = pin.getFrameJacobian(model, data, frame, _LWA)
-        for slot, extra_frame in enumerate(self.extra_frames):
-            self.H_extra[slot] = pin.updateFramePlacement(model, data, extra_frame).homogeneous
-            self.J_extra[slot] = pin.getFrameJacobian(model, data, extra_frame, _LWA)
-        switched = self.pose and self.select_chart(controller, H)
+        if self.extra_frames:
+            for slot, extra_frame in enumerate(self.extra_frames):
+                self.H_extra[slot] = pin.updateFramePlacement(model, data, extra_frame).homogeneous
+                self.J_extra[slot] = pin.getFrameJacobian(model, data, extra_frame, _LWA)
+        # the default chart policy runs in the kernel (status CHART_SWITCH), others here
+        switched = not self.plain_policy and self.pose and self.select_chart(controller, H)
         M = pin.crba(model, data, q)
         nle = pin.nonLinearEffects(model, data, q, v)
-        m, nv, nx = self.sizes
+        nx = self.nx
         R_new = np.empty((nx, nx))
         h_new = np.empty(nx)
-        J_A = np.empty((m, nv))
-        out = np.empty(3 * nv + m)
-        R0, h0 = controller._R, controller._h
+        out = np.empty(self.n_out + self.m_nv)
+        R0 = controller._R
         if R0 is None:  # preview: no warm start
             R0, h0 = R_new, h_new
-        elif not R0.flags.c_contiguous:
-            R0 = np.ascontiguousarray(R0)
-        if rotations is None:
-            rotations = _NO_ROTATION
+        else:
+            h0 = controller._h
+            if not R0.flags.c_contiguous:
+                R0 = np.ascontiguousarray(R0)
         status = _kernels.servo_step(
             H,
             J_frame,
-            self.H_extra,
-            self.J_extra,
             q,
             v,
             M,
             nle,
-            positions,
-            rotations,
-            velocities,
-            0 if controller._chart == "zyz" else 1,
             R0,
             h0,
             R_new,
             h_new,
-            J_A,
             out,
+            self.chart_code(controller),
             self.cfg_i,
-            self.cfg_f,
             self.ws,
         )
+        if status & _kernels.CHART_SWITCH:
+            current = controller._chart
+            new = "rpy" if current == "zyz" else "zyz"
+            if controller._R is not None:
+                controller._carry_warm_start(self.base_rotation(H), current, new)
+                R0, h0 = controller._R, controller._h
+                if not R0.flags.c_contiguous:
+                    R0 = np.ascontiguousarray(R0)
+            controller._chart = new
+            switched = True
+            status = _kernels.servo_step(
+                H,
+                J_frame,
+                q,
+                v,
+                M,
+                nle,
+                R0,
+                h0,
+                R_new,
+                h_new,
+                out,
+                self.chart_code(controller) + _kernels.CHART_FIXED,
+                self.cfg_i,
+                self.ws,
+            )
         if status & _REDO:
             if status & _kernels.NON_FINITE:
                 _raise_non_finite(controller, q, v, positions, rotations, velocities)
@@ -970,64 +1028,58 @@ class _FastPath:
             if switched:
                 controller._diagnostics.chart_switched = True  # type: ignore[union-attr]
             return command
-        fallback = None
-        if status & _kernels.COSTATE_SINGULAR:
-            fallback = "singular: costate from passes"
-        if self.window:
-            passes = controller.horizon
-        else:
-            passes = controller.iterations
+        if not self.window:
             controller._R, controller._h = R_new, h_new
-        controller._diagnostics = _FastDiagnostics(
-            passes, controller._chart, switched, fallback, out, m, nv, (controller, J_A, M, R_new)
-        )
-        return out[:nv]
+        diagnostics = _FastDiagnostics(self, controller._chart, out, (controller, M, R_new))
+        if switched:
+            diagnostics.chart_switched = True
+        if status & _kernels.COSTATE_SINGULAR:
+            diagnostics.fallback = "singular: costate from passes"
+        controller._diagnostics = diagnostics
+        return out[: self.v_shape[0]]
 
 
 class _FastDiagnostics(StepDiagnostics):
     """:class:`StepDiagnostics` of a fast step: arrays sliced from the kernel's output on access."""
 
-    def __init__(
-        self,
-        passes: int,
-        chart: str,
-        switched: bool,
-        fallback: str | None,
-        out: np.ndarray,
-        m: int,
-        nv: int,
-        model: tuple,
-    ) -> None:
-        self.passes = passes
+    chart_switched = False  # type: ignore[assignment]
+    fallback = None  # type: ignore[assignment]
+
+    def __init__(self, fast: _FastPath, chart: str, out: np.ndarray, model: tuple) -> None:
+        self._fast = fast
         self.chart = chart
-        self.chart_switched = switched
-        self.fallback = fallback
         self._out = out
-        self._sizes = (m, nv)
-        self._model = model  # (controller, J_A, M, R): built by linear_model()
+        self._model = model  # (controller, M, R): built by linear_model()
+
+    @property
+    def passes(self) -> int:  # type: ignore[override]
+        """Riccati passes done in this step."""
+        return self._fast.passes
 
     @property
     def saturated(self) -> np.ndarray:  # type: ignore[override]
         """Per joint, whether the command was clipped, shape (nv,)."""
-        m, nv = self._sizes
-        return self._out[2 * nv + m :] != 0.0
+        m, nv, _ = self._fast.sizes
+        return self._out[2 * nv + m : 3 * nv + m] != 0.0
 
     @property
     def error(self) -> np.ndarray:  # type: ignore[override]
         """Δx1A, shape (m,) [m, rad]."""
-        m, nv = self._sizes
+        m, nv, _ = self._fast.sizes
         return self._out[2 * nv : 2 * nv + m]
 
     @property
     def correction(self) -> np.ndarray:  # type: ignore[override]
         """U of eq. (5), shape (nv,) [N m]."""
-        nv = self._sizes[1]
+        nv = self._fast.sizes[1]
         return self._out[nv : 2 * nv]
 
     def linear_model(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(Φ, Γ, Qbar, P, R) of this step (see :meth:`StepDiagnostics.linear_model`)."""
-        if len(self._model) == 4:
-            controller, J_A, M, R = self._model
+        if len(self._model) == 3:
+            controller, M, R = self._model
+            m, nv, _ = self._fast.sizes
+            J_A = self._out[3 * nv + m :].reshape(m, nv)
             self._model = controller._fast_matrices(J_A, M, R)
         return self._model  # type: ignore[return-value]
 
