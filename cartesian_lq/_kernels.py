@@ -400,7 +400,7 @@ def workspace_size(m: int, p: int, nv: int, samples: int) -> int:
 _scratch_rows_compiled = njit(cache=True)(_scratch_rows)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # numba IR inlining: no call, no copies
 def _scratch(ws, m, p, nv, samples):
     """The scratch blocks: (rows_x, nx), (rows_v, nv), r2 (samples, p), (2, 3, 3), vectors."""
     rows_x, rows_v = _scratch_rows_compiled(m, p, nv, samples)
@@ -420,33 +420,38 @@ def _scratch(ws, m, p, nv, samples):
 # ----------------------------------------------------------------------- Riccati
 
 
-@njit(cache=True)
-def _factor(R, Jd, G1, zoh, Pp, work):
+@njit(cache=True, inline="always")  # numba IR inlining: no call, no copies
+def _factor(R, Jd, G1, zoh, Pp, work, full):
     """Fill S' = P' + Γ'ᵀRΓ', its Cholesky factor C, AV and X = C⁻¹Γ'ᵀRΦ; False if not PD.
 
     AV = (RΦ)[:, m:] = R[:, :m] Jd + R[:, m:] and L = Γ'ᵀRΦ = [R21 + G1ᵀR11, AV[m:] +
-    G1ᵀAV[:m]] (Φ = [[I, Jd], [0, I]], Γ' = [[G1], [I]]).
+    G1ᵀAV[:m]] (Φ = [[I, Jd], [0, I]], Γ' = [[G1], [I]]). Without ``full`` only S' and
+    C (the control needs no more); S' is the same either way (it does not use AV, L).
     """
     AV, L, S, C, X, Y, T = work[0], work[1], work[2], work[3], work[4], work[5], work[6]
     m, nv = Jd.shape
     nx = m + nv
-    for i in range(nx):
-        for j in range(nv):
-            AV[i, j] = R[i, m + j]
-    _gemm(AV, 0, R, 0, 0, Jd, 0, nx, m, nv, 1.0)
+    if full:
+        for i in range(nx):
+            for j in range(nv):
+                AV[i, j] = R[i, m + j]
+        _gemm(AV, 0, R, 0, 0, Jd, 0, nx, m, nv, 1.0)
+        for i in range(nv):
+            for j in range(m):
+                L[i, j] = R[m + i, j]
+            for j in range(nv):
+                L[i, m + j] = AV[m + i, j]
     for i in range(nv):
-        for j in range(m):
-            L[i, j] = R[m + i, j]
         for j in range(nv):
-            L[i, m + j] = AV[m + i, j]
             S[i, j] = Pp[i, j] + R[m + i, m + j]
     if zoh:
-        _gemm_t(L, G1, 0, 0, R, 0, nv, m, m, 1.0, False)
-        Y[:, :] = 0.0
-        _gemm_t(Y, G1, 0, 0, AV, 0, nv, m, nv, 1.0, False)
-        for i in range(nv):
-            for j in range(nv):
-                L[i, m + j] += Y[i, j]
+        if full:
+            _gemm_t(L, G1, 0, 0, R, 0, nv, m, m, 1.0, False)
+            Y[:, :] = 0.0
+            _gemm_t(Y, G1, 0, 0, AV, 0, nv, m, nv, 1.0, False)
+            for i in range(nv):
+                for j in range(nv):
+                    L[i, m + j] += Y[i, j]
         # S += G1ᵀ (R12 + R11 G1) + R21 G1
         for k in range(m):
             for j in range(nv):
@@ -456,11 +461,12 @@ def _factor(R, Jd, G1, zoh, Pp, work):
         _gemm(S, 0, R, m, 0, G1, 0, nv, m, nv, 1.0)
     if not _cholesky(S, C):
         return False
-    _forward(C, L, X)
+    if full:
+        _forward(C, L, X)
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # numba IR inlining: no call, no copies
 def _costate_rhs(R, Jd, G1, zoh, h, c, has_c, s, X_or_K, solve_C, work, w, g, y, out):
     """Set out = Φᵀw − Kᵀ Γ'ᵀ w + s with w = h + R c (the right side of eq. 14).
 
@@ -497,7 +503,7 @@ def _costate_rhs(R, Jd, G1, zoh, h, c, has_c, s, X_or_K, solve_C, work, w, g, y,
             out[i] -= X_or_K[k, i] * a
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # numba IR inlining: no call, no copies
 def _riccati_pass(R, h, Jd, Pp, Qd, Qv, G1, zoh, s, c, has_c, R_new, h_new, work, vectors):
     """One pass of eqs. (12)-(14) from (R, h) into (R_new, h_new); False if S' is not PD.
 
@@ -507,7 +513,7 @@ def _riccati_pass(R, h, Jd, Pp, Qd, Qv, G1, zoh, s, c, has_c, R_new, h_new, work
     m, nv = Jd.shape
     nx = m + nv
     AV, X, Y = work[0], work[4], work[5]
-    if not _factor(R, Jd, G1, zoh, Pp, work):
+    if not _factor(R, Jd, G1, zoh, Pp, work, True):
         return False
     w, g, y = vectors[0], vectors[1], vectors[2]
     _costate_rhs(R, Jd, G1, zoh, h, c, has_c, s, X, True, work, w, g, y, h_new)
@@ -591,7 +597,7 @@ def _stationary_costate(R, Jd, G1, zoh, s, c, has_c, h, work, vectors, K, A):
 # ---------------------------------------------------------------------- the step
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # numba IR inlining: no call, no copies
 def _all_finite(a):
     """Whether every entry of the 1-D array a is finite."""
     for i in range(a.shape[0]):
@@ -636,7 +642,7 @@ def packed_size(m: int, p: int, nv: int, frames: int, samples: int, pose: bool) 
     return start + size
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # numba IR inlining: no call, no copies
 def _switch_chart(H, current, preferred, policy):
     """ChartPolicy.select (default policy) from the world placement H: True to switch.
 
@@ -996,9 +1002,10 @@ def _step(
     if passes % 2 == 1:
         R_out[:, :] = R_b
         h_out[:] = h_b
-    if not _factor(R_out, Jd, G1, zoh, Pp, work):
+    stationary = not preview and cfg_i[I_STATIONARY] != 0
+    if not _factor(R_out, Jd, G1, zoh, Pp, work, stationary):
         return NOT_POSITIVE_DEFINITE
-    if not preview and cfg_i[I_STATIONARY] != 0:
+    if stationary:
         if _stationary_costate(
             R_out, Jd, G1, zoh, s_all[0], c_all[0], moving, h_b, work, vectors, K, A
         ):

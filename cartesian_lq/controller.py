@@ -32,6 +32,7 @@ Two reference models (``feedforward``):
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -662,6 +663,7 @@ def servo_threads(threads: int = 1):
 
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_refcount = sys.getrefcount
 _NDARRAY = np.ndarray
 _FLOAT64 = np.dtype(np.float64)
 _UNIT_STRIDE = (8,)
@@ -789,6 +791,8 @@ class _FastPath:
         self.policy = (policy.preferred, policy.switch_below, policy.return_above)
         self.sizes = (m, nv, m + nv)
         self.nx = m + nv
+        self.last = (np.empty((m + nv, m + nv)), np.empty(m + nv), np.empty(self.n_out + m * nv))
+        self.spare = (np.empty((m + nv, m + nv)), np.empty(m + nv), np.empty(self.n_out + m * nv))
         return self
 
     # ---------------------------------------------------------------- inputs
@@ -968,10 +972,18 @@ class _FastPath:
         switched = not self.plain_policy and self.pose and self.select_chart(controller, H)
         M = pin.crba(model, data, q)
         nle = pin.nonLinearEffects(model, data, q, v)
-        nx = self.nx
-        R_new = np.empty((nx, nx))
-        h_new = np.empty(nx)
-        out = np.empty(self.n_out + self.m_nv)
+        # The outputs of two steps ago are reused when nothing else refers to them (no
+        # diagnostics, command, R or view of them is alive: only the tuple holds them).
+        spare = self.spare
+        if _refcount(spare[0]) == 2 and _refcount(spare[1]) == 2 and _refcount(spare[2]) == 2:
+            R_new, h_new, out = spare
+        else:
+            nx = self.nx
+            R_new = np.empty((nx, nx))
+            h_new = np.empty(nx)
+            out = np.empty(self.n_out + self.m_nv)
+        self.spare = self.last
+        self.last = (R_new, h_new, out)
         R0 = controller._R
         if R0 is None:  # preview: no warm start
             R0, h0 = R_new, h_new
