@@ -777,6 +777,13 @@ class _FastPath:
         self.position = view("ref_position")
         self.rotation = view("ref_rotation")
         self.velocity = view("ref_velocity")
+        # sample 0's views: linear and angular velocity, rotation, position
+        self.sample_views = (
+            self.velocity[0, :3],
+            self.velocity[0, 3:],
+            self.rotation[0],
+            self.position[0],
+        )
         self.q_shape = (arm.nq,)
         self.v_shape = (nv,)
         self.model = arm.model
@@ -787,6 +794,7 @@ class _FastPath:
         self.base_is_world = arm._base_is_world
         self.rotation_world_to_base = arm._rotation_world_to_base
         self.plain_policy = type(controller.chart_policy) is charts.ChartPolicy
+        self.chart_fixed = 0 if self.plain_policy else _kernels.CHART_FIXED
         policy = controller.chart_policy
         self.policy = (policy.preferred, policy.switch_below, policy.return_above)
         self.sizes = (m, nv, m + nv)
@@ -874,12 +882,14 @@ class _FastPath:
             if self.window:
                 return None
             if self.pose:
-                if reference.rotation is None or reference.angular_velocity is None:
+                rotation, omega = reference.rotation, reference.angular_velocity
+                if rotation is None or omega is None:
                     return None
-                self.position[0] = reference.position
-                self.rotation[0] = reference.rotation
-                self.velocity[0, :3] = reference.velocity
-                self.velocity[0, 3:] = reference.angular_velocity
+                lin, ang, rot, pos = self.sample_views
+                pos[:] = reference.position
+                rot[:] = rotation
+                lin[:] = reference.velocity
+                ang[:] = omega
                 return self.position, self.rotation, self.velocity
             self.position[0] = reference.position[:p]
             self.velocity[0] = reference.velocity[:p]
@@ -936,8 +946,7 @@ class _FastPath:
 
     def chart_code(self, controller: CartesianLQController) -> int:
         """The kernel's chart argument: 0 Z-Y-Z, 1 roll-pitch-yaw, + CHART_FIXED to keep it."""
-        code = 0 if controller._chart == "zyz" else 1
-        return code if self.plain_policy else code + _kernels.CHART_FIXED
+        return (0 if controller._chart == "zyz" else 1) + self.chart_fixed
 
     def base_rotation(self, H: np.ndarray) -> np.ndarray:
         """The tracked frame's rotation in the base frame, (3, 3)."""
@@ -1003,7 +1012,7 @@ class _FastPath:
             R_new,
             h_new,
             out,
-            self.chart_code(controller),
+            (0 if controller._chart == "zyz" else 1) + self.chart_fixed,
             self.cfg_i,
             self.ws,
         )
