@@ -726,7 +726,7 @@ def servo_step(H, J_frame, q, v, M, nle, R0, h0, R_out, h_out, out, chart, cfg_i
     )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # into servo_step: no call of 21 arguments
 def _step(
     H,
     J_frame,

@@ -799,6 +799,7 @@ class _FastPath:
         self.policy = (policy.preferred, policy.switch_below, policy.return_above)
         self.sizes = (m, nv, m + nv)
         self.nx = m + nv
+        self.nv = nv
         self.last = (np.empty((m + nv, m + nv)), np.empty(m + nv), np.empty(self.n_out + m * nv))
         self.spare = (np.empty((m + nv, m + nv)), np.empty(m + nv), np.empty(self.n_out + m * nv))
         return self
@@ -998,7 +999,8 @@ class _FastPath:
             R0, h0 = R_new, h_new
         else:
             h0 = controller._h
-            if not R0.flags.c_contiguous:
+            # the last fast step's R (now self.spare[0]) is contiguous; others may not be
+            if R0 is not self.spare[0] and not R0.flags.c_contiguous:
                 R0 = np.ascontiguousarray(R0)
         status = _kernels.servo_step(
             H,
@@ -1057,7 +1059,7 @@ class _FastPath:
         if status & _kernels.COSTATE_SINGULAR:
             diagnostics.fallback = "singular: costate from passes"
         controller._diagnostics = diagnostics
-        return out[: self.v_shape[0]]
+        return out[: self.nv]
 
 
 class _FastDiagnostics(StepDiagnostics):
