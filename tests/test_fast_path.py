@@ -227,3 +227,28 @@ def test_reference_implementation_is_selectable_and_validated():
     assert controller(run, "reference")._fast is None
     with pytest.raises(cl.ParameterError, match="implementation"):
         controller(run, "turbo")
+
+
+def test_kept_commands_and_diagnostics_are_never_overwritten_by_later_steps():
+    """The fast path reuses its buffers only when nothing refers to them.
+
+    Every command, diagnostics object and view the caller keeps must keep its values
+    while the controller goes on stepping (checked against copies taken at once).
+    """
+    run = tracked("panda")
+    fast = controller(run, "fast")
+    result = run.result
+    kept, copies = [], []
+    for k in range(40):
+        sample = run.reference.sample(result.t[k])
+        command = fast.step_reference(result.q[k], result.v[k], sample)
+        diagnostics = fast.diagnostics
+        view = command[:3]
+        kept.append((command, view, diagnostics.correction, diagnostics.error))
+        copies.append(tuple(np.array(a) for a in kept[-1]))
+        if k % 3 == 0:  # drop some references so that buffers do get reused
+            kept[-1] = (None, None, None, None)
+    for held, copy in zip(kept, copies, strict=True):
+        for a, b in zip(held, copy, strict=True):
+            if a is not None:
+                np.testing.assert_array_equal(a, b)
