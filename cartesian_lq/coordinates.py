@@ -179,9 +179,17 @@ def extra_from_spec(spec: Mapping[str, object]) -> ExtraCoordinate:
 
 class _BoundExtra(ABC):
     size: int
+    frames: tuple[int, ...] = ()
+    """Frames whose world positions :meth:`values_batch` needs."""
 
     @abstractmethod
     def value(self, arm: Arm, data: pin.Data, q: np.ndarray) -> np.ndarray: ...
+
+    def values_batch(
+        self, arm: Arm, world_positions: dict[int, np.ndarray], q: np.ndarray
+    ) -> np.ndarray | None:
+        """Values at K recorded states, shape (K, size), or None if not vectorised."""
+        return None
 
     @abstractmethod
     def jacobian(self, arm: Arm, data: pin.Data) -> np.ndarray: ...
@@ -190,10 +198,17 @@ class _BoundExtra(ABC):
 class _BoundRelativePosition(_BoundExtra):
     def __init__(self, frame_id: int, origin_id: int, rows: list[int]) -> None:
         self.frame_id, self.origin_id, self.rows, self.size = frame_id, origin_id, rows, len(rows)
+        self.frames = (frame_id, origin_id)
 
     def value(self, arm: Arm, data: pin.Data, q: np.ndarray) -> np.ndarray:
         offset = data.oMf[self.frame_id].translation - data.oMf[self.origin_id].translation
         return (arm._rotation_world_to_base @ offset)[self.rows]
+
+    def values_batch(
+        self, arm: Arm, world_positions: dict[int, np.ndarray], q: np.ndarray
+    ) -> np.ndarray:
+        offset = world_positions[self.frame_id] - world_positions[self.origin_id]
+        return (offset @ arm._rotation_world_to_base.T)[:, self.rows]
 
     def jacobian(self, arm: Arm, data: pin.Data) -> np.ndarray:
         J_frame = arm.frame_jacobian_from_data(data, self.frame_id)
@@ -207,6 +222,11 @@ class _BoundJointPositions(_BoundExtra):
 
     def value(self, arm: Arm, data: pin.Data, q: np.ndarray) -> np.ndarray:
         return q[self.indices]
+
+    def values_batch(
+        self, arm: Arm, world_positions: dict[int, np.ndarray], q: np.ndarray
+    ) -> np.ndarray:
+        return q[:, self.indices]
 
     def jacobian(self, arm: Arm, data: pin.Data) -> np.ndarray:
         J = np.zeros((self.size, arm.nv))
@@ -326,6 +346,50 @@ class CoordinateMap:
         if not self._bound:
             return task_value
         return np.concatenate([task_value, *(b.value(self.arm, data, q) for b in self._bound)])
+
+    @property
+    def frame_id(self) -> int:
+        """Pinocchio index of the tracked frame."""
+        return self._frame_id
+
+    def batch_frames(self) -> tuple[int, ...] | None:
+        """Frames whose world positions :meth:`values_batch` needs (None: not vectorised)."""
+        frames = {self._frame_id}
+        for bound in self._bound:
+            if type(bound).values_batch is _BoundExtra.values_batch:
+                return None
+            frames.update(bound.frames)
+        return tuple(sorted(frames))
+
+    def values_batch(
+        self,
+        q: np.ndarray,
+        world_positions: dict[int, np.ndarray],
+        position: np.ndarray,
+        rotation: np.ndarray,
+        chart: np.ndarray,
+    ) -> np.ndarray:
+        """x1A at K recorded states, shape (K, m), without per-state kinematics calls.
+
+        Args:
+            q: configurations, shape (K, nq) [rad].
+            world_positions: world positions of :meth:`batch_frames`, each (K, 3) [m].
+            position: the tracked frame in the base frame, shape (K, 3) [m].
+            rotation: its rotation, shape (K, 3, 3).
+            chart: chart of each state, shape (K,).
+        """
+        if self.task.has_orientation:
+            angles = np.array(
+                [
+                    charts.angles_from_rotation(R, str(c))
+                    for R, c in zip(rotation, chart, strict=True)
+                ]
+            ).reshape(-1, 3)
+            task_value = np.hstack((position, angles))
+        else:
+            task_value = position[:, self._components]
+        blocks = [b.values_batch(self.arm, world_positions, q) for b in self._bound]
+        return np.hstack([task_value, *blocks]) if blocks else task_value
 
     def compute(self, q: object, chart: str = "zyz") -> CoordinateValues:
         """Convenience: run the kinematics at q (validated) and :meth:`evaluate`."""

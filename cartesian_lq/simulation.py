@@ -418,13 +418,31 @@ class _Recorder:
         if a["reference_rotation"] is not None:
             a["reference_rotation"][:] = samples.rotations[:count]
         data = self.arm.create_data()
+        batch = None if self.map is None else self.map.batch_frames()
+        if a["coordinates"] is not None and batch is None:  # a custom extra coordinate
+            for k, q in enumerate(a["q"]):
+                pin.framesForwardKinematics(model, data, q)
+                placement = self.arm.placement_from_data(data, frame_id)
+                a["tip_position"][k] = placement.translation
+                a["tip_rotation"][k] = placement.rotation
+                a["coordinates"][k] = self.map.values(data, q, str(a["chart"][k]))
+            return
+        frames = sorted({frame_id, *(batch or ())})
+        world = {frame: np.empty((count, 3)) for frame in frames}
+        rotation = np.empty((count, 3, 3))
+        placements = data.oMf
         for k, q in enumerate(a["q"]):
             pin.framesForwardKinematics(model, data, q)
-            placement = self.arm.placement_from_data(data, frame_id)
-            a["tip_position"][k] = placement.translation
-            a["tip_rotation"][k] = placement.rotation
-            if a["coordinates"] is not None:
-                a["coordinates"][k] = self.map.values(data, q, str(a["chart"][k]))
+            for frame in frames:
+                world[frame][k] = placements[frame].translation
+            rotation[k] = placements[frame_id].rotation
+        base = self.arm.base_in_world  # fixed: p_base = Rᵀ (p_world − t)
+        a["tip_position"][:] = (world[frame_id] - base.translation) @ base.rotation
+        a["tip_rotation"][:] = np.einsum("ji,kjl->kil", base.rotation, rotation)
+        if a["coordinates"] is not None:
+            a["coordinates"][:] = self.map.values_batch(
+                a["q"], world, a["tip_position"], a["tip_rotation"], a["chart"]
+            )
 
     def truncate(self, count: int) -> None:
         for name, array in self.arrays.items():

@@ -354,3 +354,48 @@ def test_saturation_flags_come_from_the_controller_that_clips_its_own_command(fo
     at_limit = np.isclose(np.abs(result.command), 0.5)
     np.testing.assert_array_equal(result.saturated, at_limit)
     assert result.metrics()["saturated_fraction"] > 0.0
+
+
+@pytest.mark.parametrize(
+    ("source", "base", "coordinates"),
+    [
+        ("four_link_planar", None, "planar"),
+        ("panda", None, "pose"),
+        ("panda", "panda_link2", "position"),
+    ],
+)
+def test_recorded_tip_and_coordinates_match_per_state_kinematics(source, base, coordinates):
+    """The recorder's vectorised pass equals the arm's own per-state kinematics (1e-12).
+
+    The Panda with base panda_link2 (joints 1-2 locked) has a base away from the world.
+    """
+    from cartesian_lq import CartesianLQController, Weights
+    from cartesian_lq.coordinates import JointPositions, RelativePosition
+    from cartesian_lq.references import ConstantPose
+
+    arm = load_arm(source, base=base)
+    if source == "four_link_planar":
+        extra = [RelativePosition("hand", "link2_end", "xy")]
+    elif base is None:
+        extra = [RelativePosition("panda_hand_tcp", "panda_link4", "z")]
+    else:
+        extra = [
+            RelativePosition("panda_hand_tcp", "panda_link4", "z"),
+            JointPositions(("panda_joint7",)),
+        ]
+    weights = Weights(task=1e6, velocity=1e2, torque=1e-2, extra=1e4)
+    q0 = np.array(arm.q_nominal)
+    tip = arm.frame_placement(q0)
+    reference = ConstantPose(tip.translation + 0.01, tip.rotation)
+    controller = CartesianLQController(
+        arm, coordinates=coordinates, dt=1e-3, weights=weights, extra=extra
+    )
+    result = simulate(arm, controller, reference, q0, duration=0.03)
+    assert not arm.base_in_world.isIdentity() or base is None
+    for k in range(0, result.t.size, 7):
+        q = result.q[k]
+        placement = arm.frame_placement(q)
+        np.testing.assert_allclose(result.tip_position[k], placement.translation, atol=1e-12)
+        np.testing.assert_allclose(result.tip_rotation[k], placement.rotation, atol=1e-12)
+        expected = controller.coordinates.compute(q, str(result.chart[k])).x1
+        np.testing.assert_allclose(result.coordinates[k], expected, atol=1e-12)
