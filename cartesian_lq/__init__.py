@@ -23,6 +23,7 @@ from .errors import (
     URDFNotFoundError,
     WeightError,
 )
+from .simulation import Plant, SensorNoise, SimulationResult, simulate
 from .weights import Weights
 
 __version__ = "0.1.0"
@@ -53,9 +54,12 @@ __all__ = [
     "NoStationarySolutionError",
     "NonFiniteError",
     "ParameterError",
+    "Plant",
     "PreviewWindowError",
     "RelativePosition",
+    "SensorNoise",
     "ShapeError",
+    "SimulationResult",
     "StepDiagnostics",
     "TaskCoordinates",
     "URDFError",
@@ -66,4 +70,5 @@ __all__ = [
     "__version__",
     "catalog_names",
     "load_arm",
+    "simulate",
 ]
