@@ -216,23 +216,31 @@ def write_tracking_figures(
         axis.set_title("tip orientation error (angle of R_ref^T R_tip)")
         paths.append(_save(figure, out / f"{prefix}_orientation_error.png"))
 
-    figure, axis = plt.subplots(figsize=(7, 4.5))
-    for i, label in enumerate(_joint_labels(result.q.shape[1])):
-        axis.plot(t, result.q[:, i], label=label)
-    axis.set_xlabel("t [s]")
-    axis.set_ylabel("joint position [rad]")
-    axis.grid(True)
-    axis.legend(loc="best", fontsize="small")
-    axis.set_title("joint positions")
-    paths.append(_save(figure, out / f"{prefix}_joints.png"))
-
-    figure, axis = plt.subplots(figsize=(7, 4.5))
-    for i, label in enumerate(_joint_labels(result.command.shape[1])):
-        axis.plot(t, result.command[:, i], label=label)
-    axis.set_xlabel("t [s]")
-    axis.set_ylabel("command u_a [N m]")
-    axis.grid(True)
-    axis.legend(loc="best", fontsize="small")
-    axis.set_title("actuator commands")
-    paths.append(_save(figure, out / f"{prefix}_torques.png"))
+    paths.append(
+        _per_joint(
+            t, result.q, "joint position [rad]", "joint positions", out / f"{prefix}_joints.png"
+        )
+    )
+    paths.append(
+        _per_joint(
+            t,
+            result.command,
+            "command u_a [N m]",
+            "actuator commands",
+            out / f"{prefix}_torques.png",
+        )
+    )
     return paths
+
+
+def _per_joint(t: np.ndarray, values: np.ndarray, ylabel: str, title: str, path: Path) -> Path:
+    """One line per joint of ``values`` (K, nv) against t [s], saved to ``path``."""
+    figure, axis = _pyplot().subplots(figsize=(7, 4.5))
+    for i, label in enumerate(_joint_labels(values.shape[1])):
+        axis.plot(t, values[:, i], label=label)
+    axis.set_xlabel("t [s]")
+    axis.set_ylabel(ylabel)
+    axis.grid(True)
+    axis.legend(loc="best", fontsize="small")
+    axis.set_title(title)
+    return _save(figure, path)

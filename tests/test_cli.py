@@ -9,6 +9,7 @@ import types
 from pathlib import Path
 
 import pytest
+from test_paper import ISSUE_KEYS  # the JSON keys the issue asks for, listed once
 
 from cartesian_lq import CATALOG, cli, figures, paper
 from cartesian_lq.figures import PAPER_FIGURES
@@ -51,21 +52,7 @@ def test_paper_writes_figures_and_json(tmp_path, capsys):
     assert capsys.readouterr().out == "", "--quiet prints nothing"
     assert sorted(p.name for p in out.iterdir()) == sorted(PAPER_FIGURES)
     values = json.loads(summary.read_text())
-    for key in (
-        "dt",
-        "riccati",
-        "feedforward",
-        "iterations",
-        "duration",
-        "max_error_x_mm",
-        "max_error_y_mm",
-        "max_error_mm_whole_run",
-        "link2_x_peak_to_peak_mm",
-        "small_x_peak_to_peak_mm",
-        "outer_share_of_y_at_50ms",
-        "peak_torque_Nm",
-        "step_time_us_median",
-    ):
+    for key in ISSUE_KEYS:
         assert key in values, key
     assert (values["riccati"], values["feedforward"], values["duration"]) == ("warm", "paper", 0.25)
 
