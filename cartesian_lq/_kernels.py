@@ -1047,20 +1047,3 @@ def _step(
     for i in range(m):
         out[2 * nv + i] = z[i]
     return status
-
-
-# ------------------------------------------------------------------ plant (RK4)
-@njit(cache=True)
-def rk4_stage(q, v, stage_velocity, acceleration, step, q_out, v_out):
-    """An RK4 stage point: q_out = q + step·stage_velocity, v_out = v + step·acceleration."""
-    for i in range(q.size):
-        q_out[i] = q[i] + step * stage_velocity[i]
-        v_out[i] = v[i] + step * acceleration[i]
-
-
-@njit(cache=True)
-def rk4_combine(q, v, v2, v3, v4, a1, a2, a3, a4, sixth):
-    """The RK4 update of (q, v) in place from the four stage velocities and accelerations."""
-    for i in range(q.size):
-        q[i] += sixth * (v[i] + 2.0 * (v2[i] + v3[i]) + v4[i])
-        v[i] += sixth * (a1[i] + 2.0 * (a2[i] + a3[i]) + a4[i])

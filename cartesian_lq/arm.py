@@ -16,7 +16,7 @@ import pinocchio as pin
 from . import charts
 from ._checks import as_vector
 from .actuators import Actuators
-from .errors import FrameNotFoundError, ParameterError, ShapeError
+from .errors import FrameNotFoundError, NonFiniteError, ParameterError, ShapeError
 from .loading import ChainModel
 
 
@@ -216,6 +216,66 @@ class Arm:
     def frame_rotation(self, q: object, frame: str | None = None) -> np.ndarray:
         """Rotation of ``frame`` relative to the base frame, shape (3, 3)."""
         return self.frame_placement(q, frame).rotation.copy()
+
+    def frame_positions(self, q: object, frame: str | None = None) -> np.ndarray:
+        """Origins of ``frame`` (default: the tip) along a joint trajectory, in the base frame.
+
+        One forward-kinematics pass per configuration, only this frame updated.
+
+        Args:
+            q: configurations, shape (K, nq) [rad].
+            frame: frame name; default the tip.
+
+        Returns:
+            Shape (K, 3) [m].
+
+        Raises:
+            ShapeError, NonFiniteError: q is not a finite (K, nq) array.
+            FrameNotFoundError: an unknown frame name.
+        """
+        q = np.asarray(q, dtype=float)
+        if q.ndim != 2 or q.shape[1] != self.nq:
+            raise ShapeError(f"q must have shape (K, {self.nq}), got shape {q.shape}")
+        if not np.all(np.isfinite(q)):
+            raise NonFiniteError("q must be finite")
+        frame_id = self.frame_id(frame)
+        return self.base_from_world(self.world_trajectories(q, (frame_id,))[0][frame_id])[0]
+
+    def base_from_world(
+        self, positions: np.ndarray, rotations: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """World positions (K, 3) [m] and rotations (K, 3, 3) expressed in the base frame.
+
+        p_base = Rᵀ (p_world − t) and R_base = Rᵀ R_world for the fixed base placement
+        (R, t) in the world.
+        """
+        base = self.base_in_world
+        in_base = (positions - base.translation) @ base.rotation
+        if rotations is None:
+            return in_base, None
+        return in_base, np.einsum("ji,kjl->kil", base.rotation, rotations)
+
+    def world_trajectories(
+        self, q: np.ndarray, frame_ids: Sequence[int], rotation_id: int | None = None
+    ) -> tuple[dict[int, np.ndarray], np.ndarray | None]:
+        """World origins of frames along a trajectory q (K, nq), q not checked.
+
+        Returns ({frame id: origins (K, 3) [m]}, rotations of ``rotation_id`` (K, 3, 3),
+        or None without ``rotation_id``).
+        """
+        count = q.shape[0]
+        ids = tuple(dict.fromkeys((*frame_ids, *(() if rotation_id is None else (rotation_id,)))))
+        world = {frame_id: np.empty((count, 3)) for frame_id in ids}
+        rotation = None if rotation_id is None else np.empty((count, 3, 3))
+        model, data = self.model, self._data
+        for k, qk in enumerate(q):
+            pin.forwardKinematics(model, data, qk)
+            for frame_id in ids:
+                placement = pin.updateFramePlacement(model, data, frame_id)
+                world[frame_id][k] = placement.translation
+                if frame_id == rotation_id:
+                    rotation[k] = placement.rotation
+        return world, rotation
 
     def frame_jacobian(self, q: object, frame: str | None = None) -> np.ndarray:
         """Jacobian of ``frame``'s origin velocity and angular velocity, in base axes.

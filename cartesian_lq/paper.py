@@ -197,7 +197,7 @@ class PaperRun:
         settings = result.meta.get("settings", {})
         return cls(
             result=result,
-            link2_end_position=_frame_positions(arm, result.q, LINK2_END),
+            link2_end_position=arm.frame_positions(result.q, LINK2_END),
             dt=float(result.dt),
             duration=float(result.meta.get("duration", result.t[-1] + result.dt)),
             riccati=str(settings.get("riccati", "warm")),
@@ -207,10 +207,6 @@ class PaperRun:
             costate=str(settings.get("costate", "passes")),
             effort_limit=np.asarray(arm.effort_limits, dtype=float),
         )
-
-
-def _frame_positions(arm: Arm, q: np.ndarray, frame: str) -> np.ndarray:
-    return np.array([arm.frame_position(qk, frame) for qk in q]).reshape(-1, 3)
 
 
 def run_paper_experiment(
@@ -263,7 +259,7 @@ def run_paper_experiment(
     )
     return PaperRun(
         result=result,
-        link2_end_position=_frame_positions(arm, result.q, LINK2_END),
+        link2_end_position=arm.frame_positions(result.q, LINK2_END),
         dt=controller.dt,
         duration=duration,
         riccati=controller.riccati,

@@ -12,10 +12,10 @@ disturbance torque τ_d.
 from __future__ import annotations
 
 import json
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import Protocol
 
@@ -23,7 +23,7 @@ import numpy as np
 import pinocchio as pin
 
 from ._checks import as_vector, positive_float
-from ._kernels import rk4_combine, rk4_stage
+from ._rk4 import WORK_ROWS, finite_state, rk4_finish, rk4_stage
 from .actuators import Actuators
 from .arm import Arm
 from .errors import ParameterError
@@ -83,21 +83,42 @@ class Plant:
     ) -> None:
         self.arm = arm
         self.actuators = actuators if actuators is not None else arm.actuators
-        self.disturbance = (
+        self._disturbance = (
             np.zeros(arm.nv)
             if disturbance is None
-            else as_vector("disturbance", disturbance, arm.nv)
+            else as_vector("disturbance", disturbance, arm.nv).copy()
         )
+        self._disturbance.setflags(write=False)
         self._model = arm.model
         self._data = arm.create_data()
         self._friction = arm.damping + self.actuators.damping
         self._has_friction = bool(np.any(self._friction))
-        self._stages = tuple(np.empty(arm.nv) for _ in range(6))  # RK4 stage points
         self._ideal = not np.any(self.actuators.rotor_inertia)
+        # B_a u_a + τ_d is u_a itself for unit gains and no disturbance
+        self._drive_is_command = bool(
+            np.all(self.actuators.gain == 1.0) and not np.any(self._disturbance)
+        )
+        self._work = np.empty((WORK_ROWS, arm.nv))  # RK4 stages (see _rk4)
+        self._point = (self._work[0], self._work[1])
+        # q̈ of a stage: ABA called directly when nothing is added to the drive torque
+        # (and no subclass changes _acceleration), else through _acceleration
+        direct = (
+            self._ideal
+            and not self._has_friction
+            and type(self)._acceleration is Plant._acceleration
+        )
+        self._stage_acceleration = (
+            partial(pin.aba, self._model, self._data) if direct else self._acceleration
+        )
+
+    @property
+    def disturbance(self) -> np.ndarray:
+        """The constant joint torque τ_d, shape (nv,) [N m] (read-only)."""
+        return self._disturbance
 
     def acceleration(self, q: np.ndarray, v: np.ndarray, command: np.ndarray) -> np.ndarray:
         """q̈ [rad/s^2] for an actuator command u_a (not clipped here) at this instant."""
-        return self._acceleration(q, v, self.actuators.gain * command + self.disturbance)
+        return self._acceleration(q, v, self.actuators.gain * command + self._disturbance)
 
     def _acceleration(self, q: np.ndarray, v: np.ndarray, drive: np.ndarray) -> np.ndarray:
         """q̈ for the drive torque B_a u_a + τ_d, friction and rotor inertia included."""
@@ -111,22 +132,26 @@ class Plant:
     def integrate(
         self, q: np.ndarray, v: np.ndarray, command: np.ndarray, dt: float, substeps: int
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Advance (q, q̇) by dt with ``substeps`` RK4 steps, command held (ZOH) and clipped."""
+        """Advance (q, q̇) by dt with ``substeps`` RK4 steps, command held (ZOH) and clipped.
+
+        Returns:
+            New arrays (q, q̇), shapes (nq,), (nv,); non-finite if the motion diverged.
+        """
         command, _ = self.actuators.saturate(command)
-        drive = self.actuators.gain * command + self.disturbance
-        acceleration = self._acceleration
+        drive = (
+            command if self._drive_is_command else self.actuators.gain * command + self._disturbance
+        )
+        acceleration = self._stage_acceleration
         h = dt / substeps
+        half, sixth = 0.5 * h, h / 6.0
         q, v = np.array(q, dtype=float), np.array(v, dtype=float)
-        q2, v2, q3, v3, q4, v4 = self._stages
+        W = self._work
+        q_s, v_s = self._point
         for _ in range(substeps):  # classical RK4; stage arithmetic compiled
-            a1 = acceleration(q, v, drive)
-            rk4_stage(q, v, v, a1, 0.5 * h, q2, v2)
-            a2 = acceleration(q2, v2, drive)
-            rk4_stage(q, v, v2, a2, 0.5 * h, q3, v3)
-            a3 = acceleration(q3, v3, drive)
-            rk4_stage(q, v, v3, a3, h, q4, v4)
-            a4 = acceleration(q4, v4, drive)
-            rk4_combine(q, v, v2, v3, v4, a1, a2, a3, a4, h / 6.0)
+            rk4_stage(q, v, acceleration(q, v, drive), half, 0, W)
+            rk4_stage(q, v, acceleration(q_s, v_s, drive), half, 1, W)
+            rk4_stage(q, v, acceleration(q_s, v_s, drive), h, 2, W)
+            rk4_finish(q, v, acceleration(q_s, v_s, drive), sixth, W)
         return q, v
 
     def energy(self, q: np.ndarray, v: np.ndarray) -> float:
@@ -340,33 +365,37 @@ def simulate(
     bar = _progress_bar(progress, steps)
     diverged = False
     # The whole reference at once (vectorised); each step sees views of it.
-    samples = reference.window(0.0, dt, steps - 1 + (horizon if controller.needs_window else 0))
+    window = controller.needs_window
+    samples = reference.window(0.0, dt, steps - 1 + (horizon if window else 0))
+    step, saturate, integrate = (
+        controller.step_reference,
+        sim_plant.actuators.saturate,
+        sim_plant.integrate,
+    )
+    clock = time.perf_counter
     for k in range(steps):
-        t = k * dt
-        target: ReferenceSample | ReferenceWindow = (
-            samples.segment(k, horizon) if controller.needs_window else samples._sample_view(k)
-        )
+        target = samples.segment(k, horizon) if window else samples._sample_view(k)
         q_measured, v_measured = q, v
         if rng is not None:
             q_measured = q + rng.normal(0.0, 1.0, arm.nq) * noise.position_std
             v_measured = v + rng.normal(0.0, 1.0, arm.nv) * noise.velocity_std
-        start = time.perf_counter()
-        command = controller.step_reference(q_measured, v_measured, target)
-        elapsed = time.perf_counter() - start
-        applied, saturated = sim_plant.actuators.saturate(np.asarray(command, dtype=float))
+        start = clock()
+        command = step(q_measured, v_measured, target)
+        elapsed = clock() - start
+        applied, saturated = saturate(command)
         diagnostics = getattr(controller, "diagnostics", None)
         flags = getattr(diagnostics, "saturated", None)
         if flags is not None:  # the controller clipped its own command already
-            saturated = saturated | flags
-        record.store(k, t, q, v, applied, saturated, diagnostics, elapsed)
-        q, v = sim_plant.integrate(q, v, applied, dt, substeps)
+            saturated |= flags
+        record.store(k, q, v, applied, saturated, diagnostics, elapsed)
+        q, v = integrate(q, v, applied, dt, substeps)
         if bar is not None:
             bar(k, steps)
-        if not math.isfinite(float(q @ q + v @ v)):  # NaN, inf (or |q| > 1e154)
+        if not finite_state(q, v):
             diverged = True
             record.truncate(k + 1)
             break
-    record.finish(frame_id, samples)
+    record.finish(frame_id, samples, dt)
     meta = {
         "arm": arm.name,
         "controller": type(controller).__name__,
@@ -398,21 +427,27 @@ class _Recorder:
             "chart": np.full(steps, "zyz", dtype="<U3"),
             "step_time": np.zeros(steps),
         }
-
-    def store(self, k, t, q, v, command, saturated, diagnostics, elapsed):
+        # per-step rows are written through these (the dictionary is for the end)
         a = self.arrays
-        a["t"][k], a["q"][k], a["v"][k] = t, q, v
-        a["command"][k], a["saturated"][k], a["step_time"][k] = command, saturated, elapsed
-        a["chart"][k] = getattr(diagnostics, "chart", "zyz")
-        if a["coordinate_error"] is not None:
+        self._rows = (a["q"], a["v"], a["command"], a["saturated"], a["step_time"])
+        self._errors = a["coordinate_error"]
+        self._charts: list[str] = []
+
+    def store(self, k, q, v, command, saturated, diagnostics, elapsed):
+        q_rows, v_rows, commands, flags, times = self._rows
+        q_rows[k], v_rows[k], commands[k], flags[k], times[k] = q, v, command, saturated, elapsed
+        self._charts.append(getattr(diagnostics, "chart", "zyz"))
+        if self._errors is not None:
             error = getattr(diagnostics, "error", None)
             if error is not None:
-                a["coordinate_error"][k] = error
+                self._errors[k] = error
 
-    def finish(self, frame_id: int, samples: ReferenceWindow) -> None:
+    def finish(self, frame_id: int, samples: ReferenceWindow, dt: float) -> None:
         """Reference, tip placements and coordinates of the recorded states."""
         a, model = self.arrays, self.arm.model
         count = a["t"].size
+        a["t"][:] = np.arange(count) * dt  # k dt, as the loop's clock
+        a["chart"][:] = self._charts[:count]
         a["reference_position"][:] = samples.positions[:count]
         a["reference_velocity"][:] = samples.velocities[:count]
         if a["reference_rotation"] is not None:
@@ -427,18 +462,10 @@ class _Recorder:
                 a["tip_rotation"][k] = placement.rotation
                 a["coordinates"][k] = self.map.values(data, q, str(a["chart"][k]))
             return
-        frames = sorted({frame_id, *(batch or ())})
-        world = {frame: np.empty((count, 3)) for frame in frames}
-        rotation = np.empty((count, 3, 3))
-        placements = data.oMf
-        for k, q in enumerate(a["q"]):
-            pin.framesForwardKinematics(model, data, q)
-            for frame in frames:
-                world[frame][k] = placements[frame].translation
-            rotation[k] = placements[frame_id].rotation
-        base = self.arm.base_in_world  # fixed: p_base = Rᵀ (p_world − t)
-        a["tip_position"][:] = (world[frame_id] - base.translation) @ base.rotation
-        a["tip_rotation"][:] = np.einsum("ji,kjl->kil", base.rotation, rotation)
+        world, rotation = self.arm.world_trajectories(a["q"], batch or (), frame_id)
+        a["tip_position"][:], a["tip_rotation"][:] = self.arm.base_from_world(
+            world[frame_id], rotation
+        )
         if a["coordinates"] is not None:
             a["coordinates"][:] = self.map.values_batch(
                 a["q"], world, a["tip_position"], a["tip_rotation"], a["chart"]

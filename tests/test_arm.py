@@ -488,3 +488,32 @@ def test_unknown_chart(chart) -> None:
         with pytest.raises(errors.ChartError, match="zyz") as info:
             call(arm.q_nominal, chart=chart)
         assert isinstance(info.value, ValueError)
+
+
+@pytest.mark.parametrize("case", ["four_link_planar", "ur5", "panda_from_link2"])
+def test_frame_positions_along_a_trajectory_equal_the_single_pose_calls(case):
+    """The batch (one kinematics pass per row, base frame) against frame_position per row.
+
+    panda_from_link2 has a base away from the world: the base-frame conversion is tested.
+    Tolerance 1e-14 m: the same products, the base conversion done as one matrix product.
+    """
+    arm = arm_case(case)
+    rng = rng_for(case, 11)
+    q = np.array([arm.random_configuration(rng) for _ in range(5)])
+    for frame in (None, arm.model.frames[-1].name):
+        expected = np.array([arm.frame_position(qk, frame) for qk in q])
+        np.testing.assert_allclose(arm.frame_positions(q, frame), expected, rtol=0, atol=1e-14)
+    rotation = np.array([arm.frame_rotation(qk) for qk in q])
+    world, world_rotation = arm.world_trajectories(q, (arm.frame_id(None),), arm.frame_id(None))
+    _, in_base = arm.base_from_world(world[arm.frame_id(None)], world_rotation)
+    np.testing.assert_allclose(in_base, rotation, rtol=0, atol=1e-14)
+
+
+def test_frame_positions_reject_bad_trajectories():
+    arm = arm_case("four_link_planar")
+    with pytest.raises(errors.ShapeError, match=r"\(K, 4\)"):
+        arm.frame_positions(np.zeros(4))
+    with pytest.raises(errors.NonFiniteError):
+        arm.frame_positions(np.full((3, 4), np.nan))
+    with pytest.raises(errors.FrameNotFoundError):
+        arm.frame_positions(np.zeros((3, 4)), "no_such_frame")

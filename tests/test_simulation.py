@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from cartesian_lq import (
+    Actuators,
     CartesianLQController,
     NonFiniteError,
     ParameterError,
@@ -186,6 +187,47 @@ class RecordingPlant(Plant):
     def _acceleration(self, q, v, drive):
         self.seen.append(np.array(drive))
         return super()._acceleration(q, v, drive)
+
+
+def test_direct_aba_stages_equal_the_general_acceleration_path(four_link):
+    """Plant calls ABA directly when nothing is added to the drive; the result is the same.
+
+    RecordingPlant overrides _acceleration, so it takes the general path (bitwise equal).
+    """
+    q, v, u = Q_PAPER, np.array([0.3, -0.2, 1.0, 0.5]), np.array([5.0, -3.0, 0.5, 0.1])
+    direct = Plant(four_link).integrate(q, v, u, 1e-3, 2)
+    general = RecordingPlant(four_link).integrate(q, v, u, 1e-3, 2)
+    np.testing.assert_array_equal(direct[0], general[0])
+    np.testing.assert_array_equal(direct[1], general[1])
+
+
+def test_disturbance_is_read_only_and_copied(four_link):
+    torque = np.array([1.0, 0.0, 0.0, 0.0])
+    plant = Plant(four_link, disturbance=torque)
+    torque[0] = 5.0
+    assert plant.disturbance[0] == 1.0
+    with pytest.raises(ValueError):
+        plant.disturbance[0] = 2.0
+
+
+def test_a_diverging_run_stops_and_is_flagged(four_link):
+    """Unbounded actuators and 1e150 N m: the state overflows, the run stops there."""
+    unbounded = Actuators.ideal(np.full(4, np.inf))
+    plant = Plant(four_link, actuators=unbounded)
+    commands = np.full((20, 4), 1e150)
+    result = simulate(
+        four_link,
+        ScriptedController(commands),
+        PaperReference(),
+        Q_PAPER,
+        duration=0.02,
+        plant=plant,
+    )
+    assert result.diverged
+    assert 1 <= result.t.size < 20, "the run stops at the first non-finite state"
+    assert result.chart.shape == result.t.shape == (result.q.shape[0],)
+    assert np.all(np.isfinite(result.q)), "the recorded states are the ones before divergence"
+    assert not result.metrics()["all_finite"]
 
 
 def test_command_is_held_over_the_period_and_clipped(four_link):
