@@ -78,28 +78,44 @@ def split(duration: float, implementation: str) -> dict[str, float]:
     }
 
 
+def median_split(duration: float, implementation: str, repeats: int) -> dict[str, float]:
+    """:func:`split` of the run with the median wall time among ``repeats`` runs."""
+    runs = sorted(
+        (split(duration, implementation) for _ in range(repeats)), key=lambda r: r["wall_s"]
+    )
+    return runs[len(runs) // 2]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", type=Path)
     parser.add_argument("--duration", type=float, default=paper.DEFAULT_DURATION)
+    parser.add_argument("--repeats", type=int, default=7, help="runs per measurement (median)")
     args = parser.parse_args(argv)
     report: dict[str, object] = {"command": " ".join(["python", *sys.argv])}
     with servo_threads(1):
         report["machine"] = machine_info()
         paper.run_paper_experiment(duration=0.01)  # load the compiled kernels
-        start = time.perf_counter()
-        paper.run_paper_experiment(duration=args.duration)
-        wall = time.perf_counter() - start
+        walls = []
+        for _ in range(args.repeats):
+            start = time.perf_counter()
+            paper.run_paper_experiment(duration=args.duration)
+            walls.append(time.perf_counter() - start)
+        wall = float(np.median(walls))
         report["paper_experiment"] = {
             "duration_s": args.duration,
+            "repeats": args.repeats,
             "wall_s": wall,
+            "wall_s_all": walls,
             "realtime_factor": args.duration / wall,
         }
         print(
-            f"run_paper_experiment: {args.duration:g} s simulated in {wall:.2f} s wall: "
-            f"{args.duration / wall:.1f}x real time"
+            f"run_paper_experiment: {args.duration:g} s simulated in {wall:.3f} s wall (median "
+            f"of {args.repeats}): {args.duration / wall:.1f}x real time"
         )
-        report["split"] = [split(args.duration, impl) for impl in ("fast", "reference")]
+        report["split"] = [
+            median_split(args.duration, impl, args.repeats) for impl in ("fast", "reference")
+        ]
     for row in report["split"]:
         print(
             f"{row['implementation']:9s} wall {row['wall_s']:.2f} s = controller "

@@ -218,6 +218,7 @@ def run_paper_experiment(
     feedforward: str = "paper",
     horizon: int | None = None,
     costate: str = "passes",
+    substeps: int = 2,
     progress: bool | Callable[[int, int], None] = False,
 ) -> PaperRun:
     """Simulate section 4 of the paper.
@@ -230,13 +231,14 @@ def run_paper_experiment(
         feedforward: ``"paper"`` (eq. 8-14 as printed) or ``"moving"``.
         horizon: preview horizon [samples] (``riccati="preview"`` only).
         costate: ``"passes"`` (the paper) or ``"stationary"`` (warm only).
+        substeps: RK4 steps of the plant per sample (:func:`simulate`), >= 1.
         progress: show a progress bar, or a callback ``(k, K)``.
 
     Returns:
         The :class:`PaperRun`.
 
     Raises:
-        ParameterError: a bad dt, duration, iterations, horizon or option name.
+        ParameterError: a bad dt, duration, iterations, horizon, substeps or option name.
     """
     duration = positive_float("duration", duration)
     arm = paper_arm()
@@ -255,6 +257,7 @@ def run_paper_experiment(
         paper_reference(),
         paper_initial_configuration(),
         duration=duration,
+        substeps=substeps,
         progress=progress,
     )
     return PaperRun(

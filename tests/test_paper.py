@@ -100,6 +100,18 @@ def test_bad_settings_raise():
         paper.run_paper_experiment(duration=0.01, riccati="preview")
     with pytest.raises(ParameterError, match="feedforward"):
         paper.run_paper_experiment(duration=0.01, feedforward="psychic")
+    with pytest.raises(ParameterError, match="substeps"):
+        paper.run_paper_experiment(duration=0.01, substeps=0)
+
+
+def test_plant_integration_is_converged_at_the_default_substeps(run):
+    """RK4 at the sample rate already resolves this run: the hand moves < 1e-11 m from
+    8 substeps (measured over 1 s: 1.3e-12 m with 1 substep, 8e-14 m with 2)."""
+    fine = paper.run_paper_experiment(duration=DURATION, substeps=8).result
+    for substeps in (1, run.result.meta["substeps"]):
+        coarse = paper.run_paper_experiment(duration=DURATION, substeps=substeps).result
+        gap = np.abs(coarse.tip_position - fine.tip_position).max()
+        assert gap < 1e-11, f"{substeps} substeps: the hand is {gap:.2e} m from 8 substeps"
 
 
 # --------------------------------------------------------------------- summary
