@@ -34,8 +34,25 @@ errors and fallbacks are exactly the reference's.
 from __future__ import annotations
 
 import math
+from functools import partial
 
 from numba import njit
+
+try:  # numba's switch for code without its runtime (NRT): private, so looked up
+    from numba.core.cpu import CPUTargetOptions
+
+    _WITHOUT_RUNTIME = {"_nrt": False} if hasattr(CPUTargetOptions, "_nrt") else {}
+except ImportError:
+    _WITHOUT_RUNTIME = {}
+
+compiled = partial(njit, cache=True, **_WITHOUT_RUNTIME)
+"""numba's ``njit`` as the kernels use it: cached machine code, and no runtime.
+
+The kernels allocate nothing (every array comes from the caller), so they need none of
+numba's runtime; without it numba emits no reference counting of the array views
+(atomic increments and decrements, ~40 per Riccati pass): 8.2 -> 5.3 us for the Panda
+step's kernel (measured, same run). On a numba without the switch, plain ``njit``.
+"""
 
 NON_FINITE = 1
 """An input (q, v, reference) holds NaN or infinity."""
@@ -96,7 +113,7 @@ def float_layout(m: int, p: int, nv: int) -> dict[str, tuple[int, int]]:
 # --------------------------------------------------------------------------- charts
 
 
-@njit(cache=True)
+@compiled
 def _wrap(angle):
     """charts.wrap_angle for one finite angle."""
     if angle > -_PI and angle <= _PI:
@@ -107,7 +124,7 @@ def _wrap(angle):
     return shifted
 
 
-@njit(cache=True)
+@compiled
 def _angles(R, chart, out):
     """charts.angles_from_rotation: chart 0 Z-Y-Z [phi, theta, psi], 1 [roll, pitch, yaw]."""
     if chart == 0:
@@ -151,7 +168,7 @@ def _angles(R, chart, out):
     out[2] = _wrap(yaw)
 
 
-@njit(cache=True)
+@compiled
 def _inverse_rate_map(angles, chart, E):
     """charts.inverse_angular_velocity_matrix into E (3, 3); False at the singularity."""
     if chart == 0:
@@ -190,9 +207,12 @@ def _inverse_rate_map(angles, chart, E):
 # views (C[i], B[k]) from column 0, so that numba can drop its negative-index checks and
 # LLVM vectorises them (offsets in the inner index cost a factor 5). The sums run four
 # terms at a time in a fixed order: IEEE arithmetic, no reassociation by the compiler.
+# The helpers stay calls (inlining _gemm, _gemm_t and _cholesky saved ~3 % of a pass
+# and tripled the cold compile of servo_step). Loops of 7 or 14 are too short for LLVM's
+# 8-wide vectorised bodies, so they run as scalar code.
 
 
-@njit(cache=True)
+@compiled
 def _gemm(C, c_row, A, a_row, a_col, B, b_row, n, K, r, alpha):
     """C[c_row+i, j] += alpha Σ_k A[a_row+i, a_col+k] B[b_row+k, j], i < n, k < K, j < r."""
     for i in range(n):
@@ -219,7 +239,7 @@ def _gemm(C, c_row, A, a_row, a_col, B, b_row, n, K, r, alpha):
             k += 1
 
 
-@njit(cache=True)
+@compiled
 def _gemm_t(C, A, a_row, a_col, B, b_row, n, K, r, alpha, upper):
     """C[i, j] += alpha Σ_k A[a_row+k, a_col+i] B[b_row+k, j] (j >= i only if upper)."""
     k = 0
@@ -237,22 +257,28 @@ def _gemm_t(C, A, a_row, a_col, B, b_row, n, K, r, alpha, upper):
             a1 = alpha * x1[a_col + i]
             a2 = alpha * x2[a_col + i]
             a3 = alpha * x3[a_col + i]
-            c = C[i]
-            for j in range(i if upper else 0, r):
-                c[j] += a0 * b0[j] + a1 * b1[j] + a2 * b2[j] + a3 * b3[j]
+            # rows from column j0 taken as views: the inner index starts at 0 (no
+            # negative-index test, vectorised), a start of i if upper else 0 does not
+            j0 = i if upper else 0
+            c = C[i, j0:r]
+            d0, d1, d2, d3 = b0[j0:r], b1[j0:r], b2[j0:r], b3[j0:r]
+            for j in range(r - j0):
+                c[j] += a0 * d0[j] + a1 * d1[j] + a2 * d2[j] + a3 * d3[j]
         k += 4
     while k < K:
         x0 = A[a_row + k]
         b0 = B[b_row + k]
         for i in range(n):
             a0 = alpha * x0[a_col + i]
-            c = C[i]
-            for j in range(i if upper else 0, r):
-                c[j] += a0 * b0[j]
+            j0 = i if upper else 0
+            c = C[i, j0:r]
+            d0 = b0[j0:r]
+            for j in range(r - j0):
+                c[j] += a0 * d0[j]
         k += 1
 
 
-@njit(cache=True)
+@compiled
 def _cholesky(S, C):
     """Lower Cholesky factor C of S (only the lower triangle of S is read); False if not PD."""
     n = S.shape[0]
@@ -274,20 +300,27 @@ def _cholesky(S, C):
     return True
 
 
-@njit(cache=True)
-def _forward(C, B, X):
-    """X = C⁻¹ B for lower triangular C (n, n) and B (n, r), row by row."""
-    n, r = B.shape
+@compiled(inline="always")  # numba IR inlining: no call of 20 arguments per row
+def _forward_in_place(C, X):
+    """X ← C⁻¹ X for lower triangular C (n, n) and X (n, r), column by column of C.
+
+    Each row, once final, is subtracted from the rows below it: whole-row updates from
+    column 0 and no call of :func:`_gemm` per row (the row-by-row form did that).
+    """
+    n, r = X.shape
     for i in range(n):
-        for j in range(r):
-            X[i, j] = B[i, j]
-        _gemm(X, i, C, i, 0, X, 0, 1, i, r, -1.0)
+        x = X[i]
         d = 1.0 / C[i, i]
         for j in range(r):
-            X[i, j] *= d
+            x[j] *= d
+        for below in range(i + 1, n):
+            a = -C[below, i]
+            y = X[below]
+            for j in range(r):
+                y[j] += a * x[j]
 
 
-@njit(cache=True)
+@compiled
 def _backward(C, B, X):
     """X = C⁻ᵀ B for lower triangular C (n, n) and B (n, r)."""
     n, r = B.shape
@@ -307,7 +340,7 @@ def _backward(C, B, X):
             x[j] *= d
 
 
-@njit(cache=True)
+@compiled
 def _forward_vector(C, b, x):
     n = b.shape[0]
     for i in range(n):
@@ -317,7 +350,7 @@ def _forward_vector(C, b, x):
         x[i] = t / C[i, i]
 
 
-@njit(cache=True)
+@compiled
 def _backward_vector(C, b, x):
     n = b.shape[0]
     for i in range(n - 1, -1, -1):
@@ -327,7 +360,7 @@ def _backward_vector(C, b, x):
         x[i] = t / C[i, i]
 
 
-@njit(cache=True)
+@compiled
 def _lu_solve(A, b, x):
     """Solve A x = b by LU with partial pivoting (A, b overwritten); False if exactly singular."""
     n = A.shape[0]
@@ -363,16 +396,26 @@ def _lu_solve(A, b, x):
     return True
 
 
-@njit(cache=True)
-def _matvec(A, x, y, has_x):
-    """Set y = A x (y = 0 if not has_x)."""
-    n, r = A.shape
-    for i in range(n):
-        t = 0.0
-        if has_x:
-            for k in range(r):
-                t += A[i, k] * x[k]
-        y[i] = t
+@compiled
+def _vecmat(y, x, B, K, r):
+    """y[j] += Σ_k x[k] B[k, j], k < K, j < r: B x for a symmetric B, as row updates.
+
+    A dot product per entry (y[i] = Σ_k B[i, k] x[k]) is a chain of dependent additions;
+    here each step updates all of y (vectorised) and the entries' chains are independent.
+    """
+    k = 0
+    while k + 4 <= K:
+        a0, a1, a2, a3 = x[k], x[k + 1], x[k + 2], x[k + 3]
+        b0, b1, b2, b3 = B[k], B[k + 1], B[k + 2], B[k + 3]
+        for j in range(r):
+            y[j] += a0 * b0[j] + a1 * b1[j] + a2 * b2[j] + a3 * b3[j]
+        k += 4
+    while k < K:
+        a0 = x[k]
+        b0 = B[k]
+        for j in range(r):
+            y[j] += a0 * b0[j]
+        k += 1
 
 
 # ------------------------------------------------------------------------ workspace
@@ -397,10 +440,10 @@ def workspace_size(m: int, p: int, nv: int, samples: int) -> int:
     return rows_x * (m + nv) + rows_v * nv + samples * p + 18 + m + 9
 
 
-_scratch_rows_compiled = njit(cache=True)(_scratch_rows)
+_scratch_rows_compiled = compiled(_scratch_rows)
 
 
-@njit(cache=True, inline="always")  # numba IR inlining: no call, no copies
+@compiled(inline="always")  # numba IR inlining: no call, no copies
 def _scratch(ws, m, p, nv, samples):
     """The scratch blocks: (rows_x, nx), (rows_v, nv), r2 (samples, p), (2, 3, 3), vectors."""
     rows_x, rows_v = _scratch_rows_compiled(m, p, nv, samples)
@@ -420,38 +463,49 @@ def _scratch(ws, m, p, nv, samples):
 # ----------------------------------------------------------------------- Riccati
 
 
-@njit(cache=True, inline="always")  # numba IR inlining: no call, no copies
+@compiled(inline="always")  # numba IR inlining: no call, no copies
 def _factor(R, Jd, G1, zoh, Pp, work, full):
     """Fill S' = P' + Γ'ᵀRΓ', its Cholesky factor C, AV and X = C⁻¹Γ'ᵀRΦ; False if not PD.
 
     AV = (RΦ)[:, m:] = R[:, :m] Jd + R[:, m:] and L = Γ'ᵀRΦ = [R21 + G1ᵀR11, AV[m:] +
-    G1ᵀAV[:m]] (Φ = [[I, Jd], [0, I]], Γ' = [[G1], [I]]). Without ``full`` only S' and
-    C (the control needs no more); S' is the same either way (it does not use AV, L).
+    G1ᵀAV[:m]] (Φ = [[I, Jd], [0, I]], Γ' = [[G1], [I]]), built in X and solved there
+    (the L block of ``work`` is not used). Without ``full`` only S' and C (the control
+    needs no more); S' is the same either way (it does not use AV, L).
     """
-    AV, L, S, C, X, Y, T = work[0], work[1], work[2], work[3], work[4], work[5], work[6]
+    AV, S, C, X, Y, T = work[0], work[2], work[3], work[4], work[5], work[6]
     m, nv = Jd.shape
     nx = m + nv
     if full:
         for i in range(nx):
+            av = AV[i]
+            r2 = R[i, m:]
             for j in range(nv):
-                AV[i, j] = R[i, m + j]
+                av[j] = r2[j]
         _gemm(AV, 0, R, 0, 0, Jd, 0, nx, m, nv, 1.0)
+        # L is built in X, then solved in place
         for i in range(nv):
+            x = X[i]
+            x2 = X[i, m:]
+            r = R[m + i]
+            av = AV[m + i]
             for j in range(m):
-                L[i, j] = R[m + i, j]
+                x[j] = r[j]
             for j in range(nv):
-                L[i, m + j] = AV[m + i, j]
+                x2[j] = av[j]
     for i in range(nv):
+        sr = S[i]
+        pr = Pp[i]
+        r2 = R[m + i, m:]
         for j in range(nv):
-            S[i, j] = Pp[i, j] + R[m + i, m + j]
+            sr[j] = pr[j] + r2[j]
     if zoh:
         if full:
-            _gemm_t(L, G1, 0, 0, R, 0, nv, m, m, 1.0, False)
+            _gemm_t(X, G1, 0, 0, R, 0, nv, m, m, 1.0, False)
             Y[:, :] = 0.0
             _gemm_t(Y, G1, 0, 0, AV, 0, nv, m, nv, 1.0, False)
             for i in range(nv):
                 for j in range(nv):
-                    L[i, m + j] += Y[i, j]
+                    X[i, m + j] += Y[i, j]
         # S += G1ᵀ (R12 + R11 G1) + R21 G1
         for k in range(m):
             for j in range(nv):
@@ -462,11 +516,11 @@ def _factor(R, Jd, G1, zoh, Pp, work, full):
     if not _cholesky(S, C):
         return False
     if full:
-        _forward(C, L, X)
+        _forward_in_place(C, X)
     return True
 
 
-@njit(cache=True, inline="always")  # numba IR inlining: no call, no copies
+@compiled(inline="always")  # numba IR inlining: no call, no copies
 def _costate_rhs(R, Jd, G1, zoh, h, c, has_c, s, X_or_K, solve_C, work, w, g, y, out):
     """Set out = Φᵀw − Kᵀ Γ'ᵀ w + s with w = h + R c (the right side of eq. 14).
 
@@ -474,16 +528,21 @@ def _costate_rhs(R, Jd, G1, zoh, h, c, has_c, s, X_or_K, solve_C, work, w, g, y,
     """
     m, nv = Jd.shape
     nx = m + nv
-    _matvec(R, c, w, has_c)
+    # x2 blocks as views from column 0: an offset index (out[m + j]) costs a
+    # negative-index test per entry and stops LLVM vectorising the loop
+    w2, s2, out2 = w[m:], s[m:], out[m:]
     for i in range(nx):
-        w[i] += h[i]
+        w[i] = h[i]
+    if has_c:
+        _vecmat(w, c, R, m, nx)  # w = h + R c: c = [c1, 0] (:func:`_step`), R symmetric
     for i in range(nv):
-        g[i] = w[m + i]
+        g[i] = w2[i]
     if zoh:
         for k in range(m):
             a = w[k]
+            gk = G1[k]
             for i in range(nv):
-                g[i] += G1[k, i] * a
+                g[i] += gk[i] * a
     if solve_C:
         _forward_vector(work[3], g, y)
     else:
@@ -492,18 +551,14 @@ def _costate_rhs(R, Jd, G1, zoh, h, c, has_c, s, X_or_K, solve_C, work, w, g, y,
     for i in range(m):
         out[i] = w[i] + s[i]
     for j in range(nv):
-        out[m + j] = w[m + j] + s[m + j]
-    for k in range(m):
-        a = w[k]
-        for j in range(nv):
-            out[m + j] += Jd[k, j] * a
+        out2[j] = w2[j] + s2[j]
+    _vecmat(out2, w, Jd, m, nv)  # += Jdᵀ w1
     for k in range(nv):
-        a = y[k]
-        for i in range(nx):
-            out[i] -= X_or_K[k, i] * a
+        y[k] = -y[k]
+    _vecmat(out, y, X_or_K, nv, nx)  # −= (X or K)ᵀ y
 
 
-@njit(cache=True, inline="always")  # numba IR inlining: no call, no copies
+@compiled(inline="always")  # numba IR inlining: no call, no copies
 def _riccati_pass(R, h, Jd, Pp, Qd, Qv, G1, zoh, s, c, has_c, R_new, h_new, work, vectors):
     """One pass of eqs. (12)-(14) from (R, h) into (R_new, h_new); False if S' is not PD.
 
@@ -517,28 +572,40 @@ def _riccati_pass(R, h, Jd, Pp, Qd, Qv, G1, zoh, s, c, has_c, R_new, h_new, work
         return False
     w, g, y = vectors[0], vectors[1], vectors[2]
     _costate_rhs(R, Jd, G1, zoh, h, c, has_c, s, X, True, work, w, g, y, h_new)
-    # −XᵀX in full: each entry and its mirror are the same products summed in the same
-    # order, so the result is exactly symmetric (full rows vectorise better than halves).
-    R_new[:, :] = 0.0
-    _gemm_t(R_new, X, 0, 0, X, 0, nx, nv, nx, -1.0, False)
+    # Qbar + ΦᵀRΦ first, exactly symmetric (R11 is, the AV blocks are mirrored, the
+    # R22 block is symmetrised; Qv was symmetrised by the caller), then −XᵀX into it.
     for i in range(m):
+        rn = R_new[i]
+        rn2 = R_new[i, m:]
+        r = R[i]
+        av = AV[i]
         for j in range(m):
-            R_new[i, j] += R[i, j]
-        R_new[i, i] += Qd[i]
+            rn[j] = r[j]
+        rn[i] += Qd[i]
         for j in range(nv):
-            R_new[i, m + j] += AV[i, j]
-            R_new[m + j, i] += AV[i, j]
+            rn2[j] = av[j]
     for i in range(nv):
+        yr = Y[i]
+        av = AV[m + i]
         for j in range(nv):
-            Y[i, j] = AV[m + i, j]
+            yr[j] = av[j]
     _gemm_t(Y, Jd, 0, 0, AV, 0, nv, m, nv, 1.0, False)
     for i in range(nv):
+        rn = R_new[m + i]
+        rn2 = R_new[m + i, m:]
+        yr = Y[i]
+        q = Qv[i]
+        for j in range(m):
+            rn[j] = AV[j, i]
         for j in range(nv):
-            R_new[m + i, m + j] += 0.5 * (Y[i, j] + Y[j, i]) + 0.5 * (Qv[i, j] + Qv[j, i])
+            rn2[j] = 0.5 * (yr[j] + Y[j, i]) + q[j]
+    # each entry of −XᵀX and its mirror are the same products summed in the same
+    # order, so the sum stays exactly symmetric (full rows vectorise better).
+    _gemm_t(R_new, X, 0, 0, X, 0, nx, nv, nx, -1.0, False)
     return True
 
 
-@njit(cache=True)
+@compiled
 def _stationary_costate(R, Jd, G1, zoh, s, c, has_c, h, work, vectors, K, A):
     """Solve (I − A_clᵀ) h = A_clᵀ R c + s (eq. 14 at its fixed point); False if singular.
 
@@ -597,7 +664,23 @@ def _stationary_costate(R, Jd, G1, zoh, s, c, has_c, h, work, vectors, K, A):
 # ---------------------------------------------------------------------- the step
 
 
-@njit(cache=True, inline="always")  # numba IR inlining: no call, no copies
+@compiled(inline="always")
+def _copy1(a, b):
+    """b[:] = a for vectors, as a loop (a slice assignment may ask the runtime for a copy)."""
+    for i in range(a.shape[0]):
+        b[i] = a[i]
+
+
+@compiled(inline="always")
+def _copy2(a, b):
+    """b[:, :] = a for matrices, as a loop."""
+    for i in range(a.shape[0]):
+        x, y = a[i], b[i]
+        for j in range(a.shape[1]):
+            y[j] = x[j]
+
+
+@compiled(inline="always")  # numba IR inlining: no call, no copies
 def _all_finite(a):
     """Whether every entry of the 1-D array a is finite."""
     for i in range(a.shape[0]):
@@ -642,7 +725,7 @@ def packed_size(m: int, p: int, nv: int, frames: int, samples: int, pose: bool) 
     return start + size
 
 
-@njit(cache=True, inline="always")  # numba IR inlining: no call, no copies
+@compiled(inline="always")  # numba IR inlining: no call, no copies
 def _switch_chart(H, current, preferred, policy):
     """ChartPolicy.select (default policy) from the world placement H: True to switch.
 
@@ -663,7 +746,7 @@ def _switch_chart(H, current, preferred, policy):
     return measure_preferred > return_above or (zyz if current == 0 else rpy) < switch_below
 
 
-@njit(cache=True)
+@compiled
 def servo_step(H, J_frame, q, v, M, nle, R0, h0, R_out, h_out, out, chart, cfg_i, ws):
     """One control step after Pinocchio, packed arguments; returns the status bits.
 
@@ -726,7 +809,7 @@ def servo_step(H, J_frame, q, v, M, nle, R0, h0, R_out, h_out, out, chart, cfg_i
     )
 
 
-@njit(cache=True, inline="always")  # into servo_step: no call of 21 arguments
+@compiled(inline="always")  # into servo_step: no call of 21 arguments
 def _step(
     H,
     J_frame,
@@ -966,6 +1049,11 @@ def _step(
                     Qv[i, j] += a * J[k, j]
     for i in range(nv):
         Qv[i, i] += W[i]
+    for i in range(nv):  # exactly symmetric, once here rather than in every pass
+        for j in range(i + 1, nv):
+            t = 0.5 * (Qv[i, j] + Qv[j, i])
+            Qv[i, j] = t
+            Qv[j, i] = t
 
     # ---- Riccati: warm passes from (R0, h0), or the preview sweep from 0
     if preview:
@@ -974,8 +1062,8 @@ def _step(
         h_out[:] = 0.0
     else:
         passes = cfg_i[I_ITERATIONS]
-        R_out[:, :] = R0
-        h_out[:] = h0
+        _copy2(R0, R_out)
+        _copy1(h0, h_out)
     # ping-pong between (R_out, h_out) and (R_b, h_b); an odd count ends in the buffer
     R_cur, h_cur, R_nxt, h_nxt = R_out, h_out, R_b, h_b
     for n in range(passes):
@@ -1000,8 +1088,8 @@ def _step(
             return NOT_POSITIVE_DEFINITE
         R_cur, h_cur, R_nxt, h_nxt = R_nxt, h_nxt, R_cur, h_cur
     if passes % 2 == 1:
-        R_out[:, :] = R_b
-        h_out[:] = h_b
+        _copy2(R_b, R_out)
+        _copy1(h_b, h_out)
     stationary = not preview and cfg_i[I_STATIONARY] != 0
     if not _factor(R_out, Jd, G1, zoh, Pp, work, stationary):
         return NOT_POSITIVE_DEFINITE
@@ -1009,7 +1097,7 @@ def _step(
         if _stationary_costate(
             R_out, Jd, G1, zoh, s_all[0], c_all[0], moving, h_b, work, vectors, K, A
         ):
-            h_out[:] = h_b
+            _copy1(h_b, h_out)
         else:
             status |= COSTATE_SINGULAR
 
@@ -1022,9 +1110,9 @@ def _step(
         Phiz[i] = t
     for j in range(nv):
         Phiz[m + j] = z[m + j] + c_all[0, m + j]
-    _matvec(R_out, Phiz, w, True)
     for i in range(nx):
-        w[i] += h_out[i]
+        w[i] = h_out[i]
+    _vecmat(w, Phiz, R_out, nx, nx)  # w = h + R Φz (R symmetric)
     for i in range(nv):
         g[i] = w[m + i]
     if zoh:

@@ -19,13 +19,13 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from ._kernels import compiled
 
 WORK_ROWS = 7
 """Rows of the work array W (see the module docstring)."""
 
 
-@njit(cache=True)
+@compiled
 def rk4_stage(q, v, a, c, stage, W):
     """Keep stage ``stage`` (0, 1, 2) with acceleration a, and set W[0:2] to the next point.
 
@@ -40,7 +40,7 @@ def rk4_stage(q, v, a, c, stage, W):
         W[1, i] = v[i] + c * a[i]
 
 
-@njit(cache=True)
+@compiled
 def rk4_finish(q, v, a, sixth, W):
     """The RK4 update of (q, v) in place, a being the last stage's acceleration."""
     for i in range(q.size):
@@ -48,7 +48,7 @@ def rk4_finish(q, v, a, sixth, W):
         v[i] += sixth * (W[4, i] + 2.0 * (W[5, i] + W[6, i]) + a[i])
 
 
-@njit(cache=True)
+@compiled
 def finite_state(q, v):
     """Whether every entry of q and v is finite (the divergence test of the servo loop)."""
     for i in range(q.size):
