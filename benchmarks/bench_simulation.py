@@ -117,9 +117,10 @@ def main(argv: list[str] | None = None) -> int:
             median_split(args.duration, impl, args.repeats) for impl in ("fast", "reference")
         ]
     for row in report["split"]:
+        ms = {key: row[key] * 1e3 for key in ("wall_s", "controller_s", "plant_s", "rest_s")}
         print(
-            f"{row['implementation']:9s} wall {row['wall_s']:.2f} s = controller "
-            f"{row['controller_s']:.2f} + plant {row['plant_s']:.2f} + rest {row['rest_s']:.2f};"
+            f"{row['implementation']:9s} wall {ms['wall_s']:.1f} ms = controller "
+            f"{ms['controller_s']:.1f} + plant {ms['plant_s']:.1f} + rest {ms['rest_s']:.1f};"
             f" {row['realtime_factor']:.1f}x real time; step {row['controller_step_us_median']:.1f}"
             f" us, plant {row['plant_period_us']:.1f} us per period"
         )

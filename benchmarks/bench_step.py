@@ -4,7 +4,9 @@ Each arm first tracks its default trajectory with :func:`cartesian_lq.run_track`
 closed-loop run); the recorded states and reference samples are then replayed through
 each controller variant, so that warm passes see a slowly changing Φ, Γ as in a servo
 loop. Per variant: a warm-up, then the wall time of each :meth:`step_reference` call
-(the public per-step API, reference conversion included). Every ratio is measured in
+(the public per-step API, reference conversion included), in ``--rounds`` blocks
+interleaved with the arm's other variants, so that a burst of load from another
+process cannot fall on one variant's whole measurement. Every ratio is measured in
 the same run: ``speedup_vs_exact`` divides the arm's ``exact`` median by the row's.
 
 Usage::
@@ -105,36 +107,51 @@ def controller_for(run, **options) -> cl.CartesianLQController:
     )
 
 
-def time_steps(controller, states, references, steps: int, warmup: int) -> np.ndarray:
-    """Wall time [s] of ``steps`` calls after ``warmup``, replaying the recorded states."""
-    q, v = states
-    K = q.shape[0]
-    controller.reset()
-    times = np.empty(steps)
-    clock = time.perf_counter
-    for k in range(warmup + steps):
-        i = k % (2 * K - 2)  # there and back: no jump in the state
-        i = i if i < K else 2 * K - 2 - i
-        start = clock()
-        controller.step_reference(q[i], v[i], references[i])
-        elapsed = clock() - start
-        if k >= warmup:
-            times[k - warmup] = elapsed
-    return times
+class Variant:
+    """One controller variant replaying the recorded run, timed block by block."""
+
+    def __init__(self, controller, states, references, steps: int, warmup: int) -> None:
+        self.controller, self.states, self.references = controller, states, references
+        self.steps = steps
+        self.k = 0
+        self.times: list[float] = []
+        controller.reset()
+        self.run(warmup, record=False)
+
+    def run(self, count: int, record: bool = True) -> None:
+        """Time ``count`` more calls (the recorded states there and back: no jump)."""
+        q, v = self.states
+        K = q.shape[0]
+        step, references = self.controller.step_reference, self.references
+        clock = time.perf_counter
+        times = self.times
+        for _ in range(count):
+            i = self.k % (2 * K - 2)
+            i = i if i < K else 2 * K - 2 - i
+            start = clock()
+            step(q[i], v[i], references[i])
+            elapsed = clock() - start
+            self.k += 1
+            if record:
+                times.append(elapsed)
 
 
-def bench_arm(name: str, folder: str, quick: bool) -> list[dict[str, object]]:
+def bench_arm(name: str, folder: str, quick: bool, rounds: int) -> list[dict[str, object]]:
+    """All variants of one arm, interleaved: ``rounds`` blocks each, in turn.
+
+    A burst of load from another process then falls on a block of every variant
+    rather than on the whole measurement of one (the medians pool the blocks).
+    """
     arm, coordinates = load(name, folder)
     run = trajectory(arm, coordinates, 0.15 if quick else 0.5)
     result = run.result
     states = (np.ascontiguousarray(result.q), np.ascontiguousarray(result.v))
     samples = [run.reference.sample(t) for t in result.t]
     scale = 0.1 if quick else 1.0
-    rows: list[dict[str, object]] = []
+    variants: list[tuple[dict[str, object], Variant]] = []
 
-    def measure(mode: str, references, steps: int, **options) -> dict[str, object]:
+    def add(mode: str, references, steps: int, **options) -> None:
         controller = controller_for(run, riccati=mode, **options)
-        times = time_steps(controller, states, references, max(20, int(steps * scale)), 50)
         row = {
             "arm": name,
             "nv": arm.nv,
@@ -146,26 +163,38 @@ def bench_arm(name: str, folder: str, quick: bool) -> list[dict[str, object]]:
             else options.get("implementation", "fast"),
             "passes": options.get("iterations") if mode == "warm" else None,
             "horizon": options.get("horizon"),
-            "steps": times.size,
-            "median_us": float(np.median(times) * 1e6),
-            "p99_us": float(np.percentile(times, 99) * 1e6),
         }
-        print(
-            f"{name:20s} {mode:8s} {row['implementation']:9s} passes={row['passes']!s:4s} "
-            f"horizon={row['horizon']!s:4s} median {row['median_us']:9.1f} us  "
-            f"p99 {row['p99_us']:9.1f} us",
-            flush=True,
-        )
-        return row
+        variants.append((row, Variant(controller, states, references, steps, 50)))
 
-    exact = measure("exact", samples, 300)
-    rows.append(exact)
+    add("exact", samples, max(20, int(300 * scale)))
     for passes in (1, 2, 3):
-        rows.append(measure("warm", samples, 3000, iterations=passes))
-    rows.append(measure("warm", samples, 300, iterations=2, implementation="reference"))
+        add("warm", samples, max(20, int(3000 * scale)), iterations=passes)
+    add("warm", samples, max(20, int(300 * scale)), iterations=2, implementation="reference")
     for horizon in (25, 50, 100):
         windows = [run.reference.window(t, DT, horizon) for t in result.t]
-        rows.append(measure("preview", windows, 1000 if horizon < 100 else 500, horizon=horizon))
+        steps = 1000 if horizon < 100 else 500
+        add("preview", windows, max(20, int(steps * scale)), horizon=horizon)
+    for r in range(rounds):
+        for _, variant in variants:
+            share = variant.steps * (r + 1) // rounds - variant.steps * r // rounds
+            variant.run(share)
+    rows = []
+    for row, variant in variants:
+        times = np.array(variant.times)
+        row.update(
+            steps=times.size,
+            rounds=rounds,
+            median_us=float(np.median(times) * 1e6),
+            p99_us=float(np.percentile(times, 99) * 1e6),
+        )
+        print(
+            f"{name:20s} {row['mode']:8s} {row['implementation']:9s} "
+            f"passes={row['passes']!s:4s} horizon={row['horizon']!s:4s} "
+            f"median {row['median_us']:9.1f} us  p99 {row['p99_us']:9.1f} us",
+            flush=True,
+        )
+        rows.append(row)
+    exact = rows[0]
     for row in rows:
         row["speedup_vs_exact"] = exact["median_us"] / row["median_us"]
     return rows
@@ -229,6 +258,7 @@ def main(argv: list[str] | None = None) -> int:
         default=[*CATALOG_ARMS, *(f"chain{n}" for n in CHAINS)],
         help="catalog names and chain<n>",
     )
+    parser.add_argument("--rounds", type=int, default=5, help="interleaved blocks per variant")
     parser.add_argument("--no-compile", action="store_true", help="skip the compile timing")
     parser.add_argument("--table", type=Path, help="print the table of a JSON file and exit")
     args = parser.parse_args(argv)
@@ -241,7 +271,7 @@ def main(argv: list[str] | None = None) -> int:
         rows = []
         with tempfile.TemporaryDirectory() as folder:
             for name in args.arms:
-                rows.extend(bench_arm(name, folder, args.quick))
+                rows.extend(bench_arm(name, folder, args.quick, args.rounds))
     report["rows"] = rows
     if not args.no_compile:
         report["compile"] = compile_times()

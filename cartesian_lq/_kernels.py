@@ -22,9 +22,10 @@ Structure exploited (the reference builds the dense matrices):
   Euler model with dim(x1A) = nv (two LU solves of size nv), densely otherwise.
 
 Everything is plain loops, compiled with ``cache=True`` (later processes load the
-machine code from ``__pycache__``) and ``fastmath=False`` (IEEE arithmetic, no
-reassociation), and calls no BLAS: the servo path is single-threaded whatever the
-process's BLAS thread pool is.
+machine code from ``__pycache__``), ``fastmath=False`` (IEEE arithmetic, no
+reassociation) and without numba's runtime (:data:`compiled`: nothing is allocated),
+and calls no BLAS: the servo path is single-threaded whatever the process's BLAS
+thread pool is.
 
 The status bits returned by :func:`servo_step` are the constants below; for any of
 the first three the caller redoes the step with the reference implementation, so that
