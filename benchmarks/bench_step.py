@@ -1,5 +1,7 @@
 """Per-step cost of the LQ controller: warm (1, 2, 3 passes), exact, preview (25, 50, 100).
 
+Preview with horizon 50 is also timed with the stationary terminal cost.
+
 Each arm first tracks its default trajectory with :func:`cartesian_lq.run_track` (a short
 closed-loop run); the recorded states and reference samples are then replayed through
 each controller variant, so that warm passes see a slowly changing Φ, Γ as in a servo
@@ -163,6 +165,7 @@ def bench_arm(name: str, folder: str, quick: bool, rounds: int) -> list[dict[str
             else options.get("implementation", "fast"),
             "passes": options.get("iterations") if mode == "warm" else None,
             "horizon": options.get("horizon"),
+            "terminal": options.get("preview_terminal", "zero") if mode == "preview" else None,
         }
         variants.append((row, Variant(controller, states, references, steps, 50)))
 
@@ -174,6 +177,14 @@ def bench_arm(name: str, folder: str, quick: bool, rounds: int) -> list[dict[str
         windows = [run.reference.window(t, DT, horizon) for t in result.t]
         steps = 1000 if horizon < 100 else 500
         add("preview", windows, max(20, int(steps * scale)), horizon=horizon)
+        if horizon == 50:  # the stationary terminal cost (warm passes, then the sweep)
+            add(
+                "preview",
+                windows,
+                max(20, int(steps * scale)),
+                horizon=horizon,
+                preview_terminal="stationary",
+            )
     for r in range(rounds):
         for _, variant in variants:
             share = variant.steps * (r + 1) // rounds - variant.steps * r // rounds
@@ -238,6 +249,8 @@ def markdown(report: dict) -> str:
     ]
     for row in report["rows"]:
         mode = row["mode"] if row["implementation"] == "fast" else f"{row['mode']} (reference)"
+        if row.get("terminal") == "stationary":
+            mode += " + terminal"
         if row["mode"] == "exact":
             mode = "exact (scipy DARE)"
         size = row["passes"] if row["mode"] == "warm" else row["horizon"]

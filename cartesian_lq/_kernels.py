@@ -66,6 +66,9 @@ COSTATE_SINGULAR = 8
 CHART_SWITCH = 16
 """The chart policy asks for the other chart: nothing else was done. The caller carries
 the warm start over, switches and calls again with ``chart + CHART_FIXED``."""
+WRONG_SIZES = 32
+"""An array argument does not have the sizes of the configuration (an internal error:
+nothing was read or written, the kernel does not check its indices)."""
 CHART_FIXED = 2
 """Added to ``chart``: use that chart, do not select (non-default policy, or the call
 after a switch)."""
@@ -77,7 +80,8 @@ I_FRAMES = 12  # number of extra frames (relative-position extras)
 I_SAMPLES = 13  # reference samples per step (1, or N + 1 for preview)
 I_FLOATS = 14  # length of the float configuration at the head of the work array
 I_PREFERRED = 15  # the chart policy's preferred chart (0 Z-Y-Z, 1 roll-pitch-yaw)
-I_EXTRA = 16  # 4 ints per extra row: kind (0 relative position, 1 joint), a, b, axis
+I_TERMINAL = 16  # preview with the stationary terminal cost (warm passes at the window's end)
+I_EXTRA = 17  # 4 ints per extra row: kind (0 relative position, 1 joint), a, b, axis
 KIND_POSE, KIND_POSITION, KIND_PLANAR = 0, 1, 2
 EXTRA_RELATIVE, EXTRA_JOINT = 0, 1
 
@@ -754,10 +758,31 @@ def servo_step(H, J_frame, q, v, M, nle, R0, h0, R_out, h_out, out, chart, cfg_i
     As :func:`_step`, with the configuration, the extra frames, the reference samples
     and the scratch space in the one work array ``ws`` (:func:`packed_layout`), and J_A
     after the other outputs: ``out`` = [u_a (nv), u (nv), error (m), saturated flags
-    (nv), J_A (m, nv) row by row]. Fewer arguments: numba's dispatch costs ~50 ns each.
+    (nv), J_A (m, nv) row by row, with a terminal cost the sweep's R (nx, nx)]. Fewer
+    arguments: numba's dispatch costs ~50 ns each.
     """
     m, p, nv = cfg_i[I_M], cfg_i[I_P], cfg_i[I_NV]
     frames, samples, floats = cfg_i[I_FRAMES], cfg_i[I_SAMPLES], cfg_i[I_FLOATS]
+    nx = m + nv
+    terminal = cfg_i[I_TERMINAL] != 0
+    if not (
+        cfg_i.shape[0] >= I_EXTRA + 4 * (m - p)
+        and q.shape[0] == nv
+        and v.shape[0] == nv
+        and nle.shape[0] == nv
+        and M.shape[0] == nv
+        and M.shape[1] == nv
+        and J_frame.shape[0] == 6
+        and J_frame.shape[1] == nv
+        and R0.shape[0] == nx
+        and R0.shape[1] == nx
+        and R_out.shape[0] == nx
+        and R_out.shape[1] == nx
+        and h0.shape[0] == nx
+        and h_out.shape[0] == nx
+        and out.shape[0] >= 3 * nv + m + m * nv + (nx * nx if terminal else 0)
+    ):
+        return WRONG_SIZES
     pose = cfg_i[I_KIND] == KIND_POSE
     p_lin = 3 if pose else p
     if chart >= CHART_FIXED:
@@ -849,12 +874,14 @@ def _step(
         ref_rotation: reference rotations, (K, 3, 3) (pose tasks; else unused).
         ref_velocity: reference velocities, (K, p).
         chart: 0 Z-Y-Z, 1 roll-pitch-yaw.
-        R0: warm start of R, (nx, nx) (warm mode).
+        R0: warm start of R, (nx, nx) (warm mode, preview with a terminal cost).
         h0: warm start of h, (nx,).
-        R_out: the new R, (nx, nx).
-        h_out: the new h, (nx,).
+        R_out: the new R, (nx, nx): warm mode the step's R; preview the sweep's R,
+            with a terminal cost the new warm state (the window's last sample).
+        h_out: the new h, (nx,), as R_out.
         J_out: J_A, (m, nv).
-        out: [u_a saturated (nv), u (nv), error (m), saturated flags (nv)].
+        out: [u_a saturated (nv), u (nv), error (m), saturated flags (nv)], then J_A
+            (m nv) and, with a terminal cost, the sweep's R (nx nx) row by row.
         cfg_i: integer configuration (the ``I_*`` offsets).
         cfg_f: float configuration (see :func:`float_layout`).
         ws: work array of :func:`workspace_size` floats.
@@ -1056,19 +1083,30 @@ def _step(
             Qv[i, j] = t
             Qv[j, i] = t
 
-    # ---- Riccati: warm passes from (R0, h0), or the preview sweep from 0
-    if preview:
-        passes = samples - 1
-        R_out[:, :] = 0.0
-        h_out[:] = 0.0
-    else:
-        passes = cfg_i[I_ITERATIONS]
+    # ---- Riccati: warm passes from (R0, h0) (warm mode; with the stationary terminal
+    # cost, at the window's last sample), then the preview sweep j = N..1 from 0 or
+    # from that terminal (R, h). One loop: the pass is inlined once.
+    terminal = preview and cfg_i[I_TERMINAL] != 0
+    warm_count = cfg_i[I_ITERATIONS] if (terminal or not preview) else 0
+    sweep_count = samples - 1 if preview else 0
+    if warm_count > 0:
         _copy2(R0, R_out)
         _copy1(h0, h_out)
-    # ping-pong between (R_out, h_out) and (R_b, h_b); an odd count ends in the buffer
+    else:
+        R_out[:, :] = 0.0
+        h_out[:] = 0.0
+    # ping-pong between (R_out, h_out) and (R_b, h_b); with a terminal cost the warm
+    # state stays in (R_out, h_out) (the output) and the sweep ping-pongs between
+    # (A, h_c) and (R_b, h_b)
+    h_c = nxv[6]
     R_cur, h_cur, R_nxt, h_nxt = R_out, h_out, R_b, h_b
-    for n in range(passes):
-        k = samples - 1 - n if preview else 0
+    for n in range(warm_count + sweep_count):
+        if terminal and n == warm_count:
+            if warm_count % 2 == 1:
+                _copy2(R_b, R_out)
+                _copy1(h_b, h_out)
+            R_cur, h_cur, R_nxt, h_nxt = R_out, h_out, A, h_c
+        k = samples - 1 if n < warm_count else samples - 1 - (n - warm_count)
         if not _riccati_pass(
             R_cur,
             h_cur,
@@ -1088,11 +1126,19 @@ def _step(
         ):
             return NOT_POSITIVE_DEFINITE
         R_cur, h_cur, R_nxt, h_nxt = R_nxt, h_nxt, R_cur, h_cur
-    if passes % 2 == 1:
+        if terminal and n == warm_count:  # never write the warm state again
+            R_nxt, h_nxt = R_b, h_b
+    if not terminal and (warm_count + sweep_count) % 2 == 1:
         _copy2(R_b, R_out)
         _copy1(h_b, h_out)
+        R_cur, h_cur = R_out, h_out
+    if terminal:  # the sweep's R for the diagnostics, after J_A in ``out``
+        tail = 3 * nv + m + m * nv
+        for i in range(nx):
+            for j in range(nx):
+                out[tail + i * nx + j] = R_cur[i, j]
     stationary = not preview and cfg_i[I_STATIONARY] != 0
-    if not _factor(R_out, Jd, G1, zoh, Pp, work, stationary):
+    if not _factor(R_cur, Jd, G1, zoh, Pp, work, stationary):
         return NOT_POSITIVE_DEFINITE
     if stationary:
         if _stationary_costate(
@@ -1112,8 +1158,8 @@ def _step(
     for j in range(nv):
         Phiz[m + j] = z[m + j] + c_all[0, m + j]
     for i in range(nx):
-        w[i] = h_out[i]
-    _vecmat(w, Phiz, R_out, nx, nx)  # w = h + R Φz (R symmetric)
+        w[i] = h_cur[i]
+    _vecmat(w, Phiz, R_cur, nx, nx)  # w = h + R Φz (R symmetric)
     for i in range(nv):
         g[i] = w[m + i]
     if zoh:

@@ -153,7 +153,8 @@ class CartesianLQController:
             from sample to sample). Measured: with ``"zero"`` a 50-sample horizon does
             not stabilise the redundant arms (the small manipulator's slow modes lie
             beyond the horizon and drift); ``"stationary"`` is the usual receding-
-            horizon remedy. It runs the reference implementation.
+            horizon remedy (compiled like the others, except with
+            ``costate="stationary"``).
         actuators: actuator model (eq. 2); default ideal torque sources with the
             URDF's effort limits.
         costate: for ``"warm"``: ``"passes"`` (default) iterates (14) like R, as the
@@ -265,8 +266,7 @@ class CartesianLQController:
         self._frame_id = arm.frame_id(coordinates.frame)
         self._angle_rows = np.flatnonzero(self.coordinates.angle_mask)
         self._fast: _FastPath | None = None
-        terminal = self.riccati == "preview" and self.preview_terminal == "stationary"
-        if self.implementation == "fast" and self.riccati != "exact" and not terminal:
+        if self.implementation == "fast" and self.riccati != "exact":
             self._fast = _FastPath.build(self)
         self.reset()
 
@@ -392,7 +392,11 @@ class CartesianLQController:
             PreviewWindowError: a preview controller got no window or a short one.
         """
         fast = self._fast
-        if fast is not None and (self._R is not None or fast.window) and fast.plain(q, v):
+        if (
+            fast is not None
+            and (self._R is not None or not fast.keeps_warm_start)
+            and fast.plain(q, v)
+        ):
             parsed = fast.parse(self, r1, r2)
             if parsed is not None:
                 command = fast.command(self, q, v, *parsed)
@@ -413,7 +417,11 @@ class CartesianLQController:
         used (a sample without orientation raises ShapeError).
         """
         fast = self._fast
-        if fast is not None and (self._R is not None or fast.window) and fast.plain(q, v):
+        if (
+            fast is not None
+            and (self._R is not None or not fast.keeps_warm_start)
+            and fast.plain(q, v)
+        ):
             parsed = fast.parse_reference(self, reference)
             if parsed is not None:
                 command = fast.command(self, q, v, *parsed)
@@ -479,7 +487,7 @@ class CartesianLQController:
     ) -> np.ndarray:
         """The command for validated arrays: the fast kernel where it applies."""
         fast = self._fast
-        if fast is not None and (self._R is not None or self.riccati == "preview"):
+        if fast is not None and (self._R is not None or not fast.keeps_warm_start):
             positions, rotations, velocities = fast.load(positions, rotations, velocities)
             command = fast.command(self, q, v, positions, rotations, velocities)
             if command is not None:
@@ -706,6 +714,10 @@ class _FastPath:
         cfg_i[K.I_STATIONARY] = controller.costate == "stationary"
         cfg_i[K.I_ITERATIONS] = controller.iterations
         cfg_i[K.I_PREVIEW] = controller.riccati == "preview"
+        terminal = controller.riccati == "preview" and controller.preview_terminal == "stationary"
+        if terminal and controller.costate == "stationary":
+            return None  # the stationary costate of the terminal sample: reference only
+        cfg_i[K.I_TERMINAL] = terminal
         tip = controller._frame_id
 
         def slot(frame_id: int) -> int:
@@ -789,8 +801,14 @@ class _FastPath:
         self.model = arm.model
         self.frame = controller._frame_id
         self.n_out = 3 * nv + m
-        self.m_nv = m * nv
-        self.passes = controller.horizon if self.window else controller.iterations
+        self.terminal = terminal
+        # J_A, and with a terminal cost the sweep's R, after the other outputs
+        self.n_tail = m * nv + ((m + nv) ** 2 if terminal else 0)
+        # warm mode and the terminal cost carry (R, h) from step to step
+        self.keeps_warm_start = terminal or not self.window
+        self.passes = (controller.horizon if self.window else 0) + (
+            controller.iterations if self.keeps_warm_start else 0
+        )
         self.base_is_world = arm._base_is_world
         self.rotation_world_to_base = arm._rotation_world_to_base
         self.plain_policy = type(controller.chart_policy) is charts.ChartPolicy
@@ -800,8 +818,16 @@ class _FastPath:
         self.sizes = (m, nv, m + nv)
         self.nx = m + nv
         self.nv = nv
-        self.last = (np.empty((m + nv, m + nv)), np.empty(m + nv), np.empty(self.n_out + m * nv))
-        self.spare = (np.empty((m + nv, m + nv)), np.empty(m + nv), np.empty(self.n_out + m * nv))
+        self.last = (
+            np.empty((m + nv, m + nv)),
+            np.empty(m + nv),
+            np.empty(self.n_out + self.n_tail),
+        )
+        self.spare = (
+            np.empty((m + nv, m + nv)),
+            np.empty(m + nv),
+            np.empty(self.n_out + self.n_tail),
+        )
         return self
 
     # ---------------------------------------------------------------- inputs
@@ -991,11 +1017,11 @@ class _FastPath:
             nx = self.nx
             R_new = np.empty((nx, nx))
             h_new = np.empty(nx)
-            out = np.empty(self.n_out + self.m_nv)
+            out = np.empty(self.n_out + self.n_tail)
         self.spare = self.last
         self.last = (R_new, h_new, out)
         R0 = controller._R
-        if R0 is None:  # preview: no warm start
+        if R0 is None:  # preview from R(N) = 0: no warm start
             R0, h0 = R_new, h_new
         else:
             h0 = controller._h
@@ -1044,6 +1070,8 @@ class _FastPath:
                 self.cfg_i,
                 self.ws,
             )
+        if status & _kernels.WRONG_SIZES:
+            raise RuntimeError("cartesian_lq internal error: the fast path's buffers do not fit")
         if status & _REDO:
             if status & _kernels.NON_FINITE:
                 _raise_non_finite(controller, q, v, positions, rotations, velocities)
@@ -1051,9 +1079,13 @@ class _FastPath:
             if switched:
                 controller._diagnostics.chart_switched = True  # type: ignore[union-attr]
             return command
-        if not self.window:
+        R_used = R_new
+        if self.keeps_warm_start:
             controller._R, controller._h = R_new, h_new
-        diagnostics = _FastDiagnostics(self, controller._chart, out, (controller, M, R_new))
+            if self.terminal:  # the control's R is the sweep's, after J_A in ``out``
+                start = self.n_out + self.n_tail - self.nx * self.nx
+                R_used = out[start:].reshape(self.nx, self.nx)
+        diagnostics = _FastDiagnostics(self, controller._chart, out, (controller, M, R_used))
         if switched:
             diagnostics.chart_switched = True
         if status & _kernels.COSTATE_SINGULAR:
@@ -1102,7 +1134,7 @@ class _FastDiagnostics(StepDiagnostics):
         if len(self._model) == 3:
             controller, M, R = self._model
             m, nv, _ = self._fast.sizes
-            J_A = self._out[3 * nv + m :].reshape(m, nv)
+            J_A = self._out[3 * nv + m : 3 * nv + m + m * nv].reshape(m, nv)
             self._model = controller._fast_matrices(J_A, M, R)
         return self._model  # type: ignore[return-value]
 

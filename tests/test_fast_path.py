@@ -144,6 +144,35 @@ def test_preview(name, options):
     replay(tracked(name), steps=15, residual_every=5, riccati="preview", **options)
 
 
+TERMINAL_VARIANTS = [
+    dict(horizon=6),
+    dict(horizon=9, iterations=1, feedforward="paper"),
+    dict(horizon=5, iterations=3, discretization="zoh"),
+]
+
+
+@pytest.mark.parametrize("options", TERMINAL_VARIANTS, ids=str)
+@pytest.mark.parametrize("name", ["four_link_planar", "panda", "macro_mini_spatial"])
+def test_preview_with_the_stationary_terminal_cost(name, options):
+    """Warm passes at the window's last sample, then the sweep from them: both carried."""
+    seen = replay(
+        tracked(name),
+        steps=15,
+        residual_every=5,
+        riccati="preview",
+        preview_terminal="stationary",
+        **options,
+    )
+    assert seen[-1].passes == options["horizon"] + options.get("iterations", 2)
+
+
+def test_terminal_cost_with_the_stationary_costate_runs_the_reference():
+    run = tracked("four_link_planar")
+    options = dict(riccati="preview", horizon=5, preview_terminal="stationary")
+    assert controller(run, "fast", **options)._fast is not None
+    assert controller(run, "fast", costate="stationary", **options)._fast is None
+
+
 @pytest.mark.parametrize("name", ["four_link_planar", "panda"])
 def test_exact_is_the_reference_in_both(name):
     replay(tracked(name), steps=10, riccati="exact")
@@ -218,8 +247,39 @@ def test_status_bits_are_distinct_powers_of_two():
         _kernels.CHART_SINGULAR,
         _kernels.NOT_POSITIVE_DEFINITE,
         _kernels.COSTATE_SINGULAR,
+        _kernels.CHART_SWITCH,
+        _kernels.WRONG_SIZES,
     ]
-    assert sorted(bits) == [1, 2, 4, 8]
+    assert sorted(bits) == [1, 2, 4, 8, 16, 32]
+
+
+def test_the_kernel_refuses_buffers_of_the_wrong_size():
+    """No index is checked inside the kernel: the sizes are, once, at its entry."""
+    run = tracked("panda")
+    fast = controller(run, "fast")
+    q, v = run.result.q[0], run.result.v[0]
+    fast.step_reference(q, v, run.reference.sample(0.0))
+    path, nx = fast._fast, fast._nx
+    model, data = run.arm.model, fast._data
+    pin.computeJointJacobians(model, data, q)
+    H = pin.updateFramePlacement(model, data, path.frame).homogeneous
+    J = pin.getFrameJacobian(model, data, path.frame, pin.LOCAL_WORLD_ALIGNED)
+    M, nle = pin.crba(model, data, q).copy(), pin.nonLinearEffects(model, data, q, v).copy()
+    R0, h0 = fast._R.copy(), fast._h.copy()
+    good = dict(
+        R_out=np.empty((nx, nx)), h_out=np.empty(nx), out=np.empty(path.n_out + path.n_tail)
+    )
+
+    def call(**changes):
+        a = {**good, **changes}
+        return _kernels.servo_step(
+            H, J, q, v, M, nle, R0, h0, a["R_out"], a["h_out"], a["out"], 2, path.cfg_i, path.ws
+        )
+
+    assert call() & _kernels.WRONG_SIZES == 0
+    assert call(out=np.empty(path.n_out + path.n_tail - 1)) == _kernels.WRONG_SIZES
+    assert call(R_out=np.empty((nx - 1, nx - 1))) == _kernels.WRONG_SIZES
+    assert call(h_out=np.empty(nx + 1)) == _kernels.WRONG_SIZES
 
 
 def test_reference_implementation_is_selectable_and_validated():
