@@ -1,0 +1,74 @@
+"""The benchmark scripts run and write the keys issue 6 asks for (no timing is asserted).
+
+A tenth of the steps (``--quick``) on the four-link arm, and a 50 ms paper run: this
+checks the scripts, not the speed (which only the scripts themselves measure).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
+
+
+@pytest.fixture(scope="module")
+def scripts():
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        import bench_simulation
+        import bench_step
+
+        yield bench_step, bench_simulation
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+
+
+def test_step_benchmark_writes_every_variant_with_its_ratio(scripts, tmp_path):
+    bench_step, _ = scripts
+    target = tmp_path / "step.json"
+    args = ["--quick", "--no-compile", "--rounds", "2", "--arms", "four_link_planar"]
+    assert bench_step.main([*args, "--json", str(target)]) == 0
+    report = json.loads(target.read_text())
+    assert {"command", "machine", "rows"} <= report.keys()
+    assert report["machine"]["blas"] and report["machine"]["cores"]
+    rows = report["rows"]
+    variants = {
+        (r["mode"], r["implementation"], r["passes"], r["horizon"], r["terminal"]) for r in rows
+    }
+    assert variants == {
+        ("exact", "reference", None, None, None),
+        ("warm", "fast", 1, None, None),
+        ("warm", "fast", 2, None, None),
+        ("warm", "fast", 3, None, None),
+        ("warm", "reference", 2, None, None),
+        ("preview", "fast", None, 25, "zero"),
+        ("preview", "fast", None, 50, "zero"),
+        ("preview", "fast", None, 50, "stationary"),
+        ("preview", "fast", None, 100, "zero"),
+    }
+    exact = next(r for r in rows if r["mode"] == "exact")
+    for row in rows:
+        assert row["arm"] == "four_link_planar" and row["steps"] >= 20
+        assert 0.0 < row["median_us"] <= row["p99_us"]
+        assert row["speedup_vs_exact"] == pytest.approx(exact["median_us"] / row["median_us"])
+    table = bench_step.markdown(report)
+    assert len(table.splitlines()) == 2 + len(rows) and "preview + terminal" in table
+
+
+def test_simulation_benchmark_splits_the_wall_time(scripts, tmp_path):
+    _, bench_simulation = scripts
+    target = tmp_path / "simulation.json"
+    args = ["--duration", "0.05", "--repeats", "1", "--json", str(target)]
+    assert bench_simulation.main(args) == 0
+    report = json.loads(target.read_text())
+    assert report["paper_experiment"]["realtime_factor"] > 0.0
+    for row, implementation in zip(report["split"], ("fast", "reference"), strict=True):
+        assert row["implementation"] == implementation
+        # the timed parts lie inside the wall time, with the loop's own work left over
+        assert 0.0 < row["controller_s"] < row["wall_s"]
+        assert 0.0 < row["plant_s"] < row["wall_s"]
+        assert row["rest_s"] > 0.0
