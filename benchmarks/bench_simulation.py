@@ -101,7 +101,7 @@ def main(argv: list[str] | None = None) -> int:
             start = time.perf_counter()
             paper.run_paper_experiment(duration=args.duration)
             walls.append(time.perf_counter() - start)
-        wall = float(np.median(walls))
+        wall = sorted(walls)[len(walls) // 2]  # the middle run, as median_split
         report["paper_experiment"] = {
             "duration_s": args.duration,
             "repeats": args.repeats,

@@ -51,7 +51,7 @@ compiled = partial(njit, cache=True, **_WITHOUT_RUNTIME)
 
 The kernels allocate nothing (every array comes from the caller), so they need none of
 numba's runtime; without it numba emits no reference counting of the array views
-(atomic increments and decrements, ~40 per Riccati pass): 8.2 -> 5.3 us for the Panda
+(atomic increments and decrements, ~40 per Riccati pass): 8.2 -> 5.4 us for the Panda
 step's kernel (measured, same run). On a numba without the switch, plain ``njit``.
 """
 
@@ -67,8 +67,9 @@ CHART_SWITCH = 16
 """The chart policy asks for the other chart: nothing else was done. The caller carries
 the warm start over, switches and calls again with ``chart + CHART_FIXED``."""
 WRONG_SIZES = 32
-"""An array argument does not have the sizes of the configuration (an internal error:
-nothing was read or written, the kernel does not check its indices)."""
+"""An array argument does not have the sizes of the configuration, or the configuration
+indexes what does not exist (an internal error: nothing was written; the kernel does
+not check its indices)."""
 CHART_FIXED = 2
 """Added to ``chart``: use that chart, do not select (non-default policy, or the call
 after a switch)."""
@@ -429,8 +430,9 @@ def _vecmat(y, x, B, K, r):
 def _scratch_rows(m, p, nv, samples):
     """Rows of the nx-column and nv-column blocks of the scratch space."""
     nx = m + nv
-    # nx columns: R ping-pong buffer, dense costate matrix (nx rows each); K, L, X (nv
-    # rows each); 8 vectors (h buffer, w, b, z, Phiz, ...); s and c of every sample
+    # nx columns: R ping-pong buffer, dense costate matrix (nx rows each; with a terminal
+    # cost the second sweep buffer); K, L (spare: L is built in X), X (nv rows each);
+    # 8 vectors (h buffer, w, b, z, Phiz, ...); s and c of every sample
     rows_x = 2 * nx + 3 * nv + 8 + 2 * samples
     # nv columns: AV (nx rows); S, C, Y, Ma, Pp, Qv (nv rows each); Jd, G1, T (m rows
     # each); Jlin, Jang (3 rows each); 8 vectors (g, y, rhs, h2, ...)
@@ -438,14 +440,17 @@ def _scratch_rows(m, p, nv, samples):
     return rows_x, rows_v
 
 
+_scratch_rows_compiled = compiled(_scratch_rows)
+
+
 def workspace_size(m: int, p: int, nv: int, samples: int) -> int:
     """Number of floats of the scratch space :func:`servo_step` needs."""
-    rows_x, rows_v = _scratch_rows(m, p, nv, samples)
+    rows_x, rows_v = _scratch_rows_compiled(m, p, nv, samples)
     # r2 (samples, p); rotation and E (2, 3, 3); x1, position, angles, reference angles
     return rows_x * (m + nv) + rows_v * nv + samples * p + 18 + m + 9
 
 
-_scratch_rows_compiled = compiled(_scratch_rows)
+_workspace_size_compiled = compiled(workspace_size)
 
 
 @compiled(inline="always")  # numba IR inlining: no call, no copies
@@ -751,6 +756,33 @@ def _switch_chart(H, current, preferred, policy):
     return measure_preferred > return_above or (zyz if current == 0 else rpy) < switch_below
 
 
+@compiled(inline="always")
+def _configuration_fits(cfg_i, m, p, nv, frames, samples, terminal):
+    """Whether the integer configuration is consistent.
+
+    Its extra rows index joints (< nv), frame slots (< frames, or −1 for the tip) and
+    axes (< 3) that exist; a terminal cost has at least one warm pass and one sweep pass.
+    """
+    if m < p or p < 1 or nv < 1 or samples < 1 or frames < 0:
+        return False
+    if cfg_i.shape[0] < I_EXTRA + 4 * (m - p):
+        return False
+    if terminal and (samples < 2 or cfg_i[I_ITERATIONS] < 1):
+        return False
+    for r in range(m - p):
+        base = I_EXTRA + 4 * r
+        if cfg_i[base] == EXTRA_JOINT:
+            if not 0 <= cfg_i[base + 1] < nv:
+                return False
+        elif not (
+            -1 <= cfg_i[base + 1] < frames
+            and -1 <= cfg_i[base + 2] < frames
+            and 0 <= cfg_i[base + 3] < 3
+        ):
+            return False
+    return True
+
+
 @compiled
 def servo_step(H, J_frame, q, v, M, nle, R0, h0, R_out, h_out, out, chart, cfg_i, ws):
     """One control step after Pinocchio, packed arguments; returns the status bits.
@@ -761,12 +793,18 @@ def servo_step(H, J_frame, q, v, M, nle, R0, h0, R_out, h_out, out, chart, cfg_i
     (nv), J_A (m, nv) row by row, with a terminal cost the sweep's R (nx, nx)]. Fewer
     arguments: numba's dispatch costs ~50 ns each.
     """
+    if cfg_i.shape[0] < I_EXTRA:
+        return WRONG_SIZES
     m, p, nv = cfg_i[I_M], cfg_i[I_P], cfg_i[I_NV]
     frames, samples, floats = cfg_i[I_FRAMES], cfg_i[I_SAMPLES], cfg_i[I_FLOATS]
     nx = m + nv
     terminal = cfg_i[I_TERMINAL] != 0
+    p_lin = 3 if cfg_i[I_KIND] == KIND_POSE else p
+    if not _configuration_fits(cfg_i, m, p, nv, frames, samples, terminal):
+        return WRONG_SIZES
+    packed = floats + frames * (16 + 6 * nv) + samples * (p_lin + 9 + p)
     if not (
-        cfg_i.shape[0] >= I_EXTRA + 4 * (m - p)
+        ws.shape[0] >= packed + _workspace_size_compiled(m, p, nv, samples)
         and q.shape[0] == nv
         and v.shape[0] == nv
         and nle.shape[0] == nv
@@ -1095,9 +1133,14 @@ def _step(
     else:
         R_out[:, :] = 0.0
         h_out[:] = 0.0
-    # ping-pong between (R_out, h_out) and (R_b, h_b); with a terminal cost the warm
-    # state stays in (R_out, h_out) (the output) and the sweep ping-pongs between
-    # (A, h_c) and (R_b, h_b)
+    # Buffers. Warm mode and the plain preview ping-pong between (R_out, h_out) and
+    # (R_b, h_b), the result copied into (R_out, h_out) after an odd count. With a
+    # terminal cost (servo_step checks warm_count >= 1 and sweep_count >= 1): the warm
+    # passes ping-pong the same way and their result is put in (R_out, h_out) at
+    # n == warm_count; from then on (R_out, h_out) is final (the carried warm state)
+    # and only read, by the first sweep pass, which writes (A, h_c); the sweep then
+    # ping-pongs between (A, h_c) and (R_b, h_b). After the loop (R_cur, h_cur) is
+    # what the control uses in every mode.
     h_c = nxv[6]
     R_cur, h_cur, R_nxt, h_nxt = R_out, h_out, R_b, h_b
     for n in range(warm_count + sweep_count):
@@ -1137,6 +1180,8 @@ def _step(
         for i in range(nx):
             for j in range(nx):
                 out[tail + i * nx + j] = R_cur[i, j]
+    # the stationary costate is a warm-mode option (the fast path is not built for a
+    # terminal cost with it; the plain preview has no stationary problem)
     stationary = not preview and cfg_i[I_STATIONARY] != 0
     if not _factor(R_cur, Jd, G1, zoh, Pp, work, stationary):
         return NOT_POSITIVE_DEFINITE

@@ -73,6 +73,9 @@ class Plant:
         arm: the arm simulated (may differ from the controller's model).
         actuators: actuator model; default the arm's (ideal torque sources).
         disturbance: constant joint torque τ_d added to the dynamics, shape (nv,) [N m].
+
+    The actuators and the disturbance are fixed at construction (read-only
+    attributes): the stage arithmetic is chosen from them once.
     """
 
     def __init__(
@@ -82,7 +85,7 @@ class Plant:
         disturbance: np.ndarray | None = None,
     ) -> None:
         self.arm = arm
-        self.actuators = actuators if actuators is not None else arm.actuators
+        self._actuators = actuators if actuators is not None else arm.actuators
         self._disturbance = (
             np.zeros(arm.nv)
             if disturbance is None
@@ -110,6 +113,11 @@ class Plant:
         self._stage_acceleration = (
             partial(pin.aba, self._model, self._data) if direct else self._acceleration
         )
+
+    @property
+    def actuators(self) -> Actuators:
+        """The actuator model (eq. 2), fixed at construction."""
+        return self._actuators
 
     @property
     def disturbance(self) -> np.ndarray:
@@ -386,7 +394,7 @@ def simulate(
         diagnostics = getattr(controller, "diagnostics", None)
         flags = getattr(diagnostics, "saturated", None)
         if flags is not None:  # the controller clipped its own command already
-            saturated |= flags
+            np.logical_or(saturated, flags, out=saturated)
         record.store(k, q, v, applied, saturated, diagnostics, elapsed)
         q, v = integrate(q, v, applied, dt, substeps)
         if bar is not None:

@@ -101,6 +101,8 @@ def replay(run, steps: int = STEPS, states=None, residual_every: int = 10, **opt
         u_fast = fast.step_reference(q[k], v[k], target)
         u_reference = reference.step_reference(q[k], v[k], target)
         where = f"{run.arm.name} step {k} {options}"
+        if fast._fast is not None and k > 0:  # the first step starts from the exact solution
+            assert type(fast.diagnostics).__name__ == "_FastDiagnostics", f"not compiled: {where}"
         compare_step(fast, reference, u_fast, u_reference, where)
         if k % residual_every == residual_every - 1:
             a, b = fast.diagnostics.riccati_residual, reference.diagnostics.riccati_residual
@@ -253,12 +255,13 @@ def test_status_bits_are_distinct_powers_of_two():
     assert sorted(bits) == [1, 2, 4, 8, 16, 32]
 
 
-def test_the_kernel_refuses_buffers_of_the_wrong_size():
-    """No index is checked inside the kernel: the sizes are, once, at its entry."""
+def test_the_kernel_refuses_buffers_and_configurations_that_do_not_fit():
+    """No index is checked inside the kernel: sizes and indices are, once, at its entry."""
     run = tracked("panda")
     fast = controller(run, "fast")
-    q, v = run.result.q[0], run.result.v[0]
-    fast.step_reference(q, v, run.reference.sample(0.0))
+    for k in range(2):  # the second step goes through the kernel: ws holds a sample
+        fast.step_reference(run.result.q[k], run.result.v[k], run.reference.sample(k * 1e-3))
+    q, v = run.result.q[1], run.result.v[1]
     path, nx = fast._fast, fast._nx
     model, data = run.arm.model, fast._data
     pin.computeJointJacobians(model, data, q)
@@ -267,19 +270,35 @@ def test_the_kernel_refuses_buffers_of_the_wrong_size():
     M, nle = pin.crba(model, data, q).copy(), pin.nonLinearEffects(model, data, q, v).copy()
     R0, h0 = fast._R.copy(), fast._h.copy()
     good = dict(
-        R_out=np.empty((nx, nx)), h_out=np.empty(nx), out=np.empty(path.n_out + path.n_tail)
+        R_out=np.empty((nx, nx)),
+        h_out=np.empty(nx),
+        out=np.empty(path.n_out + path.n_tail),
+        cfg_i=path.cfg_i,
+        ws=path.ws.copy(),
     )
 
     def call(**changes):
         a = {**good, **changes}
+        chart = 0 + _kernels.CHART_FIXED
         return _kernels.servo_step(
-            H, J, q, v, M, nle, R0, h0, a["R_out"], a["h_out"], a["out"], 2, path.cfg_i, path.ws
+            H, J, q, v, M, nle, R0, h0, a["R_out"], a["h_out"], a["out"], chart, a["cfg_i"], a["ws"]
         )
 
-    assert call() & _kernels.WRONG_SIZES == 0
-    assert call(out=np.empty(path.n_out + path.n_tail - 1)) == _kernels.WRONG_SIZES
-    assert call(R_out=np.empty((nx - 1, nx - 1))) == _kernels.WRONG_SIZES
-    assert call(h_out=np.empty(nx + 1)) == _kernels.WRONG_SIZES
+    assert call() == 0, "a step that fits runs"
+    extra_joint = path.cfg_i.copy()
+    extra_joint[_kernels.I_EXTRA + 1] = run.arm.nv  # the Panda's extra is a joint position
+    terminal_without_sweep = path.cfg_i.copy()
+    terminal_without_sweep[_kernels.I_TERMINAL] = 1
+    for what, change in {
+        "out one short": dict(out=np.empty(path.n_out + path.n_tail - 1)),
+        "R_out too small": dict(R_out=np.empty((nx - 1, nx - 1))),
+        "h_out too long": dict(h_out=np.empty(nx + 1)),
+        "ws one short": dict(ws=path.ws[:-1].copy()),
+        "cfg_i cut": dict(cfg_i=path.cfg_i[: _kernels.I_EXTRA].copy()),
+        "extra joint out of range": dict(cfg_i=extra_joint),
+        "terminal cost with one sample": dict(cfg_i=terminal_without_sweep),
+    }.items():
+        assert call(**change) == _kernels.WRONG_SIZES, what
 
 
 def test_reference_implementation_is_selectable_and_validated():

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import importlib.util
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -201,13 +202,15 @@ def test_direct_aba_stages_equal_the_general_acceleration_path(four_link):
     np.testing.assert_array_equal(direct[1], general[1])
 
 
-def test_disturbance_is_read_only_and_copied(four_link):
+def test_disturbance_and_actuators_are_fixed_at_construction(four_link):
     torque = np.array([1.0, 0.0, 0.0, 0.0])
     plant = Plant(four_link, disturbance=torque)
     torque[0] = 5.0
     assert plant.disturbance[0] == 1.0
     with pytest.raises(ValueError):
         plant.disturbance[0] = 2.0
+    with pytest.raises(AttributeError):
+        plant.actuators = Actuators.ideal(np.full(4, 1.0))  # fixed at construction
 
 
 def test_a_diverging_run_stops_and_is_flagged(four_link):
@@ -441,3 +444,21 @@ def test_recorded_tip_and_coordinates_match_per_state_kinematics(source, base, c
         np.testing.assert_allclose(result.tip_rotation[k], placement.rotation, atol=1e-12)
         expected = controller.coordinates.compute(q, str(result.chart[k])).x1
         np.testing.assert_allclose(result.coordinates[k], expected, atol=1e-12)
+
+
+def test_a_controller_s_own_saturation_flags_may_be_numbers(four_link):
+    """diagnostics.saturated of a custom controller as 0/1 integers is OR-ed in as booleans."""
+
+    class FlaggingController(ScriptedController):
+        @property
+        def diagnostics(self):
+            return SimpleNamespace(saturated=np.array([1, 0, 0, 0]), chart="zyz", error=None)
+
+    result = simulate(
+        four_link,
+        FlaggingController(np.zeros((5, 4))),
+        PaperReference(),
+        Q_PAPER,
+        duration=0.005,
+    )
+    np.testing.assert_array_equal(result.saturated, np.tile([True, False, False, False], (5, 1)))
