@@ -17,9 +17,7 @@ q ← q + h/6 (q̇ + 2 (q̇_2 + q̇_3) + q̇_4),  q̇ ← q̇ + h/6 (a_1 + 2 (a_
 
 from __future__ import annotations
 
-import math
-
-from ._kernels import compiled
+from ._kernels import _all_finite, compiled
 
 WORK_ROWS = 7
 """Rows of the work array W (see the module docstring)."""
@@ -51,10 +49,4 @@ def rk4_finish(q, v, a, sixth, W):
 @compiled
 def finite_state(q, v):
     """Whether every entry of q and v is finite (the divergence test of the servo loop)."""
-    for i in range(q.size):
-        if not math.isfinite(q[i]):
-            return False
-    for i in range(v.size):
-        if not math.isfinite(v[i]):
-            return False
-    return True
+    return _all_finite(q) and _all_finite(v)

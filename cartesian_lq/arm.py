@@ -264,7 +264,9 @@ class Arm:
         or None without ``rotation_id``).
         """
         count = q.shape[0]
-        ids = tuple(dict.fromkeys((*frame_ids, *(() if rotation_id is None else (rotation_id,)))))
+        ids = tuple(dict.fromkeys(frame_ids))  # each frame once, in order
+        if rotation_id is not None and rotation_id not in ids:
+            ids += (rotation_id,)
         world = {frame_id: np.empty((count, 3)) for frame_id in ids}
         rotation = None if rotation_id is None else np.empty((count, 3, 3))
         model, data = self.model, self._data

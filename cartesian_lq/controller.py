@@ -1028,23 +1028,11 @@ class _FastPath:
             # the last fast step's R (now self.spare[0]) is contiguous; others may not be
             if R0 is not self.spare[0] and not R0.flags.c_contiguous:
                 R0 = np.ascontiguousarray(R0)
+        chart = (0 if controller._chart == "zyz" else 1) + self.chart_fixed  # chart_code()
         status = _kernels.servo_step(
-            H,
-            J_frame,
-            q,
-            v,
-            M,
-            nle,
-            R0,
-            h0,
-            R_new,
-            h_new,
-            out,
-            (0 if controller._chart == "zyz" else 1) + self.chart_fixed,
-            self.cfg_i,
-            self.ws,
+            H, J_frame, q, v, M, nle, R0, h0, R_new, h_new, out, chart, self.cfg_i, self.ws
         )
-        if status & _kernels.CHART_SWITCH:
+        if status & _kernels.CHART_SWITCH:  # call again in the other chart, fixed
             current = controller._chart
             new = "rpy" if current == "zyz" else "zyz"
             if controller._R is not None:
@@ -1054,21 +1042,9 @@ class _FastPath:
                     R0 = np.ascontiguousarray(R0)
             controller._chart = new
             switched = True
+            chart = self.chart_code(controller) + _kernels.CHART_FIXED
             status = _kernels.servo_step(
-                H,
-                J_frame,
-                q,
-                v,
-                M,
-                nle,
-                R0,
-                h0,
-                R_new,
-                h_new,
-                out,
-                self.chart_code(controller) + _kernels.CHART_FIXED,
-                self.cfg_i,
-                self.ws,
+                H, J_frame, q, v, M, nle, R0, h0, R_new, h_new, out, chart, self.cfg_i, self.ws
             )
         if status & _kernels.WRONG_SIZES:
             raise RuntimeError("cartesian_lq internal error: the fast path's buffers do not fit")
