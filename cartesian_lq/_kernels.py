@@ -82,7 +82,8 @@ I_SAMPLES = 13  # reference samples per step (1, or N + 1 for preview)
 I_FLOATS = 14  # length of the float configuration at the head of the work array
 I_PREFERRED = 15  # the chart policy's preferred chart (0 Z-Y-Z, 1 roll-pitch-yaw)
 I_TERMINAL = 16  # preview with the stationary terminal cost (warm passes at the window's end)
-I_EXTRA = 17  # 4 ints per extra row: kind (0 relative position, 1 joint), a, b, axis
+I_FRICTION = 17  # joint friction V + C_a: the velocity response of the sample is exact
+I_EXTRA = 18  # 4 ints per extra row: kind (0 relative position, 1 joint), a, b, axis
 KIND_POSE, KIND_POSITION, KIND_PLANAR = 0, 1, 2
 EXTRA_RELATIVE, EXTRA_JOINT = 0, 1
 
@@ -435,8 +436,11 @@ def _scratch_rows(m, p, nv, samples):
     # 8 vectors (h buffer, w, b, z, Phiz, ...); s and c of every sample
     rows_x = 2 * nx + 3 * nv + 8 + 2 * samples
     # nv columns: AV (nx rows); S, C, Y, Ma, Pp, Qv (nv rows each); Jd, G1, T (m rows
-    # each); Jlin, Jang (3 rows each); 8 vectors (g, y, rhs, h2, ...)
-    rows_v = nx + 6 * nv + 3 * m + 6 + 8
+    # each); Jlin, Jang (3 rows each); 8 vectors (g, y, rhs, h2, ...); the friction
+    # model's N, Cholesky factor, X, phi2, phi1, exp, two products (nv rows each)
+    rows_v = nx + 6 * nv + 3 * m + 6 + 8 + 8 * nv
+    # the friction model's right-hand sides [M_a / dt, (Jd phi2)ᵀ] (nv rows of nx)
+    rows_x += nv
     return rows_x, rows_v
 
 
@@ -468,6 +472,184 @@ def _scratch(ws, m, p, nv, samples):
     W3 = ws[o : o + 18].reshape((2, 3, 3))
     o += 18
     return WX, WV, r2, W3, ws[o : o + m + 9]
+
+
+# ----------------------------------------------------------------------- friction
+
+
+@compiled
+def _lu_solve_many(A, B):
+    """B ← A⁻¹ B by LU with partial pivoting, A (n, n) overwritten, B (n, r).
+
+    Returns False (B partly overwritten) if A is exactly singular.
+    """
+    n, r = B.shape
+    for j in range(n):
+        pivot = j
+        big = abs(A[j, j])
+        for i in range(j + 1, n):
+            if abs(A[i, j]) > big:
+                big = abs(A[i, j])
+                pivot = i
+        if big == 0.0:
+            return False
+        if pivot != j:
+            for k in range(n):
+                t = A[j, k]
+                A[j, k] = A[pivot, k]
+                A[pivot, k] = t
+            for k in range(r):
+                t = B[j, k]
+                B[j, k] = B[pivot, k]
+                B[pivot, k] = t
+        d = 1.0 / A[j, j]
+        bj = B[j]
+        for i in range(j + 1, n):
+            f = A[i, j] * d
+            if f != 0.0:
+                for k in range(j + 1, n):
+                    A[i, k] -= f * A[j, k]
+                bi = B[i]
+                for k in range(r):
+                    bi[k] -= f * bj[k]
+    for i in range(n - 1, -1, -1):
+        bi = B[i]
+        for k in range(i + 1, n):
+            a = A[i, k]
+            bk = B[k]
+            for c in range(r):
+                bi[c] -= a * bk[c]
+        d = 1.0 / A[i, i]
+        for c in range(r):
+            bi[c] *= d
+    return True
+
+
+@compiled
+def _product(C, A, B):
+    """C = A B for square (n, n) arrays, C distinct from A and B."""
+    n = A.shape[0]
+    for i in range(n):
+        c = C[i]
+        for j in range(n):
+            c[j] = 0.0
+    _gemm(C, 0, A, 0, 0, B, 0, n, n, n, 1.0)
+
+
+@compiled
+def _friction_model(Ma, friction, dt, zoh, Jd, N, G1, F, rhs):
+    """The sample's exact response under friction (state_space.discretize, Minv_friction).
+
+    With X = −dt M_a⁻¹ (V + C_a), φ1(X) and φ2(X) by scaling and squaring (X / 2^s of
+    1-norm ≤ 1/2, Taylor series of φ2 to 2⁻⁵³ relative, then s doublings
+    φ2(2X) = (e^X φ2 + φ2 + φ1)/4, φ1(2X) = (e^X φ1 + φ1)/2, e^{2X} = (e^X)²), sets
+
+        N  = M_a φ1⁻¹ / dt        (B⁻¹ = diag(1/b) N: Γ₂ = Ψ M_a⁻¹ B_a, Ψ = dt φ1)
+        G1 = Jd φ2 φ1⁻¹           (zoh only: Γ₁ Γ₂⁻¹ = J Ξ Ψ⁻¹, Ξ = dt² φ2)
+
+    Without friction they are M_a / dt and Jd / 2. ``F`` holds 7 (nv, nv) work blocks,
+    ``rhs`` is (nv, ≥ nv + m). False if M_a is not positive definite or φ1 is singular.
+    """
+    nv = Ma.shape[0]
+    m = Jd.shape[0]
+    Cm, X, P2, P1, E, T, U = F[0], F[1], F[2], F[3], F[4], F[5], F[6]
+    if not _cholesky(Ma, Cm):
+        return False
+    for i in range(nv):
+        t = T[i]
+        for j in range(nv):
+            t[j] = 0.0
+        t[i] = -dt * friction[i]
+    _forward_in_place(Cm, T)
+    _backward(Cm, T, X)  # X = −dt M_a⁻¹ V
+    norm = 0.0
+    for j in range(nv):
+        t = 0.0
+        for i in range(nv):
+            t += abs(X[i, j])
+        norm = max(norm, t)
+    squarings = 0
+    while norm > 0.5:
+        norm *= 0.5
+        squarings += 1
+    if squarings > 0:
+        scale = math.ldexp(1.0, -squarings)
+        for i in range(nv):
+            x = X[i]
+            for j in range(nv):
+                x[j] *= scale
+    # degree K: norm^(K+1)/(K+2)! (the first omitted term of φ2) below 2^-53
+    degree = 0
+    term = 0.5 * norm
+    while term > 1.1e-16 and degree < 30:
+        degree += 1
+        term *= norm / (degree + 2)
+    coefficient = 1.0  # 1/(degree + 2)!
+    for k in range(2, degree + 3):
+        coefficient /= k
+    for i in range(nv):  # Horner: φ2 = Σ_{k ≤ K} X^k / (k + 2)!
+        p = P2[i]
+        for j in range(nv):
+            p[j] = 0.0
+        p[i] = coefficient
+    for k in range(degree - 1, -1, -1):
+        coefficient *= k + 3  # 1/(k + 2)!
+        _product(U, X, P2)
+        for i in range(nv):
+            u, p = U[i], P2[i]
+            for j in range(nv):
+                p[j] = u[j]
+            p[i] += coefficient
+    _product(P1, X, P2)  # φ1 = I + X φ2
+    for i in range(nv):
+        P1[i, i] += 1.0
+    _product(E, X, P1)  # e^X = I + X φ1
+    for i in range(nv):
+        E[i, i] += 1.0
+    for _ in range(squarings):
+        _product(U, E, P2)
+        for i in range(nv):
+            u, p2, p1 = U[i], P2[i], P1[i]
+            for j in range(nv):
+                p2[j] = 0.25 * (u[j] + p2[j] + p1[j])
+        _product(U, E, P1)
+        for i in range(nv):
+            u, p1 = U[i], P1[i]
+            for j in range(nv):
+                p1[j] = 0.5 * (u[j] + p1[j])
+        _product(U, E, E)
+        for i in range(nv):
+            u, e = U[i], E[i]
+            for j in range(nv):
+                e[j] = u[j]
+    # φ1ᵀ [Nᵀ, G1ᵀ] = [M_a / dt, (Jd φ2)ᵀ], one LU of φ1ᵀ (T) for both
+    columns = nv + m if zoh else nv
+    inverse_dt = 1.0 / dt
+    for i in range(nv):
+        t = T[i]
+        r = rhs[i]
+        for j in range(nv):
+            t[j] = P1[j, i]
+            r[j] = Ma[i, j] * inverse_dt
+        if zoh:
+            for k in range(m):
+                a = 0.0
+                jd = Jd[k]
+                for j in range(nv):
+                    a += jd[j] * P2[j, i]
+                r[nv + k] = a
+    if not _lu_solve_many(T, rhs[:, :columns]):
+        return False
+    for i in range(nv):
+        n = N[i]
+        for j in range(nv):
+            n[j] = rhs[j, i]
+    if zoh:
+        for k in range(m):
+            g = G1[k]
+            for j in range(nv):
+                g[j] = rhs[j, nv + k]
+    return True
 
 
 # ----------------------------------------------------------------------- Riccati
@@ -969,6 +1151,8 @@ def _step(
     nxv = WX[o : o + 8]
     o += 8
     s_all, c_all = WX[o : o + samples], WX[o + samples : o + 2 * samples]
+    o += 2 * samples
+    friction_rhs = WX[o : o + nv]
     AV = WV[0:nx]
     o = nx
     S, C, Y = WV[o : o + nv], WV[o + nv : o + 2 * nv], WV[o + 2 * nv : o + 3 * nv]
@@ -980,6 +1164,18 @@ def _step(
     Jlin, Jang = WV[o : o + 3], WV[o + 3 : o + 6]
     o += 6
     nvv = WV[o : o + 8]
+    o += 8
+    N = WV[o : o + nv]
+    o += nv
+    friction_work = (
+        WV[o : o + nv],
+        WV[o + nv : o + 2 * nv],
+        WV[o + 2 * nv : o + 3 * nv],
+        WV[o + 3 * nv : o + 4 * nv],
+        WV[o + 4 * nv : o + 5 * nv],
+        WV[o + 5 * nv : o + 6 * nv],
+        WV[o + 6 * nv : o + 7 * nv],
+    )
     rotation, E = W3[0], W3[1]
     x1 = small[0:m]
     position = small[m : m + 3]
@@ -1097,15 +1293,32 @@ def _step(
             Ma[i, j] = M[i, j]
             Ma[j, i] = M[i, j]
         Ma[i, i] += rotor[i]
-    scale = 1.0 / (dt * dt)
-    for i in range(nv):  # T-free: Y = M_a diag(d)
-        for k in range(nv):
-            Y[i, k] = Ma[i, k] * (P[k] / (gain[k] * gain[k]) * scale)
+    has_friction = cfg_i[I_FRICTION] != 0
     Pp[:, :] = 0.0
-    _gemm(Pp, 0, Y, 0, 0, Ma, 0, nv, nv, nv, 1.0)
-    for i in range(nv):  # exactly symmetric
-        for j in range(i + 1, nv):
-            Pp[j, i] = Pp[i, j]
+    if has_friction:  # B⁻¹ = diag(1/b) N, P' = Nᵀ diag(P / b²) N
+        if not _friction_model(Ma, friction, dt, zoh, Jd, N, G1, friction_work, friction_rhs):
+            return NOT_POSITIVE_DEFINITE
+        for k in range(nv):
+            y = Y[k]
+            n = N[k]
+            d = P[k] / (gain[k] * gain[k])
+            for j in range(nv):
+                y[j] = d * n[j]
+        _gemm_t(Pp, N, 0, 0, Y, 0, nv, nv, nv, 1.0, False)
+        for i in range(nv):  # exactly symmetric
+            for j in range(i + 1, nv):
+                t = 0.5 * (Pp[i, j] + Pp[j, i])
+                Pp[i, j] = t
+                Pp[j, i] = t
+    else:
+        scale = 1.0 / (dt * dt)
+        for i in range(nv):  # T-free: Y = M_a diag(d)
+            for k in range(nv):
+                Y[i, k] = Ma[i, k] * (P[k] / (gain[k] * gain[k]) * scale)
+        _gemm(Pp, 0, Y, 0, 0, Ma, 0, nv, nv, nv, 1.0)
+        for i in range(nv):  # exactly symmetric
+            for j in range(i + 1, nv):
+                Pp[j, i] = Pp[i, j]
     Qv[:, :] = 0.0
     for k in range(p):
         for i in range(nv):
@@ -1213,12 +1426,18 @@ def _step(
                 g[i] += G1[k, i] * w[k]
     _forward_vector(C, g, y)
     _backward_vector(C, y, g)  # g = S'⁻¹ Γ'ᵀ w
-    # u = −B⁻¹ g, B⁻¹ = diag(1/b) M_a / dt; u_a = (n + g + (V + C_a) v) / b + u (eq. 5)
+    # u = −B⁻¹ g, B⁻¹ = diag(1/b) M_a / dt (with friction diag(1/b) N);
+    # u_a = (n + g + (V + C_a) v) / b + u (eq. 5)
     for i in range(nv):
         t = 0.0
-        for j in range(nv):
-            t += Ma[i, j] * g[j]
-        u = -t / (dt * gain[i])
+        if has_friction:
+            for j in range(nv):
+                t += N[i, j] * g[j]
+            u = -t / gain[i]
+        else:
+            for j in range(nv):
+                t += Ma[i, j] * g[j]
+            u = -t / (dt * gain[i])
         command = (nle[i] + friction[i] * v[i]) / gain[i] + u
         clipped = min(max(command, -limit[i]), limit[i])
         out[i] = clipped

@@ -166,7 +166,12 @@ class CartesianLQController:
             a singular J_A demands huge speeds (2000 N m, saturated, just past the
             four-link arm's stretched inner arm, against 15 N m with passes; twice the
             peak torque on the paper's experiment for 0.14 instead of 0.15 mm error).
-        discretization: ``"euler"`` (eq. 7) or ``"zoh"`` (exact zero-order hold).
+        discretization: ``"euler"`` (eq. 7) or ``"zoh"`` (exact zero-order hold). With
+            joint friction (the URDF's damping plus the actuators' C_a) the velocity's
+            response to u is exact in both, for any friction time constant against dt
+            (:func:`cartesian_lq.state_space.discretize`): the feedback (5) cancels the
+            friction at the sample instant only, and the model accounts for the friction
+            acting on the velocity change within the sample.
         chart_policy: when to switch between Z-Y-Z and roll-pitch-yaw.
         implementation: ``"fast"`` (default) runs the per-step linear algebra of the
             ``"warm"`` and ``"preview"`` modes in one compiled kernel
@@ -260,6 +265,7 @@ class CartesianLQController:
         self._W = W
         self._P = np.diag(P)
         self._friction = arm.damping + self.actuators.damping
+        self._has_friction = bool(np.any(self._friction))
         self._gain = self.actuators.gain
         self._ideal_inertia = not np.any(self.actuators.rotor_inertia)
         self._data = arm.create_data()
@@ -519,16 +525,24 @@ class CartesianLQController:
 
         # Dynamics: n + g in one call, (M + J_a)⁻¹ B_a without inverting a Jacobian.
         nle = pin.nonLinearEffects(model, data, q, v)
+        Minv_friction = None
         if self._ideal_inertia:
             Minv = pin.computeMinverse(model, data, q)
             Minv = np.triu(Minv) + np.triu(Minv, 1).T
             Minv_Ba = Minv * self._gain
+            if self._has_friction:
+                Minv_friction = Minv * self._friction
         else:
             M = pin.crba(model, data, q)
             M = np.triu(M) + np.triu(M, 1).T + np.diag(self.actuators.rotor_inertia)
-            Minv_Ba = scipy.linalg.cho_solve(scipy.linalg.cho_factor(M), np.diag(self._gain))
+            factor = scipy.linalg.cho_factor(M)
+            Minv_Ba = scipy.linalg.cho_solve(factor, np.diag(self._gain))
+            if self._has_friction:
+                Minv_friction = scipy.linalg.cho_solve(factor, np.diag(self._friction))
         J = values.jacobian
-        Phi, Gamma = discretize(J, Minv_Ba, dt, self.discretization, validate=False)
+        Phi, Gamma = discretize(
+            J, Minv_Ba, dt, self.discretization, Minv_friction=Minv_friction, validate=False
+        )
 
         m, p = self._m, self._p
         J_task = J[:p]
@@ -582,8 +596,14 @@ class CartesianLQController:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(Φ, Γ, Qbar, P, R) of a fast step, from its J_A and mass matrix (diagnostics)."""
         M = np.triu(M) + np.triu(M, 1).T + np.diag(self.actuators.rotor_inertia)
-        Minv_Ba = scipy.linalg.cho_solve(scipy.linalg.cho_factor(M), np.diag(self._gain))
-        Phi, Gamma = discretize(J, Minv_Ba, self.dt, self.discretization, validate=False)
+        factor = scipy.linalg.cho_factor(M)
+        Minv_Ba = scipy.linalg.cho_solve(factor, np.diag(self._gain))
+        Minv_friction = (
+            scipy.linalg.cho_solve(factor, np.diag(self._friction)) if self._has_friction else None
+        )
+        Phi, Gamma = discretize(
+            J, Minv_Ba, self.dt, self.discretization, Minv_friction=Minv_friction, validate=False
+        )
         m, p = self._m, self._p
         J_task = J[:p]
         Qbar = np.zeros((self._nx, self._nx))
@@ -718,6 +738,7 @@ class _FastPath:
         if terminal and controller.costate == "stationary":
             return None  # the stationary costate of the terminal sample: reference only
         cfg_i[K.I_TERMINAL] = terminal
+        cfg_i[K.I_FRICTION] = controller._has_friction
         tip = controller._frame_id
 
         def slot(frame_id: int) -> int:

@@ -23,6 +23,7 @@ a servo loop that already knows its arrays are well formed passes ``validate=Fal
 from __future__ import annotations
 
 import numpy as np
+import scipy.linalg
 
 from ._checks import as_array, as_vector, choice, positive_float
 from .errors import ParameterError, ShapeError, WeightError
@@ -33,6 +34,7 @@ __all__ = [
     "descriptor_model",
     "discretize",
     "feedback_linearization",
+    "friction_integrals",
     "linear_weight",
     "measurement_matrix",
     "state_weight",
@@ -95,12 +97,49 @@ def continuous_model(
     return A, B
 
 
+def friction_integrals(
+    Minv_friction: np.ndarray, dt: float, *, validate: bool = True
+) -> tuple[np.ndarray, np.ndarray]:
+    """The sample's response integrals under viscous friction: ``Psi`` and ``Xi``.
+
+    With ``F = (M + J_a)^-1 (V + C_a)`` (the friction rate, q frozen over the sample)::
+
+        Psi = int_0^dt exp(-F s) ds          = dt   phi1(-F dt)
+        Xi  = int_0^dt int_0^t exp(-F s) ds dt = dt^2 phi2(-F dt)
+
+    both from one matrix exponential of a block matrix (Van Loan's method,
+    :func:`scipy.linalg.expm`). Without friction (``F = 0``) ``Psi = dt I`` and
+    ``Xi = dt^2/2 I``.
+
+    Args:
+        Minv_friction: ``F``, shape (nv, nv) [1/s].
+        dt: Sample time [s], > 0.
+        validate: Check the shape, finiteness and ``dt``.
+
+    Returns:
+        ``Psi`` [s] and ``Xi`` [s^2], each of shape (nv, nv).
+    """
+    if validate:
+        Minv_friction = _matrix("Minv_friction", Minv_friction)
+        if Minv_friction.shape[0] != Minv_friction.shape[1]:
+            raise ShapeError(f"Minv_friction must be square, got shape {Minv_friction.shape}")
+        dt = positive_float("dt", dt)
+    nv = Minv_friction.shape[0]
+    block = np.zeros((3 * nv, 3 * nv))
+    block[:nv, :nv] = -Minv_friction * dt
+    block[:nv, nv : 2 * nv] = np.eye(nv)
+    block[nv : 2 * nv, 2 * nv :] = np.eye(nv)
+    exponential = scipy.linalg.expm(block)  # [[e^X, phi1(X), phi2(X)], [0, I, I], [0, 0, I]]
+    return dt * exponential[:nv, nv : 2 * nv], dt * dt * exponential[:nv, 2 * nv :]
+
+
 def discretize(
     J: np.ndarray,
     Minv_Ba: np.ndarray,
     dt: float,
     method: str = "euler",
     *,
+    Minv_friction: np.ndarray | None = None,
     validate: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Discretise the model (6) with sample time ``dt``: ``z(k+1) = Phi z(k) + Gamma u(k)``.
@@ -117,18 +156,37 @@ def discretize(
     already moves x1 by ``J Minv_Ba u dt^2/2``; the zero-order-hold model is exact
     for a piecewise-constant ``u`` and frozen ``J``, ``Minv_Ba``.
 
+    **Friction faster than the sample.** The feedback (5) cancels ``(V + C_a) q̇`` with
+    the velocity of the sample instant, held for ``dt``; within the sample the friction
+    acts on the velocity as it changes. Exactly (q frozen over the sample), the
+    velocity change ``w = x2 - x2(k)`` obeys ``(M + J_a) dw/dt = B_a u - (V + C_a) w``,
+    so with ``F = Minv_friction`` and ``Psi``, ``Xi`` of :func:`friction_integrals`::
+
+        Phi  unchanged (the cancellation at the sample instant is exact for w = 0)
+        Gamma (lower)        = Psi Minv_Ba                      (dt Minv_Ba without F)
+        Gamma (upper, zoh)   = J Xi Minv_Ba                     (J Minv_Ba dt^2/2)
+        Gamma (upper, euler) = 0
+
+    This is the exact zero-order hold of the model whose q̇ block of ``A`` is ``-F``
+    (friction kept in the model, (5) without the friction term), written for the
+    input ``u`` that (5) leaves after cancelling the friction at the sample instant:
+    the two models are the same under ``u_kept = u + B_a^-1 (V + C_a) x2``. It is
+    right for any ``F dt``; the paper's model is its limit ``F dt -> 0``.
+
     Args:
         J: Jacobian of x1 with respect to x2, shape (nx1, nv), [x1 unit]/[x2 unit].
         Minv_Ba: ``(M + J_a)^-1 B_a``, shape (nv, nv), [x2 unit]/[s]/[u unit].
         dt: Sample time [s], > 0.
         method: ``"euler"`` (eq. 7, the paper) or ``"zoh"`` (exact zero-order hold).
+        Minv_friction: ``(M + J_a)^-1 (V + C_a)``, shape (nv, nv) [1/s]; None (or all
+            zero) for the frictionless model above.
         validate: Check shapes, finiteness and ``dt``. The method is always checked.
 
     Returns:
         ``Phi`` of shape (nx, nx) and ``Gamma`` of shape (nx, nv), ``nx = nx1 + nv``.
 
     Raises:
-        ShapeError: ``J`` is not 2-D or ``Minv_Ba`` is not (nv, nv).
+        ShapeError: ``J`` is not 2-D or ``Minv_Ba`` (or ``Minv_friction``) is not (nv, nv).
         NonFiniteError: An input contains NaN or infinity.
         ParameterError: ``dt <= 0`` or an unknown ``method``.
     """
@@ -137,14 +195,22 @@ def discretize(
         Minv_Ba = _matrix("Minv_Ba", Minv_Ba, J.shape[1], J.shape[1])
         dt = positive_float("dt", dt)
         choice("method", method, DISCRETIZATION_METHODS)
+        if Minv_friction is not None:
+            Minv_friction = _matrix("Minv_friction", Minv_friction, J.shape[1], J.shape[1])
     nx1, nv = J.shape
     Phi = np.eye(nx1 + nv)
     Phi[:nx1, nx1:] = J * dt  # eq. (7): Phi = I + A dt
     Gamma = np.zeros((nx1 + nv, nv))
-    Gamma[nx1:] = Minv_Ba * dt  # eq. (7): Gamma = B dt
-    if method == "zoh":
-        Gamma[:nx1] = (0.5 * dt * dt) * (J @ Minv_Ba)  # A dt^2/2 B
-    elif method != "euler":
+    if Minv_friction is not None and np.any(Minv_friction):
+        Psi, Xi = friction_integrals(Minv_friction, dt, validate=False)
+        Gamma[nx1:] = Psi @ Minv_Ba
+        if method == "zoh":
+            Gamma[:nx1] = J @ (Xi @ Minv_Ba)
+    else:
+        Gamma[nx1:] = Minv_Ba * dt  # eq. (7): Gamma = B dt
+        if method == "zoh":
+            Gamma[:nx1] = (0.5 * dt * dt) * (J @ Minv_Ba)  # A dt^2/2 B
+    if method not in DISCRETIZATION_METHODS:
         choice("method", method, DISCRETIZATION_METHODS)
     return Phi, Gamma
 

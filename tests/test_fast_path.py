@@ -206,6 +206,33 @@ def test_saturation_and_non_ideal_actuators():
     assert any(np.any(d.saturated) for d in seen), "the low limits must clip some commands"
 
 
+def stiff_friction(run, ratio: float) -> Actuators:
+    """Actuator damping C_a with (V + C_a) dt / M_ii = ratio at the run's start."""
+    arm, dt = run.arm, run.controller.dt
+    M = np.diag(arm.mass_matrix(run.result.q[0]))
+    return Actuators(
+        rotor_inertia=np.zeros(arm.nv),
+        damping=ratio * M / dt,
+        gain=np.ones(arm.nv),
+        command_limit=np.asarray(arm.effort_limits, dtype=float),
+    )
+
+
+@pytest.mark.parametrize("ratio", [1e-2, 1.0, 1e3])
+@pytest.mark.parametrize(
+    "options",
+    [dict(), dict(discretization="zoh"), dict(riccati="preview", horizon=6)],
+    ids=str,
+)
+@pytest.mark.parametrize("name", ["ur5", "macro_mini_spatial"])
+def test_friction_faster_than_the_sample(name, options, ratio):
+    """The exact velocity response under friction (φ1, φ2 by scaling and squaring in the
+    kernel, scipy's expm in the reference), up to (V + C_a) dt / M = 1e3."""
+    run = tracked(name)
+    steps = 15 if "horizon" in options else STEPS
+    replay(run, steps=steps, residual_every=5, actuators=stiff_friction(run, ratio), **options)
+
+
 def test_step_input_forms_agree():
     """SE3, (4, 4) and (position, rotation) pair inputs, and lists, give the same torques."""
     run = tracked("panda")

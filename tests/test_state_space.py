@@ -235,3 +235,103 @@ def test_descriptor_model_under_feedback_linearization_is_the_linear_model():
 def test_descriptor_model_checks_shapes():
     with pytest.raises(ShapeError):
         state_space.descriptor_model(np.eye(2), np.eye(3), *(np.zeros(3) for _ in range(7)))
+
+
+# ------------------------------------------------------------- friction in the model
+
+
+def random_friction(rng: np.random.Generator, nv: int, ratio: float, dt: float):
+    """(M, Ba, V): V diagonal with some zeros, V dt / M up to ``ratio``."""
+    L = rng.normal(size=(nv, nv))
+    M = L @ L.T + nv * np.eye(nv)
+    Ba = np.diag(rng.uniform(0.5, 2.0, size=nv))
+    V = np.diag(np.where(rng.uniform(size=nv) < 0.3, 0.0, ratio * np.diag(M) / dt))
+    return M, Ba, V
+
+
+def test_friction_integrals_of_a_scalar_rate_are_the_closed_forms():
+    dt = 1e-3
+    for rate in (1e-3, 1.0, 1e3, 1e6):
+        Psi, Xi = state_space.friction_integrals(np.array([[rate]]), dt)
+        psi = -np.expm1(-rate * dt) / rate  # int_0^dt e^{-f s} ds
+        xi = (dt - psi) / rate  # int_0^dt psi(t) dt
+        assert abs(Psi[0, 0] - psi) <= 1e-14 * psi, (rate, Psi, psi)
+        assert abs(Xi[0, 0] - xi) <= 1e-9 * xi, (rate, Xi, xi)  # dt - psi cancels at small f
+
+
+@pytest.mark.parametrize(("nx1", "nv"), [(2, 2), (6, 7), (3, 6)])
+@pytest.mark.parametrize("ratio", [1e-3, 1.0, 1e3])
+@pytest.mark.parametrize("method", ["euler", "zoh"])
+def test_friction_model_is_the_exact_hold_of_the_model_that_keeps_friction(nx1, nv, ratio, method):
+    """Independent: Van Loan on A = [[0, J], [0, -F]] (friction kept, (5) without it),
+    whose input is u + Ba^-1 V x2; with that substitution it must be discretize's model."""
+    dt = 1e-3
+    rng = np.random.default_rng(nv + int(np.log10(ratio)) + 20)
+    J = rng.normal(size=(nx1, nv))
+    M, Ba, V = random_friction(rng, nv, ratio, dt)
+    Minv_Ba, F = np.linalg.solve(M, Ba), np.linalg.solve(M, V)
+    A = np.zeros((nx1 + nv, nx1 + nv))
+    A[:nx1, nx1:] = J
+    A[nx1:, nx1:] = -F
+    B = np.zeros((nx1 + nv, nv))
+    B[nx1:] = Minv_Ba
+    block = np.zeros((nx1 + 2 * nv, nx1 + 2 * nv))
+    block[: nx1 + nv, : nx1 + nv] = A * dt
+    block[: nx1 + nv, nx1 + nv :] = B * dt
+    E = scipy.linalg.expm(block)
+    Phi_kept, Gamma_kept = E[: nx1 + nv, : nx1 + nv], E[: nx1 + nv, nx1 + nv :]
+    # u_kept = u + Ba^-1 V x2: Phi = Phi_kept + Gamma_kept [0, Ba^-1 V]
+    Phi_expected = Phi_kept.copy()
+    Phi_expected[:, nx1:] += Gamma_kept @ np.linalg.solve(Ba, V)
+    Phi, Gamma = discretize(J, Minv_Ba, dt, method, Minv_friction=F)
+    scale = np.max(np.abs(Gamma_kept))
+    np.testing.assert_allclose(Phi, Phi_expected, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(Gamma[nx1:], Gamma_kept[nx1:], rtol=0, atol=1e-12 * scale)
+    if method == "zoh":
+        np.testing.assert_allclose(Gamma[:nx1], Gamma_kept[:nx1], rtol=0, atol=1e-12 * scale)
+    else:
+        assert not np.any(Gamma[:nx1])
+
+
+def test_friction_model_predicts_the_sample_of_the_nonlinear_ode():
+    """solve_ivp (Radau, tight) of (M + J_a) dv/dt = Ba u + V v(0) - V v, dx1/dt = J v over one
+    sample: the feedback (5) cancels the friction at the sample instant only."""
+    dt, nx1, nv = 1e-3, 3, 4
+    rng = np.random.default_rng(7)
+    J = rng.normal(size=(nx1, nv))
+    M, Ba, V = random_friction(rng, nv, 50.0, dt)
+    x0, v0, u = rng.normal(size=nx1), rng.normal(size=nv), rng.normal(size=nv)
+
+    def rhs(_, y):
+        v = y[nx1:]
+        return np.concatenate((J @ v, np.linalg.solve(M, Ba @ u + V @ v0 - V @ v)))
+
+    from scipy.integrate import solve_ivp
+
+    y = solve_ivp(
+        rhs, (0.0, dt), np.concatenate((x0, v0)), method="Radau", rtol=1e-12, atol=1e-15
+    ).y[:, -1]
+    Phi, Gamma = discretize(
+        J, np.linalg.solve(M, Ba), dt, "zoh", Minv_friction=np.linalg.solve(M, V)
+    )
+    predicted = Phi @ np.concatenate((x0, v0)) + Gamma @ u
+    np.testing.assert_allclose(predicted, y, rtol=0, atol=1e-9 * np.max(np.abs(y)))
+
+
+def test_zero_friction_is_the_frictionless_model():
+    rng = np.random.default_rng(3)
+    J, Minv_Ba = random_model(rng, 3, 4)
+    for method in ("euler", "zoh"):
+        a = discretize(J, Minv_Ba, 1e-3, method)
+        b = discretize(J, Minv_Ba, 1e-3, method, Minv_friction=np.zeros((4, 4)))
+        for x, y in zip(a, b, strict=True):
+            np.testing.assert_array_equal(x, y)
+
+
+def test_friction_integrals_check_their_input():
+    with pytest.raises(ShapeError):
+        state_space.friction_integrals(np.zeros((2, 3)), 1e-3)
+    with pytest.raises(ParameterError):
+        state_space.friction_integrals(np.zeros((2, 2)), 0.0)
+    with pytest.raises(NonFiniteError):
+        state_space.friction_integrals(np.full((2, 2), np.nan), 1e-3)
