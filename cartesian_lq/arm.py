@@ -12,12 +12,42 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+from lxml import etree
 
 from . import charts
 from ._checks import as_vector
 from .actuators import Actuators
-from .errors import FrameNotFoundError, NonFiniteError, ParameterError, ShapeError
+from .errors import (
+    FrameNotFoundError,
+    MasslessJointError,
+    MissingDynamicsError,
+    NonFiniteError,
+    ParameterError,
+    ShapeError,
+)
 from .loading import ChainModel
+
+FRAME_TYPE_ORDER = (
+    pin.FrameType.BODY,
+    pin.FrameType.OP_FRAME,
+    pin.FrameType.JOINT,
+    pin.FrameType.FIXED_JOINT,
+    pin.FrameType.SENSOR,
+)
+"""Which frame a name means when several Pinocchio frames share it: a link's BODY
+frame first (a fixed joint is often named like its child link), then an operational
+frame, then a joint's frame."""
+
+SINGULAR_MASS_RTOL = 1e-10
+"""M + J_a counts as singular where its smallest eigenvalue is below this fraction of
+its largest (a joint that moves 1e-10 of the arm's largest inertia about its axis)."""
+
+DYNAMICS_SAMPLES = 4
+"""Seeded random configurations, besides q_nominal, at which M + J_a is checked."""
+
+NULL_COMPONENT_FRACTION = 0.3
+"""A joint is named as moving no mass when its component of a null vector of M + J_a
+is at least this fraction of the vector's largest component."""
 
 
 class Arm:
@@ -68,6 +98,8 @@ class Arm:
         self.damping = np.array(self.model.damping, dtype=float)
         self.actuators = Actuators.ideal(self.effort_limits)
         self.frame_names = tuple(frame.name for frame in self.model.frames)
+        self._frame_ids = _frame_index(self.model)
+        self._dynamics_checked: dict[bytes, tuple[type[MissingDynamicsError], str, tuple]] = {}
         self._tip_id = self.frame_id(self.tip)
         self._base_id = self.frame_id(self.base)
         # The base sits above every joint of the chain: its placement is constant.
@@ -126,14 +158,130 @@ class Arm:
     def frame_id(self, frame: str | None) -> int:
         """Pinocchio index of a frame (link or joint name); ``None`` is the tip.
 
+        A name that is a link's means that link's BODY frame, even where a joint (or an
+        operational frame) has the same name; a joint's or operational frame only where
+        no link has the name (:data:`FRAME_TYPE_ORDER`).
+
         Raises:
             FrameNotFoundError: no such frame; the message lists the frames that exist.
         """
         if frame is None:
             return self._tip_id
-        if not isinstance(frame, str) or not self.model.existFrame(frame):
+        index = self._frame_ids.get(frame) if isinstance(frame, str) else None
+        if index is None:
             raise FrameNotFoundError(str(frame), self.frame_names)
-        return int(self.model.getFrameId(frame))
+        return index
+
+    @property
+    def unknown_effort_joints(self) -> tuple[str, ...]:
+        """Joints whose URDF gives no effort limit (``effort="0"`` or none), base first."""
+        limits = np.asarray(self.model.effortLimit, dtype=float)
+        return tuple(
+            name for name, limit in zip(self.joint_names, limits, strict=True) if limit <= 0
+        )
+
+    @property
+    def massless_links(self) -> tuple[str, ...]:
+        """Links moved by the chain's joints whose URDF gives them no mass and no inertia.
+
+        A link counts when it has no ``<inertial>``, or one with zero mass and a zero
+        inertia tensor. Links rigidly fixed to the base are not moved and never count.
+        """
+        try:
+            root = etree.fromstring(self.urdf_xml.encode("utf-8"))
+        except etree.XMLSyntaxError:
+            return ()
+        empty = {link.get("name") for link in root.findall("link") if _is_massless(link)}
+        moving = [
+            frame.name
+            for frame in self.model.frames
+            if frame.type == pin.FrameType.BODY and frame.parentJoint > 0
+        ]
+        return tuple(name for name in dict.fromkeys(moving) if name in empty)
+
+    def require_dynamics(self, actuators: Actuators | None = None) -> None:
+        """Check that the description carries dynamics the controller and plants can use.
+
+        Two checks, in this order, cached per rotor inertia:
+
+        1. The links moved by the joints carry some mass or inertia (a kinematic-only
+           URDF, without ``<inertial>``, carries none): else MissingDynamicsError.
+        2. M(q) + J_a of eq. (1)-(2) (J_a the actuators' rotor inertia) is regular at
+           ``q_nominal`` and at :data:`DYNAMICS_SAMPLES` seeded random configurations
+           within the limits: its smallest eigenvalue is at least
+           :data:`SINGULAR_MASS_RTOL` times its largest. Else MasslessJointError names
+           the joints with the largest components of the null vectors (at least
+           :data:`NULL_COMPONENT_FRACTION` of the largest): joints whose links beyond
+           have no inertia about their axis.
+
+        Loading, kinematics, charts and the viewer never call this; the controllers
+        and plants call it first in their constructors.
+
+        Args:
+            actuators: the actuator model whose rotor inertia J_a [kg m²] is added;
+                default the arm's (ideal, J_a = 0). Actuators of another size are
+                not checked here (the caller reports the size).
+
+        Raises:
+            MissingDynamicsError: no link moved by the chain has a mass or an inertia.
+            MasslessJointError: M + J_a is singular (a MissingDynamicsError too).
+        """
+        actuators = self.actuators if actuators is None else actuators
+        if actuators.size != self.nv:
+            return
+        rotor = np.asarray(actuators.rotor_inertia, dtype=float)
+        key = rotor.tobytes()
+        if key not in self._dynamics_checked:
+            self._dynamics_checked[key] = self._dynamics_problem(rotor)
+        kind, message, args = self._dynamics_checked[key]
+        if message:
+            raise kind(message, *args)
+
+    def _dynamics_problem(self, rotor: np.ndarray) -> tuple[type[MissingDynamicsError], str, tuple]:
+        """(error class, one-line message, extra arguments), the message empty if none."""
+        massless = self.massless_links
+        moved = [self.model.inertias[j] for j in range(1, self.model.njoints)]
+        if all(i.mass <= 0.0 and not np.any(i.inertia) for i in moved):
+            listed = ", ".join(massless) if massless else "every moving link"
+            return (
+                MissingDynamicsError,
+                f"arm {self.name!r} has no dynamics: no link its joints move has a mass or "
+                f"an inertia (no <inertial> on {listed}); kinematics, charts and the viewer "
+                "work, the controller and the plants need the masses: give those links an "
+                "<inertial> (mass, origin, inertia) in the URDF",
+                (massless,),
+            )
+        rng = np.random.default_rng(0)
+        samples = [np.asarray(self.q_nominal, dtype=float)]
+        samples += [self.random_configuration(rng) for _ in range(DYNAMICS_SAMPLES)]
+        data = self.model.createData()
+        named: set[int] = set()
+        worst = (np.inf, 0.0)
+        for q in samples:
+            M = pin.crba(self.model, data, q)
+            M = np.triu(M) + np.triu(M, 1).T + np.diag(rotor)
+            values, vectors = np.linalg.eigh(M)
+            largest = float(values[-1])
+            singular = values <= SINGULAR_MASS_RTOL * max(largest, 0.0)
+            if not np.any(singular):
+                continue
+            if values[0] / max(largest, 1e-300) < worst[0] / max(worst[1], 1e-300):
+                worst = (float(values[0]), largest)
+            for vector in vectors[:, singular].T:
+                size = np.abs(vector)
+                named.update(np.flatnonzero(size >= NULL_COMPONENT_FRACTION * size.max()))
+        if not named:
+            return (MissingDynamicsError, "", ())
+        joints = tuple(self.joint_names[i] for i in sorted(named))
+        beyond = f"; links without <inertial> it moves: {', '.join(massless)}" if massless else ""
+        return (
+            MasslessJointError,
+            f"arm {self.name!r}: joint(s) {', '.join(joints)} move no inertia about their "
+            f"axis, so M + J_a is singular (smallest eigenvalue {worst[0]:.3g} of largest "
+            f"{worst[1]:.3g} kg m^2){beyond}; give the links beyond an <inertial> in the "
+            "URDF, or the actuators a rotor inertia J_a (Actuators.rotor_inertia [kg m^2])",
+            (joints, massless),
+        )
 
     def joint_index(self, joint: str) -> int:
         """Index in q and v of a joint of the chain.
@@ -388,6 +536,33 @@ class Arm:
         upper = np.minimum(self.upper_limits, np.pi)
         span = upper - lower
         return rng.uniform(lower + margin * span, upper - margin * span)
+
+
+def _frame_index(model: pin.Model) -> dict[str, int]:
+    """Frame name -> index, a link's BODY frame before any other of the same name."""
+    rank = {kind: order for order, kind in enumerate(FRAME_TYPE_ORDER)}
+    best: dict[str, tuple[int, int]] = {}
+    for index, frame in enumerate(model.frames):
+        key = (rank.get(frame.type, len(rank)), index)
+        if frame.name not in best or key < best[frame.name]:
+            best[frame.name] = key
+    return {name: key[1] for name, key in best.items()}
+
+
+def _is_massless(link: etree._Element) -> bool:
+    """Whether a URDF ``<link>`` has no ``<inertial>``, or zero mass and zero inertia."""
+    inertial = link.find("inertial")
+    if inertial is None:
+        return True
+    mass = inertial.find("mass")
+    tensor = inertial.find("inertia")
+    values = [] if tensor is None else [tensor.get(k, "0") for k in tensor.keys()]
+    try:
+        mass_value = float(mass.get("value", "0")) if mass is not None else 0.0
+        inertia = [float(v) for v in values]
+    except ValueError:
+        return False
+    return mass_value <= 0.0 and not any(inertia)
 
 
 def _positive_or_inf(values: np.ndarray) -> np.ndarray:

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .arm import Arm
-from .errors import UnknownRobotError, URDFNotFoundError
+from .errors import UnknownEffortLimitWarning, UnknownRobotError, URDFNotFoundError
 from .loading import example_robot_data_dir, load_chain
 
 PROJECT_URDF_DIR = Path(__file__).resolve().parent.parent / "urdf"
@@ -171,6 +172,11 @@ def load_arm(
         q_nominal: nominal configuration, shape (nq,) [rad]; default: the catalog's, or
             the middle of the joint ranges (±π for unbounded joints).
 
+    Warns:
+        UnknownEffortLimitWarning: joints of the chain have no effort limit
+            (``effort="0"`` or none); they are treated as unlimited.
+        MeshWarning: mesh files that cannot be found, all in one warning.
+
     Raises:
         UnknownRobotError: ``source`` is neither a catalog name nor a URDF path.
         URDFNotFoundError, URDFError, FrameNotFoundError, AmbiguousTipError, ChainError:
@@ -194,7 +200,9 @@ def load_arm(
         metadata = {"catalog": entry.name, "coordinates": entry.coordinates}
         if same_chain:
             metadata["extra"] = entry.extra
-        return Arm(chain, name=entry.name, q_nominal=nominal, metadata=metadata)
+        return _warn_unknown_effort(
+            Arm(chain, name=entry.name, q_nominal=nominal, metadata=metadata)
+        )
     path = Path(name).expanduser()
     if not path.exists():
         if path.suffix or "/" in name or "\\" in name:
@@ -205,4 +213,18 @@ def load_arm(
     chain = load_chain(
         path, tip=tip, base=base, package_dirs=package_dirs, locked_joints=locked_joints
     )
-    return Arm(chain, name=path.stem, q_nominal=q_nominal)
+    return _warn_unknown_effort(Arm(chain, name=path.stem, q_nominal=q_nominal))
+
+
+def _warn_unknown_effort(arm: Arm) -> Arm:
+    """Warn once (UnknownEffortLimitWarning) about joints without an effort limit."""
+    unknown = arm.unknown_effort_joints
+    if unknown:
+        warnings.warn(
+            f'{arm.name}: the URDF gives no effort limit (effort="0" or none) for '
+            f"{', '.join(unknown)}; they are not saturated, and the default torque "
+            "weights use the fallback scale of cartesian_lq.tracking.effort_scale",
+            UnknownEffortLimitWarning,
+            stacklevel=3,
+        )
+    return arm

@@ -2,7 +2,10 @@
 
 Exit codes: 0 on success, 2 on a user mistake (bad argument, unknown arm or frame, any
 :class:`~cartesian_lq.errors.CartesianLQError`) with a one-line message on stderr and no
-traceback, 1 when a part of the library the command needs is missing, 130 on Ctrl-C.
+traceback, 3 when a simulated run diverged or became non-finite (one line on stderr, no
+summary printed: it would show errors of a run that did not happen; ``--json`` still
+writes it, with those errors null), 1 when a part of the library the command needs is
+missing, 130 on Ctrl-C.
 A progress bar (tqdm) appears for runs that take more than a couple of seconds;
 ``--quiet`` turns it, and everything but errors, off.
 """
@@ -16,7 +19,7 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from .errors import CartesianLQError
+from .errors import CartesianLQError, DivergedError
 
 __all__ = ["main"]
 
@@ -25,6 +28,8 @@ PROGRESS_DELAY = 2.0
 """A progress bar is shown once a run has taken this long [s]."""
 DEFAULT_PREVIEW_HORIZON = 100
 """Preview horizon [samples] used with ``--riccati preview`` when --horizon is not given."""
+EXIT_DIVERGED = 3
+"""Exit code of a command one of whose simulated runs diverged or became non-finite."""
 
 
 # ------------------------------------------------------------------- helpers
@@ -126,6 +131,13 @@ def _paper(args: argparse.Namespace) -> int:
         progress=_progress(args.quiet) or False,
     )
     values = paper.summary(run)
+    if not values["all_finite"]:
+        values = {k: None if "error" in k else v for k, v in values.items()}
+        _write_json(args.json, values, True)
+        raise DivergedError(
+            f"the paper's run diverged (non-finite state) after {run.result.t[-1]:.4g} s of "
+            f"{args.duration:g} s; no error to report (try a smaller --dt)"
+        )
     claims = paper.claims(values)
     paths = figures.write_paper_figures(run, args.out)
     _say(args.quiet, paper.format_claims_table(claims))
@@ -162,6 +174,12 @@ def _track(args: argparse.Namespace) -> int:
         q0=args.q0,
         progress=not args.quiet,
     )
+    if not run.summary["all_finite"]:
+        _write_json(args.json, run.summary, True)
+        raise DivergedError(
+            f"{run.summary['arm']}: the run diverged (non-finite state) after "
+            f"{run.summary['diverged_at_s']:.4g} s of {args.duration:g} s; no error to report"
+        )
     paths = figures.write_tracking_figures(run.result, args.out, prefix="track")
     _say(args.quiet, paper.format_summary(run.summary))
     _say(args.quiet)
@@ -176,6 +194,17 @@ def _compare(args: argparse.Namespace) -> int:
     values = run_comparison(args.out, quick=args.quick, progress=not args.quiet)
     _say(args.quiet, format_table(values))
     _write_json(args.json, values, args.quiet)
+    failed = [
+        f"{name}/{controller}"
+        for name, scenario in values.get("scenarios", {}).items()  # type: ignore[union-attr]
+        for controller, metrics in scenario["controllers"].items()
+        if not metrics.get("error") and not metrics.get("all_finite")
+    ]
+    if failed:
+        raise DivergedError(
+            f"{len(failed)} run(s) diverged (non-finite state): {', '.join(failed)}; "
+            "their errors are not reported"
+        )
     return 0
 
 
@@ -291,6 +320,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(exit_.code or 0)
     try:
         return int(args.handler(args))
+    except DivergedError as error:
+        print(f"{PROG}: error: {' '.join(str(error).split())}", file=sys.stderr)
+        return EXIT_DIVERGED
     except CartesianLQError as error:
         message = " ".join(str(error).split())
         print(f"{PROG}: error: {message}", file=sys.stderr)

@@ -376,6 +376,10 @@ def _summarise(scenario: Scenario, result: SimulationResult) -> dict[str, object
         "error": None,
     }
     summary.update(_frequency_split(scenario, result))
+    if not metrics["all_finite"]:  # a run that diverged has no errors to report
+        for key in ("max_error_mm", "rms_error_mm", "steady_max_error_mm"):
+            summary[key] = None
+        summary["max_orientation_error_rad"] = None
     return summary
 
 

@@ -212,6 +212,7 @@ class CartesianLQController:
         chart_policy: charts.ChartPolicy | None = None,
         implementation: str = "fast",
     ) -> None:
+        arm.require_dynamics(actuators)  # issue 11: masses needed, M + J_a regular
         self.arm = arm
         self.dt = positive_float("dt", dt)
         self.riccati = choice("riccati", riccati, RICCATI_MODES)

@@ -81,5 +81,46 @@ class PreviewWindowError(CartesianLQError, ValueError):
     """A preview controller got no reference window, or one that is too short."""
 
 
+class MissingDynamicsError(CartesianLQError, ValueError):
+    """The arm's description lacks what its dynamics need (a kinematic-only URDF).
+
+    Raised by every use that needs M(q), n(q, q̇) and g(q) of eq. (1): the controller,
+    the plants, the baselines, ``track`` and ``compare``. Loading, kinematics, charts
+    and the viewer work without masses.
+
+    Attributes:
+        links: the links moved by the chain that have no mass and no inertia.
+    """
+
+    def __init__(self, message: str, links: Iterable[str] = ()) -> None:
+        self.links = tuple(links)
+        super().__init__(message)
+
+
+class MasslessJointError(MissingDynamicsError):
+    """A joint moves no inertia about its axis: M + J_a of eq. (1)-(2) is singular.
+
+    Attributes:
+        joints: the joints that span the null space of M + J_a.
+        links: the links moved by the chain that have no mass and no inertia.
+    """
+
+    def __init__(self, message: str, joints: Iterable[str], links: Iterable[str] = ()) -> None:
+        self.joints = tuple(joints)
+        super().__init__(message, links)
+
+
+class DivergedError(CartesianLQError, RuntimeError):
+    """A simulated run became non-finite (the state diverged): it has no error to report."""
+
+
 class MeshWarning(UserWarning):
-    """A visual mesh is missing: the arm is still controllable, only drawn without it."""
+    """Mesh files cannot be found: the arm is still controllable, only drawn without them."""
+
+
+class UnknownEffortLimitWarning(UserWarning):
+    """The URDF gives joints no effort limit (``effort="0"`` or none).
+
+    Such joints are not saturated, and the default torque weights use a fallback scale
+    (:func:`cartesian_lq.tracking.effort_scale`) instead of a limit.
+    """

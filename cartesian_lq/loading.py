@@ -8,9 +8,12 @@ with :func:`pinocchio.buildReducedModel` to the joints of the chain.
 
 from __future__ import annotations
 
+import contextlib
 import importlib.metadata
+import logging
 import math
-from collections.abc import Mapping, Sequence
+import warnings
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,6 +26,7 @@ from .errors import (
     AmbiguousTipError,
     ChainError,
     FrameNotFoundError,
+    MeshWarning,
     NonFiniteError,
     URDFError,
     URDFNotFoundError,
@@ -32,6 +36,24 @@ MOVABLE_JOINT_TYPES = ("revolute", "continuous", "prismatic")
 UNSUPPORTED_JOINT_TYPES = ("floating", "planar")
 CONTINUOUS_RANGE_RAD = 2.0 * math.pi
 """Position range [rad] given to a continuous joint that has no limits of its own."""
+TIP_NAMES = (
+    "tool0",
+    "flange",
+    "tool",
+    "tool_link",
+    "tcp",
+    "tool_tip",
+    "ee_link",
+    "end_effector",
+    "end_effector_link",
+    "ee",
+    "hand",
+    "gripper",
+)
+"""Conventional names of an arm's tool frame, most preferred first: the tie-break of
+:func:`default_tip` between frames fixed to the same last link. ``tool0`` comes first,
+ROS-Industrial's flange frame (REP-199: the mounting flange, no tool); then other
+flange and tool-centre-point names; end-effector links (UR's ``ee_link``) after them."""
 
 
 def example_robot_data_dir() -> Path:
@@ -110,8 +132,76 @@ class ChainModel:
     package_dirs: tuple[str, ...]
 
 
-def read_urdf(path: str | Path) -> yourdfpy.URDF:
+class _UnresolvedFiles(logging.Handler):
+    """Collects the file names yourdfpy logs as unresolvable (one line each otherwise)."""
+
+    PREFIX = "Unable to resolve filename: "
+
+    def __init__(self) -> None:
+        super().__init__(logging.WARNING)
+        self.names: list[str] = []
+        self.others: list[logging.LogRecord] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        message = record.getMessage()
+        if message.startswith(self.PREFIX):
+            self.names.append(message[len(self.PREFIX) :])
+        else:
+            self.others.append(record)
+
+
+@contextlib.contextmanager
+def _collect_unresolved(names: list[str]) -> Iterator[None]:
+    """Within the block, yourdfpy's "Unable to resolve filename" lines go to ``names``."""
+    logger = logging.getLogger("yourdfpy.urdf")
+    handler = _UnresolvedFiles()
+    propagate = logger.propagate
+    logger.addHandler(handler)
+    logger.propagate = False
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        logger.propagate = propagate
+        names.extend(handler.names)
+        for record in handler.others:  # anything else yourdfpy says is passed on
+            logger.handle(record)
+
+
+def unresolved_files(uris: Sequence[str], path: Path, package_dirs: Sequence[str]) -> list[str]:
+    """The URIs (mesh file names of a URDF at ``path``) that name no existing file.
+
+    A URI resolves as :func:`resolve_package_uri` resolves it against
+    ``package_dirs``, or as a path relative to the URDF's folder.
+    """
+    missing = []
+    for uri in dict.fromkeys(uris):
+        if resolve_package_uri(uri, package_dirs) is not None:
+            continue
+        if "://" not in uri and (path.parent / uri).exists():
+            continue
+        missing.append(uri)
+    return missing
+
+
+def _warn_missing_meshes(path: Path, missing: Sequence[str]) -> None:
+    shown = ", ".join(missing[:8]) + (f", ... ({len(missing)} in all)" if len(missing) > 8 else "")
+    warnings.warn(
+        f"URDF {path}: {len(missing)} mesh file(s) not found ({shown}); the dynamics need "
+        "none, a viewer draws those links without them (package_dirs= adds folders for "
+        "package:// URIs)",
+        MeshWarning,
+        stacklevel=4,
+    )
+
+
+def read_urdf(path: str | Path, unresolved: list[str] | None = None) -> yourdfpy.URDF:
     """Parse a URDF file with yourdfpy, without loading meshes.
+
+    Args:
+        path: the URDF file.
+        unresolved: if given, the mesh file names yourdfpy could not resolve are
+            appended to it (instead of one log line each).
 
     Raises:
         URDFNotFoundError: no file at ``path``.
@@ -129,14 +219,16 @@ def read_urdf(path: str | Path) -> yourdfpy.URDF:
     except etree.XMLSyntaxError as error:
         if any(entry.domain_name != "NAMESPACE" for entry in parser.error_log):
             raise URDFError(f"URDF {path} is not well-formed XML: {error}") from error
+    names: list[str] = [] if unresolved is None else unresolved
     try:
-        urdf = yourdfpy.URDF.load(
-            str(path),
-            build_scene_graph=False,
-            build_collision_scene_graph=False,
-            load_meshes=False,
-            load_collision_meshes=False,
-        )
+        with _collect_unresolved(names):
+            urdf = yourdfpy.URDF.load(
+                str(path),
+                build_scene_graph=False,
+                build_collision_scene_graph=False,
+                load_meshes=False,
+                load_collision_meshes=False,
+            )
     except Exception as error:  # yourdfpy raises lxml, KeyError, ValueError, ...
         raise URDFError(f"cannot parse URDF {path}: {error}") from error
     if not urdf.robot.links:
@@ -165,31 +257,109 @@ def _tree(urdf: yourdfpy.URDF, path: Path) -> tuple[dict, dict, str]:
     return parent_joint, children, roots[0]
 
 
+def _leaf_candidates(
+    parent_joint: Mapping[str, yourdfpy.Joint], children: Mapping[str, list], base: str
+) -> list[tuple[str, int, str]]:
+    """Leaves below ``base``: (leaf, movable joints from base to it, last link they move).
+
+    The last link moved is the child of the last movable joint on the way; leaves
+    reached through no movable joint are left out.
+    """
+    found: list[tuple[str, int, str]] = []
+    stack: list[tuple[str, int, str | None]] = [(base, 0, None)]
+    while stack:
+        link, count, carrier = stack.pop()
+        if not children[link]:
+            if count > 0 and carrier is not None:
+                found.append((link, count, carrier))
+            continue
+        for joint in children[link]:
+            if joint.type in MOVABLE_JOINT_TYPES:
+                stack.append((joint.child, count + 1, joint.child))
+            else:
+                stack.append((joint.child, count, carrier))
+    return sorted(found)
+
+
+def _conventional_rank(name: str) -> int:
+    """Index in :data:`TIP_NAMES` of the first name ``name`` is (or ends with ``_`` +)."""
+    lowered = name.lower()
+    for rank, conventional in enumerate(TIP_NAMES):
+        if lowered == conventional or lowered.endswith("_" + conventional):
+            return rank
+    return len(TIP_NAMES)
+
+
+def default_tip(urdf: yourdfpy.URDF, path: Path, base: str | None = None) -> str:
+    """The tip link chosen when none is given (the rule of :data:`TIP_NAMES`).
+
+    1. Candidates are the leaf links below ``base`` (default: the root) reached through
+       at least one movable joint (revolute, continuous, prismatic; mimic joints
+       count): a ``base`` or ``world`` frame hung off the root by fixed joints is none.
+    2. Of those, the leaves beyond the most movable joints. If they all hang, through
+       fixed joints only, off the same last moving link, they are frames of one chain
+       (a UR description has ``base``, ``ee_link`` and ``tool0``): the only one, or
+       the one whose name comes first in :data:`TIP_NAMES` (the name itself or a
+       ``_``-suffix, case-insensitive: ``tool0`` first, the ROS-Industrial flange).
+    3. Otherwise the choice is open (two arms of one robot, the fingers of a gripper,
+       several unconventionally named frames on the last link) and the caller is asked.
+
+    Raises:
+        AmbiguousTipError: the choice is open; the message lists the candidates with
+            their number of movable joints.
+        ChainError: no leaf below ``base`` is reached through a movable joint.
+        FrameNotFoundError: ``base`` is not a link.
+    """
+    parent_joint, children, root = _tree(urdf, path)
+    base = root if base is None else base
+    if base not in children:
+        raise FrameNotFoundError(base, children, what="link")
+    candidates = _leaf_candidates(parent_joint, children, base)
+    if not candidates:
+        raise ChainError(
+            f"URDF {path}: there is no movable joint below {base!r}, so no leaf is a tip"
+        )
+    most = max(count for _, count, _ in candidates)
+    top = [entry for entry in candidates if entry[1] == most]
+    carriers = {carrier for _, _, carrier in top}
+    choice: list[str] = []
+    if len(carriers) == 1:
+        ranks = {leaf: _conventional_rank(leaf) for leaf, _, _ in top}
+        best = min(ranks.values())
+        choice = [leaf for leaf, rank in ranks.items() if rank == best]
+        if len(top) > 1 and best == len(TIP_NAMES):
+            choice = []  # several frames on the last link, none conventionally named
+    if len(choice) == 1:
+        return choice[0]
+    ordered = sorted(candidates, key=lambda entry: (-entry[1], entry[0]))
+    listed = ", ".join(f"{leaf} ({count} movable joints)" for leaf, count, _ in ordered)
+    raise AmbiguousTipError(
+        f"URDF {path}: the tip is open between {len(ordered)} leaf links below {base!r}; "
+        f"choose it with tip= (--tip on the command line) among: {listed}"
+    )
+
+
 def find_chain(
     urdf: yourdfpy.URDF, path: Path, base: str | None, tip: str | None
 ) -> tuple[str, str, list[yourdfpy.Joint]]:
     """Find the joints from ``base`` down to ``tip`` (all joint types), base first.
 
+    Without ``tip``, the tip is :func:`default_tip`.
+
     Raises:
         FrameNotFoundError: ``base`` or ``tip`` is not a link of the URDF.
-        AmbiguousTipError: no tip given and the tree has several leaf links.
+        AmbiguousTipError: no tip given and the choice is open (see :func:`default_tip`).
         ChainError: ``base`` is not above ``tip``.
     """
     parent_joint, children, root = _tree(urdf, path)
     links = list(children)
+    if base is not None and base not in children:
+        raise FrameNotFoundError(base, links, what="link")
     if tip is None:
-        leaves = sorted(name for name, kids in children.items() if not kids)
-        if len(leaves) != 1:
-            raise AmbiguousTipError(
-                f"URDF {path} has {len(leaves)} leaf links; choose the tip among: "
-                + ", ".join(leaves)
-            )
-        tip = leaves[0]
+        tip = default_tip(urdf, path, base)
     if tip not in children:
         raise FrameNotFoundError(tip, links, what="link")
     base = root if base is None else base
-    if base not in children:
-        raise FrameNotFoundError(base, links, what="link")
     chain: list[yourdfpy.Joint] = []
     link = tip
     while link != base:
@@ -217,11 +387,13 @@ def load_chain(
     """Read a URDF and build the Pinocchio model of its serial chain from base to tip.
 
     Every movable joint off the chain, and every mimic joint, is locked, at zero (clipped
-    into its limits) or at the value given in ``locked_joints``.
+    into its limits) or at the value given in ``locked_joints``. Mesh files that cannot
+    be found (the dynamics need none) give one :class:`MeshWarning` that lists them.
 
     Args:
         path: URDF file.
-        tip: tip link; default: the only leaf link of the tree.
+        tip: tip link; default: :func:`default_tip` (the leaf beyond the most movable
+            joints; among frames fixed to one last link, the first in :data:`TIP_NAMES`).
         base: base link; default: the root link.
         package_dirs: extra folders for ``package://`` URIs (example-robot-data's
             folder is always searched too).
@@ -231,7 +403,8 @@ def load_chain(
         URDFNotFoundError, URDFError, FrameNotFoundError, AmbiguousTipError, ChainError.
     """
     path = Path(path)
-    urdf = read_urdf(path)
+    unresolved: list[str] = []
+    urdf = read_urdf(path, unresolved)
     base, tip, chain = find_chain(urdf, path, base, tip)
     locked_values = dict(locked_joints or {})
     joint_map = urdf.joint_map
@@ -265,12 +438,18 @@ def load_chain(
             velocity = limit.velocity if limit.velocity is not None else 0.0
             joint.limit = yourdfpy.Limit(effort=effort, velocity=velocity, lower=lower, upper=upper)
     try:
-        urdf_xml = urdf.write_xml_string()
+        with _collect_unresolved(unresolved):  # yourdfpy resolves mesh names on writing
+            urdf_xml = urdf.write_xml_string()
         if isinstance(urdf_xml, bytes):
             urdf_xml = urdf_xml.decode("utf-8")
         full_model = pin.buildModelFromXML(urdf_xml)
     except Exception as error:
         raise URDFError(f"Pinocchio cannot build URDF {path}: {error}") from error
+
+    folders = default_package_dirs(package_dirs)
+    missing = unresolved_files(unresolved, path, folders)
+    if missing:
+        _warn_missing_meshes(path, missing)
 
     q_lock = pin.neutral(full_model)
     locked_ids: list[int] = []
@@ -309,5 +488,5 @@ def load_chain(
         tip=tip,
         joint_names=ordered,
         locked_joints=locked,
-        package_dirs=tuple(default_package_dirs(package_dirs)),
+        package_dirs=tuple(folders),
     )

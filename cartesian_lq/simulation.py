@@ -84,6 +84,7 @@ class Plant:
         actuators: Actuators | None = None,
         disturbance: np.ndarray | None = None,
     ) -> None:
+        arm.require_dynamics(actuators)  # issue 11: masses needed, M + J_a regular
         self.arm = arm
         self._actuators = actuators if actuators is not None else arm.actuators
         self._disturbance = (

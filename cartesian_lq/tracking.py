@@ -53,6 +53,7 @@ __all__ = [
     "default_coordinates",
     "default_extra",
     "default_weights",
+    "effort_scale",
     "make_trajectory",
     "run_track",
     "srdf_state",
@@ -81,6 +82,20 @@ TORQUE_FRACTION = 0.02
 """Correction torque worth one unit of cost, as a fraction of the joint's effort limit
 (the paper: 10 N m of 2000 N m and 1 N m of 200 N m, both 0.5 %; see
 :func:`default_weights` for why 2 % here)."""
+
+FALLBACK_ACCELERATION = 10.0
+"""Joint acceleration [rad/s²] whose inertial torque M_ii · a enters the fallback torque
+scale of a joint without an effort limit (:func:`effort_scale`)."""
+
+FALLBACK_SAMPLES = 16
+"""Seeded random configurations (besides q_nominal) over which :func:`effort_scale`
+takes the largest gravity torque and inertia of a joint without an effort limit."""
+
+FALLBACK_FACTOR = 2.0
+"""Margin of the fallback torque scale over the largest holding torque found."""
+
+FALLBACK_FLOOR = 0.1
+"""Smallest fallback torque scale [N m]."""
 
 SIZE_FRACTION = 0.05
 """Default trajectory size as a fraction of the arm's reach (:func:`arm_reach`)."""
@@ -332,18 +347,33 @@ def _with_reference(
     return block
 
 
-def _effort_scale(arm: Arm, q: np.ndarray) -> np.ndarray:
-    """Effort limits [N m], with a stand-in where the URDF gives none.
+def effort_scale(arm: Arm) -> np.ndarray:
+    """Torque scale per joint [N m or N]: its effort limit, or a fallback where unknown.
 
-    The stand-in is the torque that holds the joint against gravity at q plus the one
-    that accelerates its own inertia M_ii at 10 rad/s^2, doubled, and at least 1 N m:
-    a motor sized for the link.
+    Where the URDF gives no effort limit (``effort="0"`` or none,
+    :attr:`Arm.unknown_effort_joints`), the scale is a motor sized for the link:
+
+        τ_i = 2 (max_q |g_i(q)| + a · max_q M_ii(q)),  at least 0.1 N m,
+
+    the largest gravity torque of the joint plus the torque that accelerates its own
+    inertia M_ii at a = 10 rad/s² (:data:`FALLBACK_ACCELERATION`; the term that sizes
+    a joint that carries no gravity load, such as a vertical first axis), both over
+    ``q_nominal`` and :data:`FALLBACK_SAMPLES` seeded random configurations within
+    the limits, doubled (:data:`FALLBACK_FACTOR`). Never an infinite limit.
+
+    Returns:
+        Shape (nv,), finite and positive.
     """
     limits = np.array(arm.effort_limits, dtype=float)
     missing = ~np.isfinite(limits)
     if np.any(missing):
-        standin = 2.0 * (np.abs(arm.gravity(q)) + 10.0 * np.diag(arm.mass_matrix(q)))
-        limits[missing] = np.maximum(standin[missing], 1.0)
+        rng = np.random.default_rng(0)
+        samples = [np.asarray(arm.q_nominal, dtype=float)]
+        samples += [arm.random_configuration(rng) for _ in range(FALLBACK_SAMPLES)]
+        gravity = np.max([np.abs(arm.gravity(q)) for q in samples], axis=0)
+        inertia = np.max([np.diag(arm.mass_matrix(q)) for q in samples], axis=0)
+        fallback = FALLBACK_FACTOR * (gravity + FALLBACK_ACCELERATION * inertia)
+        limits[missing] = np.maximum(fallback[missing], FALLBACK_FLOOR)
     return limits
 
 
@@ -377,8 +407,8 @@ def default_weights(
       and the motion, not by the gains); it stayed stable on every catalog arm with
       plants 0.7 and 1.5 times as heavy as the model at dt = 1 and 4 ms, and 1.5
       times at dt = 10 and 20 ms (figure eight, 1.5 s). Joints whose URDF gives no effort limit
-      get a stand-in (gravity at the nominal configuration plus M_ii · 10 rad/s²,
-      doubled);
+      use :func:`effort_scale`'s fallback (the largest gravity torque over a seeded
+      sample of configurations plus M_ii · 10 rad/s², doubled) instead;
     * joint velocity W = 0 when dim(x1A) = nv (the default extra coordinates see to
       that); with fewer coordinates than joints W = 1/(10 rad/s)², which damps the
       self-motion the cost would not see otherwise.
@@ -402,7 +432,7 @@ def default_weights(
     for block in extra:
         unit = e_theta if isinstance(block, JointPositions) else e_x
         extra_tolerance += [EXTRA_RATIO * unit] * block.size
-    effort = _effort_scale(arm, np.asarray(arm.q_nominal, dtype=float))
+    effort = effort_scale(arm)
     m = task.size + sum(block.size for block in extra)
     joint_velocity = 0.0 if m >= arm.nv else 1.0 / 10.0**2
     return Weights(
@@ -797,7 +827,9 @@ def run_track(
         ``max_orientation_error_rad`` (None without orientation),
         ``peak_torque_Nm`` and ``effort_limit_Nm`` (per joint, None if unlimited),
         ``peak_torque_fraction`` (largest peak over limit), ``saturated_fraction``,
-        ``all_finite``, ``diverged``, ``step_time_us_median``.
+        ``all_finite``, ``diverged``, ``diverged_at_s`` (the time of the last sample
+        recorded, None for a finite run), ``step_time_us_median``. A run that
+        diverged or became non-finite has None for its three errors: it has none.
 
     Raises:
         UnknownRobotError, URDFNotFoundError, FrameNotFoundError...: see
@@ -805,6 +837,8 @@ def run_track(
         ParameterError: an unknown trajectory or coordinates, size, period, duration
             or dt not positive, q0 outside the joint limits, bad controller options.
         ShapeError, NonFiniteError: a malformed q0.
+        MissingDynamicsError: the arm has no masses, or a joint moves none
+            (:meth:`Arm.require_dynamics`).
     """
     kind = choice("trajectory", trajectory, TRAJECTORIES)
     duration = positive_float("duration", duration)
@@ -819,6 +853,7 @@ def run_track(
         arm = source
     else:
         arm = load_arm(source, tip=tip, base=base)
+    arm.require_dynamics()  # before the start search: a kinematic-only arm fails here
     task = _task(coordinates, arm)
     if q0 is None:
         start = start_configuration(arm, task)
@@ -853,6 +888,10 @@ def run_track(
     limits = np.asarray(arm.effort_limits, dtype=float)
     peak = np.asarray(metrics["peak_torque_Nm"], dtype=float)
     finite = np.isfinite(limits)
+    happened = bool(metrics["all_finite"])
+    if not happened:  # the errors of a run that did not happen are no errors
+        for key in ("max_position_error_mm", "rms_position_error_mm", "max_orientation_error_rad"):
+            metrics[key] = None
     summary: dict[str, object] = {
         "arm": arm.name,
         "nv": arm.nv,
@@ -880,6 +919,7 @@ def run_track(
         "saturated_fraction": metrics["saturated_fraction"],
         "all_finite": metrics["all_finite"],
         "diverged": metrics["diverged"],
+        "diverged_at_s": None if happened else float(result.t[-1]) if result.t.size else 0.0,
         "step_time_us_median": metrics["step_time_us_median"],
     }
     return TrackRun(arm, controller, reference, start, result, summary)

@@ -17,8 +17,11 @@ import cartesian_lq
 from cartesian_lq import errors, load_arm
 from cartesian_lq.loading import (
     CONTINUOUS_RANGE_RAD,
+    TIP_NAMES,
+    default_tip,
     example_robot_data_dir,
     load_chain,
+    read_urdf,
     resolve_package_uri,
 )
 
@@ -402,3 +405,109 @@ def test_undeclared_namespace_prefix_is_tolerated(tmp_path: Path) -> None:
     )
     arm = load_arm(write(tmp_path, "leftover", text))
     assert arm.joint_names == ("j1",)
+
+
+# --------------------------------------------------------------- the default tip
+def plain_link(name: str) -> str:
+    return f'<link name="{name}"/>'
+
+
+def ur_like(*leaves: str) -> str:
+    """A 2-joint arm on ``base_link``, ``base`` hung off the root by a fixed joint, and
+    the ``leaves`` fixed to the last link."""
+    return robot(
+        "ur_like",
+        *(link(n) for n in ("base_link", "l1", "l2")),
+        *(plain_link(n) for n in ("base", *leaves)),
+        joint("j1", "base_link", "l1"),
+        joint("j2", "l1", "l2", axis="0 1 0"),
+        joint("base_link-base", "base_link", "base", "fixed"),
+        *(joint(f"l2-{name}", "l2", name, "fixed") for name in leaves),
+    )
+
+
+def test_leaf_through_no_movable_joint_is_no_tip(tmp_path: Path) -> None:
+    arm = load_arm(write(tmp_path, "ur_like", ur_like("tool0")))
+    assert (arm.base, arm.tip, arm.joint_names) == ("base_link", "tool0", ("j1", "j2")), arm
+
+
+def test_conventional_names_break_the_tie_on_the_last_link(tmp_path: Path) -> None:
+    cases = (
+        (("ee_link", "tool0", "flange"), "tool0"),
+        (("ee_link", "flange", "camera"), "flange"),
+        (("camera", "ee_link"), "ee_link"),
+        (("camera", "robot_tool0"), "robot_tool0"),
+    )
+    for index, (leaves, expected) in enumerate(cases):
+        arm = load_arm(write(tmp_path, f"ur_like_{index}", ur_like(*leaves)))
+        assert arm.tip == expected, (leaves, arm.tip)
+    assert TIP_NAMES[0] == "tool0"
+
+
+def test_unconventional_frames_on_the_last_link_are_asked_for(tmp_path: Path) -> None:
+    with pytest.raises(errors.AmbiguousTipError) as info:
+        load_arm(write(tmp_path, "camera_probe", ur_like("camera", "probe")))
+    message = str(info.value)
+    assert "camera (2 movable joints), probe (2 movable joints)" in message, message
+    assert "base (" not in message, message
+
+
+def test_the_leaf_beyond_the_most_joints_is_the_tip(tmp_path: Path) -> None:
+    text = robot(
+        "longer",
+        *(link(n) for n in ("base", "a1", "a2", "a3", "b1")),
+        joint("ja1", "base", "a1"),
+        joint("ja2", "a1", "a2", axis="0 1 0"),
+        joint("ja3", "a2", "a3", axis="0 1 0"),
+        joint("jb1", "base", "b1", xyz="0.3 0 0"),
+    )
+    arm = load_arm(write(tmp_path, "longer", text))
+    assert (arm.tip, arm.joint_names) == ("a3", ("ja1", "ja2", "ja3")), arm
+
+
+def test_two_chains_list_their_joint_counts(two_arms: Path) -> None:
+    with pytest.raises(errors.AmbiguousTipError) as info:
+        load_arm(two_arms)
+    message = str(info.value)
+    assert "l_tool (2 movable joints)" in message and "r2 (2 movable joints)" in message
+    assert "\n" not in message and "tip=" in message, message
+
+
+def test_default_tip_below_a_given_base(two_arms: Path) -> None:
+    urdf = read_urdf(two_arms)
+    assert default_tip(urdf, two_arms, base="r1") == "r2"
+    arm = load_arm(two_arms, base="l1")
+    assert (arm.base, arm.tip, arm.joint_names) == ("l1", "l_tool", ("lj2",)), arm
+
+
+# ------------------------------------------------------------------ frame lookup
+def test_a_name_shared_by_a_joint_and_a_link_means_the_link(tmp_path: Path) -> None:
+    text = robot(
+        "clash",
+        *(link(n) for n in ("base", "a", "b")),
+        plain_link("tool"),
+        joint("a", "base", "a"),  # a movable joint named like its child
+        joint("j2", "a", "b", axis="0 1 0"),
+        joint("tool", "b", "tool", "fixed", xyz="0.1 0 0"),  # a fixed one too
+    )
+    path = write(tmp_path, "clash", text)
+    arm = load_arm(path, tip="tool")
+    assert arm.joint_names == ("a", "j2"), arm.joint_names
+    for name in ("tool", "a"):
+        frame = arm.model.frames[arm.frame_id(name)]
+        assert (frame.name, frame.type) == (name, pin.FrameType.BODY), frame
+    assert arm.frame_id(None) == arm.frame_id("tool")
+    q = np.array([0.3, -0.2])
+    model = full_model(path)
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, full_configuration(model, {"a": 0.3, "j2": -0.2}))
+    expected = data.oMf[model.getFrameId("tool", pin.FrameType.BODY)]
+    assert_placement_close(arm.frame_placement(q), expected, "tool")
+    with pytest.raises(errors.FrameNotFoundError, match="unknown frame 'nowhere'"):
+        arm.frame_id("nowhere")
+
+
+def test_an_operational_frame_name_is_found_where_no_link_has_it(tmp_path: Path) -> None:
+    arm = load_arm(write(tmp_path, "two_arms", TWO_ARMS), tip="l_tool")
+    frame = arm.model.frames[arm.frame_id("lj2")]  # a joint's frame: no link of that name
+    assert (frame.name, frame.type) == ("lj2", pin.FrameType.JOINT), frame

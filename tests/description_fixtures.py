@@ -1,0 +1,337 @@
+"""Generated URDF files, one per class of arm description that a user may bring.
+
+Each generator writes one URDF into a given folder and returns its path. All of them
+start from :func:`spatial_arm_tree`, a generic 6-joint spatial arm of about 0.9 m reach
+with realistic masses (about 16 kg moving, a 0.25 kg wrist link), and change one thing:
+
+* :func:`name_clash`: joints named like their child links (the fixed ``tool0`` too);
+* :func:`industrial_tree`: a ``base`` frame under ``base_link``, and ``flange``,
+  ``tool0``, ``ee_link`` fixed to the last link (ROS-Industrial, UR);
+* :func:`no_inertials`: no ``<inertial>`` anywhere (a kinematic-only description);
+* :func:`massless_last_link`: the last joint moves no inertia about its axis;
+* :func:`stiff_damping`: ``<dynamics damping>`` on the light wrist joint with a chosen
+  V dt / M;
+* :func:`effort_zero`: ``effort="0"`` on every joint;
+* :func:`missing_meshes`: visual and collision meshes whose files do not exist;
+* :func:`prismatic_joint`: a linear rail under the arm (7 joints);
+* :func:`continuous_joints`: joints 1, 4 and 6 continuous, without limits;
+* :func:`mimic_joint`: a two-finger gripper on the last link, one finger mimicking the
+  other.
+
+No pytest here: the module is imported by the tests (and usable from a shell).
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from collections.abc import Callable
+from pathlib import Path
+
+TIP = "tool0"
+"""Tip link of every fixture."""
+
+WRIST_JOINT = "joint_6"
+"""The last joint, which turns the light wrist link."""
+
+WRIST_INERTIA = 1.1e-4
+"""Inertia [kg m^2] of the wrist link about the last joint's axis: M_66 of eq. (1), the
+same in every configuration (the link's centre of mass lies on that axis)."""
+
+_LINKS = (
+    # name, mass [kg], centre of mass [m], (ixx, iyy, izz) [kg m^2] about it
+    ("base_link", 4.0, (0.0, 0.0, 0.05), (0.0072, 0.0072, 0.0100)),
+    ("link_1", 3.7, (0.0, 0.0, 0.0), (0.0103, 0.0103, 0.0067)),
+    ("link_2", 7.0, (0.0, 0.0, 0.175), (0.0790, 0.0790, 0.0120)),
+    ("link_3", 2.5, (0.0, 0.0, 0.15), (0.0210, 0.0210, 0.0040)),
+    ("link_4", 1.2, (0.0, 0.04, 0.0), (0.0022, 0.0019, 0.0022)),
+    ("link_5", 1.2, (0.0, 0.0, 0.04), (0.0022, 0.0022, 0.0019)),
+    ("link_6", 0.25, (0.0, 0.02, 0.0), (9.0e-5, WRIST_INERTIA, 9.0e-5)),
+)
+
+_JOINTS = (
+    # name, parent, child, origin xyz [m], axis, lower, upper [rad], effort [N m]
+    ("joint_1", "base_link", "link_1", (0.0, 0.0, 0.15), (0, 0, 1), -2.9, 2.9, 150.0),
+    ("joint_2", "link_1", "link_2", (0.0, 0.12, 0.0), (0, 1, 0), -2.5, 0.5, 150.0),
+    ("joint_3", "link_2", "link_3", (0.0, -0.10, 0.35), (0, 1, 0), -0.5, 2.8, 150.0),
+    ("joint_4", "link_3", "link_4", (0.0, 0.0, 0.30), (0, 1, 0), -2.9, 2.9, 28.0),
+    ("joint_5", "link_4", "link_5", (0.0, 0.09, 0.0), (0, 0, 1), -1.0, 2.6, 28.0),
+    ("joint_6", "link_5", "link_6", (0.0, 0.0, 0.09), (0, 1, 0), -2.9, 2.9, 28.0),
+)
+
+JOINT_NAMES = tuple(joint[0] for joint in _JOINTS)
+"""The movable joints of :func:`spatial_arm_tree`, base to tip."""
+
+LINK_NAMES = tuple(link[0] for link in _LINKS)
+"""The links of :func:`spatial_arm_tree` with an inertial (``tool0`` has none)."""
+
+
+def _xyz(values: tuple[float, ...]) -> str:
+    return " ".join(f"{v:.9g}" for v in values)
+
+
+def add_link(
+    robot: ET.Element,
+    name: str,
+    mass: float | None = None,
+    com: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    inertia: tuple[float, float, float] = (0.0, 0.0, 0.0),
+) -> ET.Element:
+    """Append a ``<link>``; with ``mass`` [kg] an ``<inertial>`` (diagonal inertia [kg m^2])."""
+    link = ET.SubElement(robot, "link", name=name)
+    if mass is not None:
+        inertial = ET.SubElement(link, "inertial")
+        ET.SubElement(inertial, "origin", xyz=_xyz(com), rpy="0 0 0")
+        ET.SubElement(inertial, "mass", value=f"{mass:.9g}")
+        ixx, iyy, izz = inertia
+        ET.SubElement(
+            inertial,
+            "inertia",
+            ixx=f"{ixx:.9g}",
+            iyy=f"{iyy:.9g}",
+            izz=f"{izz:.9g}",
+            ixy="0",
+            ixz="0",
+            iyz="0",
+        )
+    return link
+
+
+def add_joint(
+    robot: ET.Element,
+    name: str,
+    parent: str,
+    child: str,
+    kind: str = "fixed",
+    xyz: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    axis: tuple[float, float, float] = (0.0, 0.0, 1.0),
+    limits: tuple[float, float] | None = None,
+    effort: float = 100.0,
+    velocity: float = 3.0,
+    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0),
+) -> ET.Element:
+    """Append a ``<joint>``; movable joints get an ``<axis>`` and, with ``limits``, a
+    ``<limit>`` (lower, upper [rad or m], effort [N m or N], velocity [rad/s or m/s])."""
+    joint = ET.SubElement(robot, "joint", name=name, type=kind)
+    ET.SubElement(joint, "parent", link=parent)
+    ET.SubElement(joint, "child", link=child)
+    ET.SubElement(joint, "origin", xyz=_xyz(xyz), rpy=_xyz(rpy))
+    if kind != "fixed":
+        ET.SubElement(joint, "axis", xyz=_xyz(axis))
+    if limits is not None:
+        ET.SubElement(
+            joint,
+            "limit",
+            lower=f"{limits[0]:.9g}",
+            upper=f"{limits[1]:.9g}",
+            effort=f"{effort:.9g}",
+            velocity=f"{velocity:.9g}",
+        )
+    return joint
+
+
+def spatial_arm_tree(name: str = "spatial_arm") -> ET.Element:
+    """The generic arm as an XML tree: ``base_link``, six revolute joints, ``tool0``.
+
+    The kinematics are those of a UR-like arm with shoulder and elbow offsets (0.35 m
+    upper arm, 0.30 m forearm, a 0.09 m wrist; 0.91 m from the base to the tip,
+    stretched), with ranges chosen so that their middle is a bent posture. Effort
+    limits 150 N m (joints 1-3) and 28 N m (wrist); no damping.
+    """
+    robot = ET.Element("robot", name=name)
+    for link_name, mass, com, inertia in _LINKS:
+        add_link(robot, link_name, mass, com, inertia)
+    add_link(robot, TIP)
+    for joint_name, parent, child, xyz, axis, lower, upper, effort in _JOINTS:
+        add_joint(robot, joint_name, parent, child, "revolute", xyz, axis, (lower, upper), effort)
+    add_joint(robot, "joint_tool0", "link_6", TIP, xyz=(0.0, 0.08, 0.0), rpy=(-math.pi / 2, 0, 0))
+    return robot
+
+
+def write_urdf(robot: ET.Element, folder: str | Path, name: str | None = None) -> Path:
+    """Write the tree to ``folder/<name>.urdf`` (name default: the robot's); return the path."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{name or robot.get('name')}.urdf"
+    ET.indent(robot)
+    path.write_text('<?xml version="1.0"?>\n' + ET.tostring(robot, encoding="unicode") + "\n")
+    return path
+
+
+def _find(robot: ET.Element, tag: str, name: str) -> ET.Element:
+    element = robot.find(f"{tag}[@name='{name}']")
+    if element is None:
+        raise KeyError(f"no {tag} named {name!r}")
+    return element
+
+
+# ------------------------------------------------------------------------ the classes
+def spatial_arm(folder: str | Path) -> Path:
+    """The generic arm itself (the reference every class is compared with)."""
+    return write_urdf(spatial_arm_tree(), folder)
+
+
+def name_clash(folder: str | Path) -> Path:
+    """Every joint named like its child link: ``link_1`` ... ``link_6`` and the fixed ``tool0``.
+
+    Pinocchio then holds a JOINT (or FIXED_JOINT) frame and a BODY frame of each name.
+    """
+    robot = spatial_arm_tree("name_clash")
+    for joint in robot.findall("joint"):
+        joint.set("name", joint.find("child").get("link"))
+    return write_urdf(robot, folder)
+
+
+def industrial_tree(folder: str | Path) -> Path:
+    """ROS-Industrial layout: ``base`` under ``base_link``; ``flange``, ``tool0`` and
+    ``ee_link`` fixed to the last link (four leaves, one reached through no joint)."""
+    robot = spatial_arm_tree("industrial_tree")
+    for extra in ("base", "flange", "ee_link"):
+        add_link(robot, extra)
+    add_joint(robot, "base_link-base", "base_link", "base", rpy=(0.0, 0.0, math.pi))
+    add_joint(robot, "joint_6-flange", "link_6", "flange", xyz=(0.0, 0.08, 0.0))
+    add_joint(robot, "ee_fixed_joint", "link_6", "ee_link", xyz=(0.0, 0.08, 0.0))
+    return write_urdf(robot, folder)
+
+
+def no_inertials(folder: str | Path) -> Path:
+    """No ``<inertial>`` on any link: kinematics only."""
+    robot = spatial_arm_tree("no_inertials")
+    for link in robot.findall("link"):
+        for inertial in link.findall("inertial"):
+            link.remove(inertial)
+    return write_urdf(robot, folder)
+
+
+def massless_last_link(folder: str | Path, point_mass: float = 0.0) -> Path:
+    """The last joint moves no inertia about its axis (M of eq. 1 is singular).
+
+    Args:
+        folder: where to write.
+        point_mass: 0 (default): the wrist link ``link_6`` has no ``<inertial>``;
+            > 0: it is a point mass [kg] on the last joint's axis (mass, no inertia).
+    """
+    robot = spatial_arm_tree("massless_last_link" if point_mass == 0 else "point_mass_last_link")
+    link = _find(robot, "link", "link_6")
+    inertial = link.find("inertial")
+    if point_mass == 0:
+        link.remove(inertial)
+    else:
+        inertial.find("mass").set("value", f"{point_mass:.9g}")
+        for key in ("ixx", "iyy", "izz"):
+            inertial.find("inertia").set(key, "0")
+    return write_urdf(robot, folder)
+
+
+def stiff_damping(folder: str | Path, ratio: float, dt: float = 1e-3) -> Path:
+    """Viscous friction on the light wrist joint with V dt / M = ``ratio``.
+
+    ``<dynamics damping="V"/>`` on :data:`WRIST_JOINT` with V = ratio · M_66 / dt,
+    M_66 = :data:`WRIST_INERTIA` [kg m^2] the wrist link's inertia about the joint's
+    axis (configuration independent). ratio = 1e3 at dt = 1 ms is V = 0.11 N m s/rad,
+    a friction time constant M/V of 1 µs.
+
+    Args:
+        folder: where to write.
+        ratio: V dt / M, > 0.
+        dt: the sample time the ratio refers to [s], > 0.
+    """
+    if not (ratio > 0 and dt > 0):
+        raise ValueError(f"ratio and dt must be positive, got {ratio}, {dt}")
+    robot = spatial_arm_tree(f"stiff_damping_{ratio:g}")
+    joint = _find(robot, "joint", WRIST_JOINT)
+    damping = ratio * WRIST_INERTIA / dt
+    ET.SubElement(joint, "dynamics", damping=f"{damping:.9g}", friction="0")
+    return write_urdf(robot, folder)
+
+
+def effort_zero(folder: str | Path) -> Path:
+    """``effort="0"`` on every joint, as many industrial descriptions have it."""
+    robot = spatial_arm_tree("effort_zero")
+    for limit in robot.iter("limit"):
+        limit.set("effort", "0")
+    return write_urdf(robot, folder)
+
+
+def missing_meshes(folder: str | Path) -> Path:
+    """A visual and a collision mesh on every link, none of whose files exist.
+
+    Visuals use ``package://missing_description/meshes/visual/<link>.dae``, collisions
+    a relative ``meshes/collision/<link>.stl``.
+    """
+    robot = spatial_arm_tree("missing_meshes")
+    for link in robot.findall("link"):
+        name = link.get("name")
+        for tag, uri in (
+            ("visual", f"package://missing_description/meshes/visual/{name}.dae"),
+            ("collision", f"meshes/collision/{name}.stl"),
+        ):
+            element = ET.SubElement(link, tag)
+            ET.SubElement(element, "origin", xyz="0 0 0", rpy="0 0 0")
+            geometry = ET.SubElement(element, "geometry")
+            ET.SubElement(geometry, "mesh", filename=uri)
+    return write_urdf(robot, folder)
+
+
+def prismatic_joint(folder: str | Path) -> Path:
+    """A linear rail under the arm: a prismatic joint along base x (0 to 0.6 m, 500 N) and a
+    5 kg carriage, then the six revolute joints (7 joints in all)."""
+    robot = spatial_arm_tree("prismatic_joint")
+    add_link(robot, "carriage", 5.0, (0.0, 0.0, 0.03), (0.02, 0.03, 0.04))
+    add_joint(
+        robot, "rail", "base_link", "carriage", "prismatic", (0.0, 0.0, 0.1), (1, 0, 0), (0.0, 0.6)
+    )
+    robot.find("joint[@name='rail']").find("limit").set("effort", "500")
+    _find(robot, "joint", "joint_1").find("parent").set("link", "carriage")
+    return write_urdf(robot, folder)
+
+
+def continuous_joints(folder: str | Path) -> Path:
+    """Joints 1, 4 and 6 continuous, without ``<limit>`` (no range, effort or velocity)."""
+    robot = spatial_arm_tree("continuous_joints")
+    for name in ("joint_1", "joint_4", "joint_6"):
+        joint = _find(robot, "joint", name)
+        joint.set("type", "continuous")
+        joint.remove(joint.find("limit"))
+    return write_urdf(robot, folder)
+
+
+def mimic_joint(folder: str | Path) -> Path:
+    """A two-finger gripper on the last link: ``finger_right`` mimics ``finger_left``.
+
+    Each finger is a 0.1 kg link on a prismatic joint (0 to 0.04 m) of ``link_6``;
+    ``tool0`` stays a leaf beside them (the flange frame).
+    """
+    robot = spatial_arm_tree("mimic_joint")
+    for side, sign in (("left", 1.0), ("right", -1.0)):
+        add_link(robot, f"finger_{side}", 0.1, (0.0, 0.0, 0.02), (2e-5, 2e-5, 1e-5))
+        joint = add_joint(
+            robot,
+            f"finger_{side}_joint",
+            "link_6",
+            f"finger_{side}",
+            "prismatic",
+            (0.0, 0.12, 0.0),
+            (sign, 0.0, 0.0),
+            (0.0, 0.04),
+            effort=20.0,
+            velocity=0.2,
+        )
+        if side == "right":
+            ET.SubElement(joint, "mimic", joint="finger_left_joint", multiplier="1", offset="0")
+    return write_urdf(robot, folder)
+
+
+FIXTURES: dict[str, Callable[[str | Path], Path]] = {
+    "name_clash": name_clash,
+    "industrial_tree": industrial_tree,
+    "no_inertials": no_inertials,
+    "massless_last_link": massless_last_link,
+    "stiff_damping": lambda folder: stiff_damping(folder, 1e3),
+    "effort_zero": effort_zero,
+    "missing_meshes": missing_meshes,
+    "prismatic_joint": prismatic_joint,
+    "continuous_joints": continuous_joints,
+    "mimic_joint": mimic_joint,
+}
+"""One generator per class, each taking only the folder (stiff damping at V dt / M = 1e3)."""
