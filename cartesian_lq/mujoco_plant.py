@@ -226,6 +226,7 @@ class MujocoPlant(Plant):
         disturbance: np.ndarray | None = None,
         timestep: float | None = None,
     ) -> None:
+        arm.require_dynamics(actuators)  # issue 11: masses needed, M + J_a regular
         if actuators is not None and actuators.size != arm.nv:
             raise ShapeError(f"actuators describe {actuators.size} joints, the arm has {arm.nv}")
         super().__init__(arm, actuators, disturbance)
