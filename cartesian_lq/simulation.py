@@ -2,11 +2,12 @@
 
 The plant integrates eq. (1)-(2),
 (M + J_a) q̈ = B_a u_a − n(q, q̇) − (V + C_a) q̇ − g(q) + τ_d,
-with Pinocchio's forward dynamics (ABA) and a fixed-step RK4 scheme, several substeps
-per control period, the command held constant over the period (zero-order hold) and
-clipped to the actuator limits. The plant may be a different :class:`Arm` from the
-controller's model (e.g. masses scaled), with sensor noise and a constant
-disturbance torque τ_d.
+with Pinocchio's forward dynamics (ABA), several fixed substeps per control period, the
+command held constant over the period (zero-order hold) and clipped to the actuator
+limits: classical RK4 for an arm without viscous friction, an exponential RK4 scheme
+that is stable for any friction otherwise (:class:`Plant`). The plant may be a
+different :class:`Arm` from the controller's model (e.g. masses scaled), with sensor
+noise and a constant disturbance torque τ_d.
 """
 
 from __future__ import annotations
@@ -22,8 +23,19 @@ from typing import Protocol
 import numpy as np
 import pinocchio as pin
 
-from ._checks import as_vector, positive_float
-from ._rk4 import WORK_ROWS, finite_state, rk4_finish, rk4_stage
+from ._checks import as_vector, choice, positive_float
+from ._rk4 import (
+    ETD_WORK_ROWS,
+    OPERATOR_SCRATCH,
+    OPERATORS,
+    WORK_ROWS,
+    etd_finish,
+    etd_stage,
+    finite_state,
+    friction_operators,
+    rk4_finish,
+    rk4_stage,
+)
 from .actuators import Actuators
 from .arm import Arm
 from .errors import ParameterError
@@ -66,16 +78,52 @@ class SensorNoise:
     seed: int = 0
 
 
+INTEGRATORS = ("auto", "rk4", "exponential")
+"""The plant's integration schemes (:class:`Plant`)."""
+
+
 class Plant:
-    """The arm's rigid-body dynamics with actuators (eq. 1-2), integrated by RK4.
+    """The arm's rigid-body dynamics with actuators (eq. 1-2), integrated per control period.
+
+    Two fixed-step schemes, each with the :func:`simulate` ``substeps`` steps of
+    h = dt / substeps per period and 4 ABA evaluations per step:
+
+    * ``"rk4"``, classical RK4. Exact to round-off as it was before the exponential
+      scheme existed. Stable while h λ_max <= 2.78 (its real-axis limit), λ_max the
+      largest eigenvalue of (M + J_a)⁻¹ (V + C_a), the friction rate: a light wrist
+      with damping (λ_max ≈ 15 000 1/s) diverges at the default h = 0.5 ms.
+    * ``"exponential"``, the exponential RK4 scheme of Cox and Matthews (ETDRK4,
+      :mod:`cartesian_lq._rk4`): the friction term −(M + J_a)⁻¹ (V + C_a) q̇ and q̇ = v
+      are integrated exactly (matrix φ-functions of the friction matrix, frozen at the
+      period's start configuration), the rest by the 4 RK4-type stages. Stable and
+      accurate for any friction: it is exact for a constant torque on a constant
+      inertia whatever h λ_max (``tests/test_stiff_plant.py``: 1e-13 relative at
+      λ dt = 1e3), and has the quasi-steady velocity (V + C_a)⁻¹ (τ − n − g) right
+      when friction acts faster than h. Measured on TIAGo's arm (λ_max dt = 252) under
+      random torques, 0.1 s: the default 2 substeps are within 5e-10 rad of 64
+      substeps, which are within 5e-12 rad of scipy's Radau at rtol 1e-12 (order
+      reduction: 8 and 16 substeps give 5e-11 and 2e-11). Extra cost per period: one
+      ``crba``, a Cholesky factor and a Jacobi eigen-decomposition of nv x nv
+      (compiled, no BLAS), a few us for nv = 7 (see ``benchmarks/bench_simulation.py``).
+
+    ``"auto"`` (the default) takes ``"rk4"`` when the arm has no viscous friction
+    (V + C_a = 0, e.g. the paper's arm: the results are bitwise those of RK4, at its
+    speed) and ``"exponential"`` otherwise.
 
     Args:
         arm: the arm simulated (may differ from the controller's model).
         actuators: actuator model; default the arm's (ideal torque sources).
         disturbance: constant joint torque τ_d added to the dynamics, shape (nv,) [N m].
+        integrator: one of :data:`INTEGRATORS`.
 
-    The actuators and the disturbance are fixed at construction (read-only
+    Attributes:
+        scheme: the scheme in use, ``"rk4"`` or ``"exponential"``.
+
+    The actuators, the disturbance and the scheme are fixed at construction (read-only
     attributes): the stage arithmetic is chosen from them once.
+
+    Raises:
+        ParameterError: an unknown integrator.
     """
 
     def __init__(
@@ -83,6 +131,7 @@ class Plant:
         arm: Arm,
         actuators: Actuators | None = None,
         disturbance: np.ndarray | None = None,
+        integrator: str = "auto",
     ) -> None:
         arm.require_dynamics(actuators)  # issue 11: masses needed, M + J_a regular
         self.arm = arm
@@ -98,12 +147,25 @@ class Plant:
         self._friction = arm.damping + self.actuators.damping
         self._has_friction = bool(np.any(self._friction))
         self._ideal = not np.any(self.actuators.rotor_inertia)
+        integrator = choice("integrator", integrator, INTEGRATORS)
+        if integrator == "auto":
+            integrator = "exponential" if self._has_friction else "rk4"
+        self.scheme = integrator
+        self._exponential = integrator == "exponential"
         # B_a u_a + τ_d is u_a itself for unit gains and no disturbance
         self._drive_is_command = bool(
             np.all(self.actuators.gain == 1.0) and not np.any(self._disturbance)
         )
         self._work = np.empty((WORK_ROWS, arm.nv))  # RK4 stages (see _rk4)
         self._point = (self._work[0], self._work[1])
+        if self._exponential:  # the exponential scheme's matrices and stages (see _rk4)
+            self._rotor = np.array(self.actuators.rotor_inertia, dtype=float)
+            self._friction_vector = np.array(self._friction, dtype=float)
+            self._operators = np.empty((OPERATORS, arm.nv, arm.nv))
+            self._operator_scratch = np.empty((OPERATOR_SCRATCH, arm.nv, arm.nv))
+            self._rates = np.empty(arm.nv)
+            self._phi = np.empty((2, 5))
+            self._etd_work = np.empty((ETD_WORK_ROWS, arm.nv))
         # q̈ of a stage: ABA called directly when nothing is added to the drive torque
         # (and no subclass changes _acceleration), else through _acceleration
         direct = (
@@ -138,10 +200,26 @@ class Plant:
         M = np.triu(M) + np.triu(M, 1).T + np.diag(self.actuators.rotor_inertia)
         return np.linalg.solve(M, tau - pin.nonLinearEffects(self._model, self._data, q, v))
 
+    def friction_rates(self, q: np.ndarray) -> np.ndarray:
+        """Eigenvalues λ of (M(q) + J_a)⁻¹ (V + C_a), ascending, shape (nv,) [1/s].
+
+        The rates at which the viscous friction damps the joint velocities: λ dt >> 1
+        is friction faster than the control period dt (h λ_max > 2.78 makes ``"rk4"``
+        unstable at the step h).
+        """
+        q = self.arm.check_configuration(q)
+        M = self.arm.mass_matrix(q) + np.diag(self.actuators.rotor_inertia)
+        D = np.sqrt(np.asarray(self._friction, dtype=float))
+        factor = np.linalg.cholesky(M)
+        scaled = np.linalg.solve(factor, np.diag(D))  # C⁻¹ D^½: λ of its Gram matrix
+        return np.clip(np.linalg.eigvalsh(scaled @ scaled.T), 0.0, None)
+
     def integrate(
         self, q: np.ndarray, v: np.ndarray, command: np.ndarray, dt: float, substeps: int
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Advance (q, q̇) by dt with ``substeps`` RK4 steps, command held (ZOH) and clipped.
+        """Advance (q, q̇) by dt with ``substeps`` steps, the command held (ZOH) and clipped.
+
+        Classical RK4 or exponential RK4 steps (:attr:`scheme`).
 
         Returns:
             New arrays (q, q̇), shapes (nq,), (nv,); non-finite if the motion diverged.
@@ -150,6 +228,8 @@ class Plant:
         drive = (
             command if self._drive_is_command else self.actuators.gain * command + self._disturbance
         )
+        if self._exponential:
+            return self._integrate_exponential(q, v, drive, dt, substeps)
         acceleration = self._stage_acceleration
         h = dt / substeps
         half, sixth = 0.5 * h, h / 6.0
@@ -161,6 +241,37 @@ class Plant:
             rk4_stage(q, v, acceleration(q_s, v_s, drive), half, 1, W)
             rk4_stage(q, v, acceleration(q_s, v_s, drive), h, 2, W)
             rk4_finish(q, v, acceleration(q_s, v_s, drive), sixth, W)
+        return q, v
+
+    def _integrate_exponential(
+        self, q: np.ndarray, v: np.ndarray, drive: np.ndarray, dt: float, substeps: int
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Exponential RK4 steps, the friction matrix frozen at the period's start."""
+        acceleration = self._stage_acceleration
+        h = dt / substeps
+        q, v = np.array(q, dtype=float), np.array(v, dtype=float)
+        ops, E = self._operators, self._etd_work
+        if not (
+            finite_state(q, v)
+            and friction_operators(
+                pin.crba(self._model, self._data, q),
+                self._rotor,
+                self._friction_vector,
+                h,
+                ops,
+                self._operator_scratch,
+                self._rates,
+                self._phi,
+            )
+        ):  # a diverged state or no positive definite M + J_a: nothing to integrate
+            return np.full_like(q, np.nan), np.full_like(v, np.nan)
+        tau = 0.5 * h
+        q_s, v_s = E[0], E[1]
+        for _ in range(substeps):  # stage arithmetic compiled (see _rk4)
+            etd_stage(q, v, acceleration(q, v, drive), 0, tau, ops, E)
+            etd_stage(q, v, acceleration(q_s, v_s, drive), 1, tau, ops, E)
+            etd_stage(q, v, acceleration(q_s, v_s, drive), 2, tau, ops, E)
+            etd_finish(q, v, acceleration(q_s, v_s, drive), h, ops, E)
         return q, v
 
     def energy(self, q: np.ndarray, v: np.ndarray) -> float:
@@ -334,9 +445,9 @@ def simulate(
         duration: simulated time [s], > 0.
         plant: the simulated arm (an :class:`Arm` or a :class:`Plant`); default the
             controller's own model.
-        substeps: RK4 steps per control period, >= 1. With the default 2 (0.5 ms steps
-            at dt = 1 ms) the paper's experiment differs from 8 substeps by 8e-14 m at
-            the hand.
+        substeps: integration steps per control period, >= 1 (RK4 or exponential RK4,
+            see :class:`Plant`). With the default 2 (0.5 ms steps at dt = 1 ms) the
+            paper's experiment differs from 8 substeps by 8e-14 m at the hand.
         noise: sensor noise on the measured q, q̇.
         disturbance: constant joint torque added to the plant, shape (nv,) [N m]
             (only when ``plant`` is not already a :class:`Plant`).
@@ -411,6 +522,7 @@ def simulate(
         "settings": _settings(controller),
         "duration": duration,
         "substeps": substeps,
+        "integrator": getattr(sim_plant, "scheme", "rk4"),
         "plant": sim_plant.arm.name,
     }
     return record.result(dt, meta, diverged)
