@@ -9,7 +9,13 @@ shares no code with Pinocchio. It integrates the same equations (1)-(2),
 
 from MuJoCo's own reading of the URDF: ``qfrc_applied = B_a clip(u_a) + τ_d``, the
 command held over the control period (zero-order hold) and ``mj_step`` with MuJoCo's
-RK4 integrator at the timestep dt / substeps.
+own integrator: by default ``implicitfast`` (semi-implicit Euler with the joint damping
+and the other velocity derivatives of the passive forces taken implicitly, stable for
+any damping; first order) at :data:`IMPLICIT_TIMESTEP`, a step of its own, finer than
+the Pinocchio plant's. ``integrator="rk4"`` takes MuJoCo's RK4 at the Pinocchio
+plant's steps dt / substeps instead: both plants then integrate the same ODE with the
+same scheme (``Plant(arm, integrator="rk4")``) and agree to rounding, the bit-level
+check of the two models.
 
 How the URDF is made into the model of the :class:`Arm` (:func:`mujoco_urdf`):
 
@@ -19,7 +25,12 @@ How the URDF is made into the model of the :class:`Arm` (:func:`mujoco_urdf`):
   :attr:`Arm.package_dirs` (and the URDF's folder) to an absolute path.
 * Geometry plays no part in the dynamics here: contacts are off and no inertia is
   computed from geometry (``inertiafromgeom="false"``), so the URDF's ``<inertial>``
-  are the only mass data, used as written (``balanceinertia="false"``). Visuals are
+  are the only mass data, used as written (``balanceinertia="false"``), except an
+  inertia tensor that is not physical (not positive definite or against the triangle
+  inequality, e.g. the 1 mg antennas of TIAGo's base) when MuJoCo refuses the URDF
+  for it: it is then compiled again with such tensors replaced by the nearest
+  physical ones (eigenvalues raised to the triangle inequality,
+  :func:`_physical_inertia`); the model check below bounds what that changes. Visuals are
   dropped (``discardvisual``); a collision mesh MuJoCo cannot read (COLLADA ``.dae``,
   anything but STL/OBJ/MSH, or a missing file) is dropped too; the rest is kept for
   viewing.
@@ -54,20 +65,42 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
-from ._checks import positive_float
+from ._checks import choice, positive_float
 from .actuators import Actuators
 from .arm import Arm
 from .errors import ShapeError, URDFError
 from .loading import resolve_package_uri
 from .simulation import Plant
 
-__all__ = ["MODEL_CHECK_RTOL", "MUJOCO_MESH_SUFFIXES", "MujocoPlant", "mujoco_urdf"]
+__all__ = [
+    "IMPLICIT_TIMESTEP",
+    "MODEL_CHECK_RTOL",
+    "MUJOCO_INTEGRATORS",
+    "MUJOCO_MESH_SUFFIXES",
+    "MujocoPlant",
+    "mujoco_urdf",
+]
 
 MUJOCO_MESH_SUFFIXES = (".stl", ".obj", ".msh")
 """Mesh files MuJoCo reads; other collision meshes (COLLADA ``.dae``...) are dropped."""
 
 MODEL_CHECK_RTOL = 1e-6
 """Relative tolerance of the build-time check of MuJoCo's M(q) and g(q) against the Arm's."""
+
+MUJOCO_INTEGRATORS = ("implicitfast", "implicit", "rk4")
+"""MuJoCo integrators :class:`MujocoPlant` offers (``mjINT_IMPLICITFAST``...)."""
+
+IMPLICIT_TIMESTEP = 1e-4
+"""MuJoCo's default step [s] with its implicit integrators (10 steps per 1 ms period).
+
+Chosen by measurement: the default :func:`run_track` circle (1 s) in MuJoCo
+``implicitfast`` against the Pinocchio plant, maximum tip error difference (its first
+order: halving the step halves it) at steps of 0.5, 0.2, 0.1, 0.05 ms: TIAGo's arm
+(friction rate λ dt = 252) 1.7, 0.7, 0.3, 0.2 %; the stiff-damping wrist fixture at
+V dt / M = 1e3: 3.5, 1.4, 0.7, 0.4 %; UR5 (no friction) 2.4, 1.0, 0.5, 0.3 % (tip paths
+within 0.5 um at 0.1 ms). ``implicit`` gives the same to 0.1 %. Cost at 0.1 ms: about
+0.5 s of wall time per simulated second for a 6-7 joint arm.
+"""
 
 _MOVABLE = ("revolute", "continuous", "prismatic")
 _MULTI_DOF = ("floating", "planar")
@@ -134,13 +167,14 @@ def _mesh_file(uri: str, arm: Arm) -> Path | None:
     return path.resolve()
 
 
-def mujoco_urdf(arm: Arm) -> str:
+def mujoco_urdf(arm: Arm, physical_inertia: bool = False) -> str:
     """The Arm's URDF rewritten for MuJoCo (see the module docstring).
 
     Mesh paths absolute, visuals and unreadable collision meshes dropped, every joint
     the Arm locked made fixed at its locked value, ``<dynamics>`` and ``<limit>`` of
     the chain's joints removed (damping and limits are set on the compiled model), and
-    a ``<mujoco><compiler .../></mujoco>`` element that keeps the URDF's inertials.
+    a ``<mujoco><compiler .../></mujoco>`` element that keeps the URDF's inertials
+    (with ``physical_inertia``, every unphysical inertia tensor made physical).
 
     Raises:
         URDFError: the URDF text does not parse, or a chain joint is missing from it.
@@ -152,6 +186,8 @@ def mujoco_urdf(arm: Arm) -> str:
         raise URDFError(f"cannot parse the URDF of {arm.name!r}: {error}") from error
     for old in root.findall("mujoco"):
         root.remove(old)
+    for inertia in root.findall("link/inertial/inertia") if physical_inertia else ():
+        _physical_inertia(inertia)
     for link in root.findall("link"):
         for visual in link.findall("visual"):
             link.remove(visual)
@@ -191,6 +227,38 @@ def mujoco_urdf(arm: Arm) -> str:
     return etree.tostring(root, encoding="unicode")
 
 
+_INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+
+
+def _physical_inertia(element) -> None:
+    """Make a URDF ``<inertia>`` element physical in place (MuJoCo refuses others).
+
+    A zero tensor, or one with eigenvalues a <= b <= c, all > 0 and a + b >= c, is left
+    as written.
+    Else the eigenvalues are raised, in the tensor's principal axes, to
+    max(value, 1e-12 c) and then the smaller two so that a + b >= c.
+    """
+    try:
+        xx, xy, xz, yy, yz, zz = (float(element.get(k, "0")) for k in _INERTIA_KEYS)
+    except ValueError:
+        return  # left to the compilers' messages
+    tensor = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    values, axes = np.linalg.eigh(tensor)
+    if not np.any(tensor) or (values[0] > 0.0 and values[0] + values[1] >= values[2]):
+        return
+    top = max(float(values[2]), 1e-12)
+    values = np.maximum(values, 1e-12 * top)
+    values[2] = top
+    if values[0] + values[1] < top:
+        values[1] = max(values[1], 0.5 * top)
+        values[0] = max(values[0], top - values[1])
+    fixed = (axes * values) @ axes.T
+    for key, (i, j) in zip(
+        _INERTIA_KEYS, ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)), strict=True
+    ):
+        element.set(key, repr(float(fixed[i, j])))
+
+
 # ----------------------------------------------------------------- the plant
 class MujocoPlant(Plant):
     """The arm's URDF simulated by MuJoCo, a drop-in for :class:`Plant` (eq. 1-2).
@@ -199,21 +267,27 @@ class MujocoPlant(Plant):
         arm: the arm simulated; its URDF is loaded into MuJoCo.
         actuators: actuator model; default the arm's (ideal torque sources).
         disturbance: constant joint torque τ_d added to the dynamics, shape (nv,) [N m].
-        timestep: MuJoCo's step [s]. Default None: :meth:`integrate` takes
-            ``substeps`` MuJoCo steps of dt / substeps, the steps of :class:`Plant`.
-            If given, it ignores ``substeps`` and takes round(dt / timestep) steps
-            (at least one) of equal length covering dt exactly.
+        timestep: MuJoCo's step [s]. Default None: :data:`IMPLICIT_TIMESTEP` with an
+            implicit integrator; with ``"rk4"``, :meth:`integrate` takes ``substeps``
+            MuJoCo steps of dt / substeps, the steps of :class:`Plant`. Whenever the
+            step is set (given, or implicit), :meth:`integrate` ignores ``substeps``
+            and takes round(dt / timestep) steps (at least one) of equal length
+            covering dt exactly.
+        integrator: one of :data:`MUJOCO_INTEGRATORS`: ``"implicitfast"`` (default),
+            ``"implicit"`` (the Coriolis derivatives implicit too) or ``"rk4"``.
 
     Attributes:
         model: the compiled ``mujoco.MjModel``.
         data: its ``mujoco.MjData`` (the plant's scratch state; not thread-safe).
         qpos_index, dof_index: MuJoCo's qpos and dof address of each of
             :attr:`Arm.joint_names`, shape (nv,).
+        integrator: the MuJoCo integrator in use.
+        scheme: ``"mujoco-"`` and the integrator (what :func:`simulate` records).
 
     Raises:
         ImportError: MuJoCo is not installed.
         ShapeError: ``actuators`` or ``disturbance`` do not have the arm's nv entries.
-        ParameterError: ``timestep`` is not a positive number.
+        ParameterError: ``timestep`` is not a positive number, an unknown integrator.
         URDFError: MuJoCo cannot compile the URDF, its degrees of freedom are not the
             Arm's joints, or its M(q) or g(q) differ from the Arm's by more than
             :data:`MODEL_CHECK_RTOL` (relative).
@@ -225,11 +299,15 @@ class MujocoPlant(Plant):
         actuators: Actuators | None = None,
         disturbance: np.ndarray | None = None,
         timestep: float | None = None,
+        integrator: str = "implicitfast",
     ) -> None:
         arm.require_dynamics(actuators)  # issue 11: masses needed, M + J_a regular
         if actuators is not None and actuators.size != arm.nv:
             raise ShapeError(f"actuators describe {actuators.size} joints, the arm has {arm.nv}")
-        super().__init__(arm, actuators, disturbance)
+        integrator = choice("integrator", integrator, MUJOCO_INTEGRATORS)
+        super().__init__(arm, actuators, disturbance, integrator="rk4")
+        self.integrator = integrator
+        self.scheme = f"mujoco-{integrator}"
         mujoco = _import_mujoco()
         self._mujoco = mujoco
         self.model = _compile(mujoco, arm)
@@ -243,13 +321,21 @@ class MujocoPlant(Plant):
         model.jnt_stiffness[:] = 0.0
         model.jnt_limited[:] = 0
         model.opt.gravity[:] = arm.model.gravity.linear
-        model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+        model.opt.integrator = {
+            "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+            "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+            "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+        }[integrator]
         model.opt.disableflags |= (
             mujoco.mjtDisableBit.mjDSBL_CONTACT | mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
         )
         # MuJoCo would silently reset a diverging state to qpos0; simulate() must see NaN.
         model.opt.disableflags |= getattr(mujoco.mjtDisableBit, "mjDSBL_AUTORESET", 0)
-        self.timestep = None if timestep is None else positive_float("timestep", timestep)
+        if timestep is not None:
+            timestep = positive_float("timestep", timestep)
+        elif integrator != "rk4":
+            timestep = IMPLICIT_TIMESTEP
+        self.timestep = timestep
         self._moving_bodies = np.flatnonzero(model.body_weldid != 0)
         self._check(arm.q_nominal)
 
@@ -295,14 +381,15 @@ class MujocoPlant(Plant):
     def integrate(
         self, q: np.ndarray, v: np.ndarray, command: np.ndarray, dt: float, substeps: int
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Advance (q, q̇) by dt with MuJoCo RK4 steps, the command held (ZOH) and clipped.
+        """Advance (q, q̇) by dt with MuJoCo steps, the command held (ZOH) and clipped.
 
         Args:
             q: configuration, shape (nq,) [rad].
             v: joint velocity, shape (nv,) [rad/s].
             command: actuator command u_a, shape (nv,), clipped to the actuator limits.
             dt: control period [s].
-            substeps: MuJoCo steps per period (unless ``timestep`` was given).
+            substeps: MuJoCo steps per period with ``"rk4"`` and no ``timestep``;
+                ignored otherwise.
 
         Returns:
             (q, q̇) after dt, shapes (nq,), (nv,); non-finite if the motion diverged.
@@ -356,11 +443,15 @@ class MujocoPlant(Plant):
 
 def _compile(mujoco, arm: Arm):
     """Compile the rewritten URDF; check that its dofs are exactly the Arm's joints."""
-    xml = mujoco_urdf(arm)
     try:
-        model = mujoco.MjModel.from_xml_string(xml)
+        model = mujoco.MjModel.from_xml_string(mujoco_urdf(arm))
     except Exception as error:  # MuJoCo raises ValueError with its compiler message
-        raise URDFError(f"MuJoCo cannot compile the URDF of {arm.name!r}: {error}") from error
+        if "inertia" not in str(error):
+            raise URDFError(f"MuJoCo cannot compile the URDF of {arm.name!r}: {error}") from error
+        try:  # an unphysical inertia tensor: again with the nearest physical ones
+            model = mujoco.MjModel.from_xml_string(mujoco_urdf(arm, physical_inertia=True))
+        except Exception as again:
+            raise URDFError(f"MuJoCo cannot compile the URDF of {arm.name!r}: {again}") from again
     names = [model.joint(i).name for i in range(model.njnt)]
     if sorted(names) != sorted(arm.joint_names) or model.nv != arm.nv or model.nq != arm.nq:
         raise URDFError(
