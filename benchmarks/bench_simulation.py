@@ -5,9 +5,14 @@ same closed loop through :func:`cartesian_lq.simulate` with a timed plant, to sp
 the wall time into controller steps, plant integration (RK4 on ABA, the default 2
 substeps) and the rest (recording, reference sampling). Both controller implementations.
 
+With ``--plants``, also the plant's cost per control period on damped arms (issue 11):
+the exponential RK4 scheme at the default 2 substeps against classical RK4 at the
+substeps its stability needs (h λ_max <= 2.78 / 1.2, a 20 % margin), and MuJoCo's
+``implicitfast`` at its default 0.1 ms step, medians over blocks of periods.
+
 Usage::
 
-    python benchmarks/bench_simulation.py --json simulation.json [--duration 2.0]
+    python benchmarks/bench_simulation.py --json simulation.json [--duration 2.0] [--plants]
 """
 
 from __future__ import annotations
@@ -24,6 +29,12 @@ from bench_step import machine_info
 from cartesian_lq import paper
 from cartesian_lq.controller import servo_threads
 from cartesian_lq.simulation import Plant, simulate
+
+EXAMPLE_ROBOTS = (
+    Path(sys.prefix) / "lib" / f"python{sys.version_info.major}.{sys.version_info.minor}"
+) / "site-packages/cmeel.prefix/share/example-robot-data/robots"
+RK4_LIMIT = 2.785
+"""RK4's real-axis stability limit |h λ|."""
 
 
 class TimedPlant(Plant):
@@ -86,11 +97,66 @@ def median_split(duration: float, implementation: str, repeats: int) -> dict[str
     return runs[len(runs) // 2]
 
 
+def _period_us(plant, arm, substeps: int, blocks: int, periods: int = 50) -> float:
+    """Median over ``blocks`` of the mean wall time of one :meth:`Plant.integrate` [us]."""
+    q, v = np.array(arm.q_nominal, dtype=float), np.zeros(arm.nv)
+    command = arm.gravity(q)
+    plant.integrate(q, v, command, 1e-3, substeps)  # compiled kernels loaded
+    times = []
+    for _ in range(blocks):
+        start = time.perf_counter()
+        for _ in range(periods):
+            plant.integrate(q, v, command, 1e-3, substeps)
+        times.append((time.perf_counter() - start) / periods * 1e6)
+    return float(np.median(times))
+
+
+def plant_costs(blocks: int) -> list[dict[str, object]]:
+    """Cost per 1 ms period of each plant scheme on damped and undamped arms."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+    from description_fixtures import stiff_damping
+
+    from cartesian_lq import load_arm
+
+    arms = {"ur5 (no friction)": load_arm("ur5"), "panda": load_arm("panda")}
+    tiago = EXAMPLE_ROBOTS / "tiago_description/robots/tiago_no_hand.urdf"
+    if tiago.exists():
+        arms["tiago arm"] = load_arm(tiago, tip="arm_tool_link", base="torso_lift_link")
+    import tempfile
+
+    folder = Path(tempfile.mkdtemp())
+    arms["stiff wrist 1e3"] = load_arm(stiff_damping(folder, 1e3))
+    try:
+        from cartesian_lq.mujoco_plant import MujocoPlant
+    except ImportError:  # pragma: no cover - without the extra
+        MujocoPlant = None
+    rows = []
+    for name, arm in arms.items():
+        plant = Plant(arm)
+        rate = float(plant.friction_rates(arm.q_nominal)[-1]) * 1e-3
+        stable = max(2, int(np.ceil(rate * 1.2 / RK4_LIMIT)))
+        runs = [(plant.scheme, plant, 2), ("rk4", Plant(arm, integrator="rk4"), stable)]
+        if MujocoPlant is not None:
+            runs.append(("mujoco-implicitfast", MujocoPlant(arm), 2))
+        for scheme, candidate, substeps in runs:
+            rows.append(
+                {
+                    "arm": name,
+                    "friction_rate_dt": rate,
+                    "scheme": scheme,
+                    "substeps": substeps,
+                    "period_us_median": _period_us(candidate, arm, substeps, blocks),
+                }
+            )
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", type=Path)
     parser.add_argument("--duration", type=float, default=paper.DEFAULT_DURATION)
     parser.add_argument("--repeats", type=int, default=7, help="runs per measurement (median)")
+    parser.add_argument("--plants", action="store_true", help="plant cost on damped arms")
     args = parser.parse_args(argv)
     report: dict[str, object] = {"command": " ".join(["python", *sys.argv])}
     with servo_threads(1):
@@ -124,6 +190,14 @@ def main(argv: list[str] | None = None) -> int:
             f" {row['realtime_factor']:.1f}x real time; step {row['controller_step_us_median']:.1f}"
             f" us, plant {row['plant_period_us']:.1f} us per period"
         )
+    if args.plants:
+        with servo_threads(1):
+            report["plants"] = plant_costs(blocks=max(5, args.repeats))
+        for row in report["plants"]:
+            print(
+                f"{row['arm']:18s} λ dt {row['friction_rate_dt']:8.3g}  {row['scheme']:20s} "
+                f"{row['substeps']:3d} substeps  {row['period_us_median']:8.1f} us per period"
+            )
     if args.json:
         args.json.write_text(json.dumps(report, indent=1))
     return 0
