@@ -97,14 +97,18 @@ class Plant:
       are integrated exactly (matrix φ-functions of the friction matrix, frozen at the
       period's start configuration), the rest by the 4 RK4-type stages. Stable and
       accurate for any friction: it is exact for a constant torque on a constant
-      inertia whatever h λ_max (``tests/test_stiff_plant.py``: 1e-13 relative at
-      λ dt = 1e3), and has the quasi-steady velocity (V + C_a)⁻¹ (τ − n − g) right
+      inertia whatever h λ_max (``tests/test_stiff_plant.py``: within 1e-13 of the
+      motion's scale for λ dt from 1e-3 to 1e5), and has the quasi-steady velocity (V + C_a)⁻¹ (τ − n − g) right
       when friction acts faster than h. Measured on TIAGo's arm (λ_max dt = 252) under
       random torques, 0.1 s: the default 2 substeps are within 5e-10 rad of 64
       substeps, which are within 5e-12 rad of scipy's Radau at rtol 1e-12 (order
       reduction: 8 and 16 substeps give 5e-11 and 2e-11). Extra cost per period: one
       ``crba``, a Cholesky factor and a Jacobi eigen-decomposition of nv x nv
-      (compiled, no BLAS), a few us for nv = 7 (see ``benchmarks/bench_simulation.py``).
+      (compiled, no BLAS, about 20 us for nv = 7 on a loaded machine). Measured
+      (``benchmarks/bench_simulation.py --plants``, medians, 2 shared cores): 59 us per
+      period on TIAGo's arm, 94 us on the stiff wrist at V dt / M = 1e3, 86 us on the
+      Panda (RK4: 71 us); RK4 at the substeps its stability needs costs 3.8 ms (TIAGo,
+      109 substeps) and 13.8 ms (stiff wrist, 435).
 
     ``"auto"`` (the default) takes ``"rk4"`` when the arm has no viscous friction
     (V + C_a = 0, e.g. the paper's arm: the results are bitwise those of RK4, at its
