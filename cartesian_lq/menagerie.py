@@ -9,7 +9,7 @@ effort limits; every joint off the chain (fingers, torso lift, head, legs, the f
 base) is locked where :func:`cartesian_lq.loading.load_chain` locks it (zero, clipped
 into the joint's limits) unless the entry says otherwise.
 
-:func:`run` is the default ``cartesian-lq track`` run (:func:`cartesian_lq.tracking.run_track`:
+:func:`run` is the default ``cartesian-lq track`` run (:func:`run_track`:
 the circle of 5 % of the reach, 2 s period, from the default start, default weights)
 at dt = 1 ms for 2 s, in the library's own plant or in MuJoCo
 (:class:`cartesian_lq.mujoco_plant.MujocoPlant`, the same controller and reference).
@@ -52,7 +52,11 @@ from .catalog import load_arm
 from .controller import CartesianLQController
 from .loading import example_robot_data_dir
 from .simulation import simulate
-from .tracking import TrackRun, run_track
+
+try:  # run_track's home after the package's reorganisation...
+    from .apps.track import TrackRun, run_track
+except ImportError:  # ...and before it (cartesian_lq.tracking is deprecated there)
+    from .tracking import TrackRun, run_track
 
 __all__ = [
     "ARMS",
@@ -502,7 +506,7 @@ def measure(arm: MenagerieArm, *, dt: float = 1e-3, duration: float = 2.0) -> di
     try:
         own = run(arm, "own", dt=dt, duration=duration)
     except Exception as error:  # a survey row, not a crash: the row says what failed
-        row["error"] = f"{type(error).__name__}: {error}"
+        row["error"] = _message(error)
         return row
     summary = own.summary
     orientation = summary["max_orientation_error_rad"]
@@ -522,7 +526,7 @@ def measure(arm: MenagerieArm, *, dt: float = 1e-3, duration: float = 2.0) -> di
     try:
         other = run(arm, "mujoco", dt=dt, duration=duration, own=own)
     except Exception as error:  # as above
-        row["mujoco_error"] = f"{type(error).__name__}: {error}"
+        row["mujoco_error"] = _message(error)
         row["agrees"] = False
         return row
     row.update(
@@ -536,6 +540,15 @@ def measure(arm: MenagerieArm, *, dt: float = 1e-3, duration: float = 2.0) -> di
         }
     )
     return row
+
+
+def _message(error: Exception) -> str:
+    """``Type: message`` with example-robot-data's folder left out of the paths."""
+    text = f"{type(error).__name__}: {error}"
+    try:
+        return text.replace(f"{example_robot_data_dir() / 'robots'}/", "")
+    except Exception:  # no example-robot-data: the message as it is
+        return text
 
 
 def _number(value: object, digits: int = 3) -> str:
@@ -598,7 +611,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     for arm in selected:
         row = measure(arm, dt=args.dt, duration=args.duration)
         rows.append(row)
-        print(f"{arm.name}: {row.get('seconds', 0.0):.1f} s", file=sys.stderr, flush=True)
+        seconds = [row.get(key) for key in ("seconds", "mujoco_seconds")]
+        times = " + ".join(f"{t:.1f}" for t in seconds if t is not None) or "0"
+        print(f"{arm.name}: {times} s", file=sys.stderr, flush=True)
     print(table(rows))
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
