@@ -35,25 +35,50 @@ errors and fallbacks are exactly the reference's.
 from __future__ import annotations
 
 import math
+import warnings
 from fractions import Fraction
 from functools import partial
 
+import numba
 from numba import njit
 
-try:  # numba's switch for code without its runtime (NRT): private, so looked up
-    from numba.core.cpu import CPUTargetOptions
 
-    _WITHOUT_RUNTIME = {"_nrt": False} if hasattr(CPUTargetOptions, "_nrt") else {}
-except ImportError:
-    _WITHOUT_RUNTIME = {}
+class SlowKernelWarning(UserWarning):
+    """numba lacks the private option that compiles the kernels without its runtime.
+
+    The kernels then run with numba's reference counting of every array view, markedly
+    slower (the measured cost is in ``benchmarks/README.md``); the results are the same.
+    """
+
+
+def _runtime_switch() -> dict[str, bool]:
+    """``{"_nrt": False}`` where numba has its private switch for code without its runtime."""
+    try:
+        from numba.core.cpu import CPUTargetOptions
+    except ImportError:
+        return {}
+    return {"_nrt": False} if hasattr(CPUTargetOptions, "_nrt") else {}
+
+
+_WITHOUT_RUNTIME = _runtime_switch()
+if not _WITHOUT_RUNTIME:  # checked once, at import: say so rather than run slower silently
+    warnings.warn(
+        f"numba {numba.__version__} has no '_nrt' target option (numba.core.cpu."
+        "CPUTargetOptions): cartesian_lq's servo kernel is compiled with numba's runtime "
+        "and runs markedly slower (see benchmarks/README.md), with the same results. "
+        "A numba with the option (0.68 has it) restores the speed.",
+        SlowKernelWarning,
+        stacklevel=2,
+    )
 
 compiled = partial(njit, cache=True, **_WITHOUT_RUNTIME)
 """numba's ``njit`` as the kernels use it: cached machine code, and no runtime.
 
 The kernels allocate nothing (every array comes from the caller), so they need none of
 numba's runtime; without it numba emits no reference counting of the array views
-(atomic increments and decrements, ~40 per Riccati pass): 8.2 -> 5.4 us for the Panda
-step's kernel (measured, same run). On a numba without the switch, plain ``njit``.
+(atomic increments and decrements, ~40 per Riccati pass; the measured gain is in
+``benchmarks/README.md``). The switch is private to numba: on a numba without it the
+import warns (:class:`SlowKernelWarning`) and uses plain ``njit``.
 """
 
 NON_FINITE = 1
@@ -938,6 +963,12 @@ def packed_layout(
     return layout
 
 
+def block_size(m: int, nv: int, terminal: bool) -> int:
+    """Number of floats of :func:`servo_step`'s output block (R and h last)."""
+    nx = m + nv
+    return 3 * nv + m + m * nv + (nx * nx if terminal else 0) + nx * nx + nx
+
+
 def packed_size(m: int, p: int, nv: int, frames: int, samples: int, pose: bool) -> int:
     """Number of floats of :func:`servo_step`'s work array."""
     start, size = packed_layout(m, p, nv, frames, samples, pose)["scratch"]
@@ -949,7 +980,8 @@ def _switch_chart(H, current, preferred, policy):
     """ChartPolicy.select (default policy) from the world placement H: True to switch.
 
     ``policy`` = [chart row (3), switch_below, return_above]; as
-    ``_FastPath.select_chart``, no switch for a non-finite H.
+    the Python policy of :mod:`cartesian_lq.controller.fast_step`, no switch for a
+    non-finite H.
     """
     if not (math.isfinite(H[2, 0]) and math.isfinite(H[2, 2])):
         return False
@@ -993,14 +1025,17 @@ def _configuration_fits(cfg_i, m, p, nv, frames, samples, terminal):
 
 
 @compiled
-def servo_step(H, J_frame, q, v, M, nle, R0, h0, R_out, h_out, out, chart, cfg_i, ws):
+def servo_step(H, J_frame, q, v, M, nle, prev, out, chart, cfg_i, ws):
     """One control step after Pinocchio, packed arguments; returns the status bits.
 
     As :func:`_step`, with the configuration, the extra frames, the reference samples
-    and the scratch space in the one work array ``ws`` (:func:`packed_layout`), and J_A
-    after the other outputs: ``out`` = [u_a (nv), u (nv), error (m), saturated flags
-    (nv), J_A (m, nv) row by row, with a terminal cost the sweep's R (nx, nx)]. Fewer
-    arguments: numba's dispatch costs ~50 ns each.
+    and the scratch space in the one work array ``ws`` (:func:`packed_layout`), and every
+    output in one block ``out`` = [u_a (nv), u (nv), error (m), saturated flags (nv), J_A
+    (m, nv) row by row, with a terminal cost the sweep's R (nx, nx), then the new R
+    (nx, nx) and h (nx)] (:func:`block_size`). The warm start R0, h0 is read from the
+    same place in the previous step's block ``prev`` (``prev`` may be ``out`` when no
+    warm start is read: the plain preview). Fewer arguments: numba's dispatch costs
+    per argument.
     """
     if cfg_i.shape[0] < I_EXTRA:
         return WRONG_SIZES
@@ -1021,15 +1056,15 @@ def servo_step(H, J_frame, q, v, M, nle, R0, h0, R_out, h_out, out, chart, cfg_i
         and M.shape[1] == nv
         and J_frame.shape[0] == 6
         and J_frame.shape[1] == nv
-        and R0.shape[0] == nx
-        and R0.shape[1] == nx
-        and R_out.shape[0] == nx
-        and R_out.shape[1] == nx
-        and h0.shape[0] == nx
-        and h_out.shape[0] == nx
-        and out.shape[0] >= 3 * nv + m + m * nv + (nx * nx if terminal else 0)
+        and prev.shape[0] >= 3 * nv + m + m * nv + (nx * nx if terminal else 0) + nx * nx + nx
+        and out.shape[0] >= 3 * nv + m + m * nv + (nx * nx if terminal else 0) + nx * nx + nx
     ):
         return WRONG_SIZES
+    at = 3 * nv + m + m * nv + (nx * nx if terminal else 0)  # the new R, then h
+    R0 = prev[at : at + nx * nx].reshape((nx, nx))
+    h0 = prev[at + nx * nx : at + nx * nx + nx]
+    R_out = out[at : at + nx * nx].reshape((nx, nx))
+    h_out = out[at + nx * nx : at + nx * nx + nx]
     pose = cfg_i[I_KIND] == KIND_POSE
     p_lin = 3 if pose else p
     if chart >= CHART_FIXED:

@@ -352,6 +352,34 @@ class CoordinateMap:
         """Pinocchio index of the tracked frame."""
         return self._frame_id
 
+    @property
+    def components(self) -> tuple[int, ...]:
+        """The components of p = [x, y, z, a1, a2, a3] the task tracks, in order."""
+        return tuple(self._components)
+
+    def extra_rows(self) -> tuple[tuple[str, int, int, int], ...] | None:
+        """The extra coordinates row by row, for code that evaluates them without this map.
+
+        Each row is ``("joint", joint index, 0, 0)`` (a :class:`JointPositions` entry) or
+        ``("relative", frame id, origin frame id, base axis)`` (a :class:`RelativePosition`
+        axis: base-axis component of the frame's origin minus the origin frame's).
+
+        Returns:
+            The rows, in x̃1's order, or None if a block is a user-defined
+            :class:`ExtraCoordinate` (only :meth:`evaluate` knows it).
+        """
+        rows: list[tuple[str, int, int, int]] = []
+        for bound in self._bound:
+            if type(bound) is _BoundJointPositions:
+                rows += [("joint", int(index), 0, 0) for index in bound.indices]
+            elif type(bound) is _BoundRelativePosition:
+                rows += [
+                    ("relative", bound.frame_id, bound.origin_id, int(axis)) for axis in bound.rows
+                ]
+            else:
+                return None
+        return tuple(rows)
+
     def batch_frames(self) -> tuple[int, ...] | None:
         """Frames whose world positions :meth:`values_batch` needs (None: not vectorised)."""
         frames = {self._frame_id}

@@ -9,9 +9,11 @@ Run with ``-s`` to see the numbers the measurement tests print.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
 import re
+from unittest import mock
 
 import numpy as np
 import pinocchio as pin
@@ -20,6 +22,8 @@ import scipy.linalg
 
 import cartesian_lq as cl
 from cartesian_lq import lq
+from cartesian_lq.controller import ServoState, fast_step
+from cartesian_lq.controller import state as servo_state
 from cartesian_lq.coordinates import extra_from_spec
 from cartesian_lq.errors import (
     CartesianLQError,
@@ -148,7 +152,7 @@ def relative(a: np.ndarray, b: np.ndarray) -> float:
 
 def _observe_costate(controller):
     d = controller.diagnostics
-    return d, controller._h.copy()
+    return d, controller.state.h.copy()
 
 
 @functools.cache
@@ -418,7 +422,7 @@ def test_controller_u_equals_the_paper_phi_inverse_form():
         controller.step(q, v, r1, np.array([0.3, 0.1]))
         d = controller.diagnostics
         z = np.concatenate((d.error, v))
-        u_paper = lq.control_paper_form(z, d._R, controller._h, d._Phi, d._Gamma, d._P)
+        u_paper = lq.control_paper_form(z, d._R, controller.state.h, d._Phi, d._Gamma, d._P)
         rel = relative(d.correction, u_paper)
         assert rel < 1e-10, f"step {k}: u vs paper form, relative {rel:.2e} (tolerance 1e-10)"
 
@@ -438,9 +442,9 @@ def test_stationary_h_equals_the_closed_form(riccati):
         h_closed = lq.stationary_costate_paper_closed_form(
             np.array([PAPER_Q22, PAPER_Q22, 0.0, 0.0]), np.r_[r2, 0.0, 0.0], PAPER_DT, 4
         )
-        rel = relative(controller._h, h_closed)
-        assert rel < 1e-9, f"h = {controller._h} vs closed form {h_closed}: {rel:.2e} (1e-9)"
-        feedforward = controller.diagnostics._Gamma.T @ controller._h
+        rel = relative(controller.state.h, h_closed)
+        assert rel < 1e-9, f"h = {controller.state.h} vs closed form {h_closed}: {rel:.2e} (1e-9)"
+        feedforward = controller.diagnostics._Gamma.T @ controller.state.h
         assert np.max(np.abs(feedforward)) < 1e-9 * np.max(np.abs(h_closed)) * PAPER_DT
 
 
@@ -576,13 +580,20 @@ def test_chart_switches_through_vertical_and_back(costate, jump_tolerance):
     # the carried warm start vs a fresh exact solve, on the recorded states
     carrying = cl.CartesianLQController(arm, riccati="warm", costate="stationary", **options)
     forgetting = cl.CartesianLQController(arm, riccati="warm", costate="stationary", **options)
-    forgetting._carry_warm_start = lambda *args: None  # the R of the old chart, untransformed
     exact = cl.CartesianLQController(arm, riccati="exact", **options)
+
+    def forget(config, state, rotation, new):  # the R of the old chart, untransformed
+        return ServoState(new, state.R, state.h)
+
     carried, uncarried, sizes = [], [], []
     for k, t in enumerate(record["t"][: switches[1] + 60]):
         arguments = (record["q"][k], record["v"][k], *reference(t))
         for controller in (carrying, forgetting, exact):
-            controller.step(*arguments)
+            with contextlib.ExitStack() as stack:
+                if controller is forgetting:
+                    for module in (servo_state, fast_step):
+                        stack.enter_context(mock.patch.object(module, "carry_warm_start", forget))
+                controller.step(*arguments)
             assert controller.chart == charts_used[k]
         u_exact = exact.diagnostics.correction
         carried.append(np.linalg.norm(carrying.diagnostics.correction - u_exact))

@@ -26,8 +26,11 @@ import pytest
 import cartesian_lq as cl
 from cartesian_lq import _kernels
 from cartesian_lq.actuators import Actuators
+from cartesian_lq.apps.track import run_track
+from cartesian_lq.controller import Exact, Preview, Warm
+from cartesian_lq.controller.fast_step import FastStep, compile_config
+from cartesian_lq.controller.reference_step import ReferenceStep
 from cartesian_lq.errors import NonFiniteError, ShapeError
-from cartesian_lq.tracking import run_track
 
 ARMS = cl.catalog_names()
 STEPS = 40
@@ -86,10 +89,11 @@ def replay(run, steps: int = STEPS, states=None, residual_every: int = 10, **opt
     """Step both implementations along the run's states; returns the reference diagnostics."""
     fast = controller(run, "fast", **options)
     reference = controller(run, "reference", **options)
-    assert (fast._fast is not None) == (options.get("riccati") != "exact")
+    assert fast.compiled == (not isinstance(options.get("riccati"), Exact))
     result = run.result
     q, v = (result.q, result.v) if states is None else states
-    horizon = options.get("horizon")
+    scheme = options.get("riccati")
+    horizon = scheme.horizon if isinstance(scheme, Preview) else None
     seen = []
     for k in range(min(steps, q.shape[0])):
         t = k * run.controller.dt
@@ -101,8 +105,8 @@ def replay(run, steps: int = STEPS, states=None, residual_every: int = 10, **opt
         u_fast = fast.step_reference(q[k], v[k], target)
         u_reference = reference.step_reference(q[k], v[k], target)
         where = f"{run.arm.name} step {k} {options}"
-        if fast._fast is not None and k > 0:  # the first step starts from the exact solution
-            assert type(fast.diagnostics).__name__ == "_FastDiagnostics", f"not compiled: {where}"
+        if fast.compiled and k > 0:  # the first step starts from the exact solution
+            assert type(fast.diagnostics).__name__ == "FastDiagnostics", f"not compiled: {where}"
         compare_step(fast, reference, u_fast, u_reference, where)
         if k % residual_every == residual_every - 1:
             a, b = fast.diagnostics.riccati_residual, reference.diagnostics.riccati_residual
@@ -120,36 +124,40 @@ def test_every_catalog_arm_default_warm_step(name):
 
 
 WARM_VARIANTS = [
-    dict(iterations=1),
-    dict(iterations=3),
-    dict(iterations=2, costate="passes"),
-    dict(iterations=1, costate="passes", feedforward="paper"),
-    dict(iterations=2, feedforward="paper"),
-    dict(iterations=2, discretization="zoh"),
-    dict(iterations=3, discretization="zoh", costate="passes", feedforward="paper"),
+    dict(riccati=Warm(iterations=1)),
+    dict(riccati=Warm(iterations=3)),
+    dict(riccati=Warm(iterations=2, costate="passes")),
+    dict(riccati=Warm(iterations=1, costate="passes"), feedforward="paper"),
+    dict(riccati=Warm(iterations=2), feedforward="paper"),
+    dict(riccati=Warm(iterations=2), discretization="zoh"),
+    dict(riccati=Warm(3, costate="passes"), discretization="zoh", feedforward="paper"),
 ]
 
 
 @pytest.mark.parametrize("options", WARM_VARIANTS, ids=lambda o: "-".join(map(str, o.values())))
 @pytest.mark.parametrize("name", ["four_link_planar", "panda", "macro_mini_spatial"])
 def test_warm_variants(name, options):
-    replay(tracked(name), riccati="warm", **options)
+    replay(tracked(name), **options)
 
 
 @pytest.mark.parametrize("name", ["four_link_planar", "panda", "ur5"])
 @pytest.mark.parametrize(
     "options",
-    [dict(horizon=5), dict(horizon=12, feedforward="paper"), dict(horizon=8, discretization="zoh")],
+    [
+        dict(riccati=Preview(5)),
+        dict(riccati=Preview(12), feedforward="paper"),
+        dict(riccati=Preview(8), discretization="zoh"),
+    ],
     ids=str,
 )
 def test_preview(name, options):
-    replay(tracked(name), steps=15, residual_every=5, riccati="preview", **options)
+    replay(tracked(name), steps=15, residual_every=5, **options)
 
 
 TERMINAL_VARIANTS = [
-    dict(horizon=6),
-    dict(horizon=9, iterations=1, feedforward="paper"),
-    dict(horizon=5, iterations=3, discretization="zoh"),
+    dict(riccati=Preview(6, terminal="stationary")),
+    dict(riccati=Preview(9, terminal=Warm(iterations=1)), feedforward="paper"),
+    dict(riccati=Preview(5, terminal=Warm(iterations=3)), discretization="zoh"),
 ]
 
 
@@ -157,27 +165,21 @@ TERMINAL_VARIANTS = [
 @pytest.mark.parametrize("name", ["four_link_planar", "panda", "macro_mini_spatial"])
 def test_preview_with_the_stationary_terminal_cost(name, options):
     """Warm passes at the window's last sample, then the sweep from them: both carried."""
-    seen = replay(
-        tracked(name),
-        steps=15,
-        residual_every=5,
-        riccati="preview",
-        preview_terminal="stationary",
-        **options,
-    )
-    assert seen[-1].passes == options["horizon"] + options.get("iterations", 2)
+    seen = replay(tracked(name), steps=15, residual_every=5, **options)
+    scheme = options["riccati"]
+    assert seen[-1].passes == scheme.horizon + scheme.terminal.iterations
 
 
 def test_terminal_cost_with_the_stationary_costate_runs_the_reference():
     run = tracked("four_link_planar")
-    options = dict(riccati="preview", horizon=5, preview_terminal="stationary")
-    assert controller(run, "fast", **options)._fast is not None
-    assert controller(run, "fast", costate="stationary", **options)._fast is None
+    assert controller(run, "fast", riccati=Preview(5, terminal="stationary")).compiled
+    stationary = Preview(5, terminal=Warm(costate="stationary"))
+    assert not controller(run, "fast", riccati=stationary).compiled
 
 
 @pytest.mark.parametrize("name", ["four_link_planar", "panda"])
 def test_exact_is_the_reference_in_both(name):
-    replay(tracked(name), steps=10, riccati="exact")
+    replay(tracked(name), steps=10, riccati=Exact())
 
 
 def test_chart_switches_on_a_pose_task():
@@ -188,7 +190,7 @@ def test_chart_switches_on_a_pose_task():
     q = np.repeat(q0[None], tilt.size, axis=0)
     q[:, 5] += tilt  # joint 6 tilts the hand
     v = np.gradient(q, 1e-3, axis=0)
-    seen = replay(run, steps=tilt.size, states=(q, v), iterations=2)
+    seen = replay(run, steps=tilt.size, states=(q, v), riccati=Warm(iterations=2))
     assert sum(d.chart_switched for d in seen) >= 2, "the path must switch charts both ways"
 
 
@@ -202,7 +204,7 @@ def test_saturation_and_non_ideal_actuators():
         gain=np.linspace(2.0, 0.5, nv),
         command_limit=np.full(nv, 3.0),
     )
-    seen = replay(run, actuators=actuators, iterations=2)
+    seen = replay(run, actuators=actuators, riccati=Warm(iterations=2))
     assert any(np.any(d.saturated) for d in seen), "the low limits must clip some commands"
 
 
@@ -221,7 +223,7 @@ def stiff_friction(run, ratio: float) -> Actuators:
 @pytest.mark.parametrize("ratio", [1e-2, 1.0, 1e3])
 @pytest.mark.parametrize(
     "options",
-    [dict(), dict(discretization="zoh"), dict(riccati="preview", horizon=6)],
+    [dict(), dict(discretization="zoh"), dict(riccati=Preview(6))],
     ids=str,
 )
 @pytest.mark.parametrize("name", ["ur5", "macro_mini_spatial"])
@@ -229,7 +231,7 @@ def test_friction_faster_than_the_sample(name, options, ratio):
     """The exact velocity response under friction (φ1, φ2 by scaling and squaring in the
     kernel, scipy's expm in the reference), up to (V + C_a) dt / M = 1e3."""
     run = tracked(name)
-    steps = 15 if "horizon" in options else STEPS
+    steps = 15 if "riccati" in options else STEPS
     replay(run, steps=steps, residual_every=5, actuators=stiff_friction(run, ratio), **options)
 
 
@@ -286,21 +288,23 @@ def test_the_kernel_refuses_buffers_and_configurations_that_do_not_fit():
     """No index is checked inside the kernel: sizes and indices are, once, at its entry."""
     run = tracked("panda")
     fast = controller(run, "fast")
-    for k in range(2):  # the second step goes through the kernel: ws holds a sample
+    for k in range(2):  # the second step goes through the kernel
         fast.step_reference(run.result.q[k], run.result.v[k], run.reference.sample(k * 1e-3))
     q, v = run.result.q[1], run.result.v[1]
-    path, nx = fast._fast, fast._nx
-    model, data = run.arm.model, fast._data
+    config = fast.config
+    layout = compile_config(config)
+    path = FastStep(config, layout, ReferenceStep(config))
+    path.parse_reference(run.reference.sample(1e-3))  # ws holds a sample
+    model, data, frame = run.arm.model, run.arm.create_data(), config.frame_id
     pin.computeJointJacobians(model, data, q)
-    H = pin.updateFramePlacement(model, data, path.frame).homogeneous
-    J = pin.getFrameJacobian(model, data, path.frame, pin.LOCAL_WORLD_ALIGNED)
+    H = pin.updateFramePlacement(model, data, frame).homogeneous
+    J = pin.getFrameJacobian(model, data, frame, pin.LOCAL_WORLD_ALIGNED)
     M, nle = pin.crba(model, data, q).copy(), pin.nonLinearEffects(model, data, q, v).copy()
-    R0, h0 = fast._R.copy(), fast._h.copy()
+    assert fast.state.block is not None, "a compiled step leaves its block as the state"
     good = dict(
-        R_out=np.empty((nx, nx)),
-        h_out=np.empty(nx),
-        out=np.empty(path.n_out + path.n_tail),
-        cfg_i=path.cfg_i,
+        prev=fast.state.block.copy(),
+        out=np.empty(layout.block_size),
+        cfg_i=layout.cfg_i,
         ws=path.ws.copy(),
     )
 
@@ -308,29 +312,29 @@ def test_the_kernel_refuses_buffers_and_configurations_that_do_not_fit():
         a = {**good, **changes}
         chart = 0 + _kernels.CHART_FIXED
         return _kernels.servo_step(
-            H, J, q, v, M, nle, R0, h0, a["R_out"], a["h_out"], a["out"], chart, a["cfg_i"], a["ws"]
+            H, J, q, v, M, nle, a["prev"], a["out"], chart, a["cfg_i"], a["ws"]
         )
 
     assert call() == 0, "a step that fits runs"
-    extra_joint = path.cfg_i.copy()
+    extra_joint = layout.cfg_i.copy()
     extra_joint[_kernels.I_EXTRA + 1] = run.arm.nv  # the Panda's extra is a joint position
-    terminal_without_sweep = path.cfg_i.copy()
+    terminal_without_sweep = layout.cfg_i.copy()
     terminal_without_sweep[_kernels.I_TERMINAL] = 1
     for what, change in {
-        "out one short": dict(out=np.empty(path.n_out + path.n_tail - 1)),
-        "R_out too small": dict(R_out=np.empty((nx - 1, nx - 1))),
-        "h_out too long": dict(h_out=np.empty(nx + 1)),
+        "out one short": dict(out=np.empty(layout.block_size - 1)),
+        "prev one short": dict(prev=good["prev"][:-1].copy()),
         "ws one short": dict(ws=path.ws[:-1].copy()),
-        "cfg_i cut": dict(cfg_i=path.cfg_i[: _kernels.I_EXTRA].copy()),
+        "cfg_i cut": dict(cfg_i=layout.cfg_i[: _kernels.I_EXTRA].copy()),
         "extra joint out of range": dict(cfg_i=extra_joint),
         "terminal cost with one sample": dict(cfg_i=terminal_without_sweep),
     }.items():
         assert call(**change) == _kernels.WRONG_SIZES, what
+    assert layout.block_size == _kernels.block_size(config.m, run.arm.nv, False)
 
 
 def test_reference_implementation_is_selectable_and_validated():
     run = tracked("four_link_planar")
-    assert controller(run, "reference")._fast is None
+    assert not controller(run, "reference").compiled
     with pytest.raises(cl.ParameterError, match="implementation"):
         controller(run, "turbo")
 

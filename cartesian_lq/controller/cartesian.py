@@ -1,0 +1,414 @@
+r"""The Cartesian LQ tracking controller of the paper (section 3), for any arm.
+
+At every sample k the controller
+
+1. runs the arm's kinematics and dynamics at the measured (q, q̇);
+2. picks the orientation chart (Z-Y-Z Euler angles, or roll-pitch-yaw near θ = 0);
+3. forms the state z = [Δx1A; q̇] with Δx1A = x1A − r1A (task coordinates and the
+   extra coordinates of eq. 16, angle differences wrapped);
+4. builds the discrete linear model (7) Φ = [[I, J dt], [0, I]], Γ = [[0], [(M+J_a)⁻¹B_a dt]]
+   that the feedback linearisation (5) leaves;
+5. obtains the Riccati matrix R and costate h (eq. 13, 14) in one of three ways:
+   ``"warm"`` passes from the previous sample (the paper), ``"exact"`` stationary
+   solution, or a finite-horizon ``"preview"`` over a known reference window;
+6. applies u = −(P + ΓᵀRΓ)⁻¹Γᵀ(RΦz + Rc + h) (eq. 11, standard form) and the
+   total command u_a = B_a⁻¹[n + (V + C_a)q̇ + g] + u (eq. 5), saturated.
+
+Two reference models (``feedforward``):
+
+* ``"paper"`` is (8)–(14) as printed: the model of Δx1 has no drift,
+  Δx1(k+1) = Δx1(k) + dt J q̇ (r1 frozen), and r2 enters only through the linear
+  cost term s = −[0; JᵀQ22 r2] that drives h. The stationary h of this model is
+  h = [Q22 r2 / dt; 0] (:func:`cartesian_lq.lq.stationary_costate_paper_closed_form`),
+  whose feedforward Γᵀh is exactly zero: the printed "optimal feedforward" vanishes
+  once h has converged, and the reference's motion is followed through the
+  position error alone, with a lag proportional to its speed.
+* ``"moving"`` puts the reference's motion into the model:
+  Δx1(k+1) = Δx1(k) + dt (J q̇ − r2), i.e. an affine drift c = [−dt r2; 0] in
+  z(k+1) = Φz + Γu + c. Its stationary solution holds Δx1 = 0, J q̇ = r2 at
+  equilibrium: a true velocity feedforward.
+
+The controller holds the configuration (:class:`~cartesian_lq.controller.state.ServoConfig`)
+and the state (:class:`~cartesian_lq.controller.state.ServoState`: R, h, the chart) and
+hands both to one of two implementations of the step behind one interface, the numpy
+reference (:mod:`~cartesian_lq.controller.reference_step`) and the compiled one
+(:mod:`~cartesian_lq.controller.fast_step`); each returns the command, the new state
+and the diagnostics.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Sequence
+
+import numpy as np
+
+from .. import charts
+from .._checks import as_vector, choice, positive_float
+from ..actuators import Actuators
+from ..arm import Arm
+from ..coordinates import CoordinateMap, ExtraCoordinate, TaskCoordinates
+from ..errors import NoStationarySolutionError, ParameterError, ShapeError, WeightError
+from ..references import ReferenceSample, ReferenceWindow
+from ..state_space import DISCRETIZATION_METHODS
+from ..weights import Weights
+from .diagnostics import StepDiagnostics
+from .fast_step import FastStep, compile_config
+from .inputs import reference_arrays, sample_inputs
+from .reference_step import ReferenceStep
+from .schemes import (
+    Exact,
+    Preview,
+    RiccatiScheme,
+    SchemeError,
+    Warm,
+    new_spelling,
+    scheme_from_options,
+)
+from .state import ServoConfig, ServoState
+
+RICCATI_MODES = ("warm", "exact", "preview")
+FEEDFORWARD_MODES = ("paper", "moving")
+COSTATE_MODES = ("passes", "stationary")
+PREVIEW_TERMINALS = ("zero", "stationary")
+IMPLEMENTATIONS = ("fast", "reference")
+
+
+class CartesianLQController:
+    """Cartesian LQ tracking controller (paper section 3) for an :class:`Arm`.
+
+    Args:
+        arm: the arm (its model is used for the feedback linearisation).
+        coordinates: task coordinates of the tip: ``"pose"``, ``"position"``,
+            ``"planar"`` or a :class:`TaskCoordinates`.
+        dt: sample time [s], > 0.
+        weights: cost weights (:class:`Weights`).
+        extra: extra coordinates of eq. (16) for a redundant arm; with them
+            dim(x1A) must equal nv (or ``weights.joint_velocity`` must be > 0).
+        riccati: the Riccati scheme (:mod:`cartesian_lq.controller.schemes`):
+            :class:`Warm` (the paper's passes from the previous sample, started from the
+            exact solution), :class:`Exact` (stationary solution every sample) or
+            :class:`Preview` (finite horizon over a known reference window). The names
+            ``"warm"`` and ``"exact"`` stand for ``Warm()`` and ``Exact()``.
+        iterations: deprecated, use ``Warm(iterations=...)`` (``Exact(fallback_iterations
+            =...)``, ``Preview(..., terminal=Warm(iterations=...))``).
+        feedforward: reference model, ``"moving"`` (default, tracks best) or
+            ``"paper"`` (eq. 8-14 as printed); see the module docstring.
+        horizon: deprecated, use ``riccati=Preview(horizon)``.
+        preview_terminal: deprecated, use ``Preview(horizon, terminal=...)``.
+        actuators: actuator model (eq. 2); default ideal torque sources with the
+            URDF's effort limits.
+        costate: deprecated, use ``Warm(costate=...)``.
+        discretization: ``"euler"`` (eq. 7) or ``"zoh"`` (exact zero-order hold). With
+            joint friction (the URDF's damping plus the actuators' C_a) the velocity's
+            response to u is exact in both, for any friction time constant against dt
+            (:func:`cartesian_lq.state_space.discretize`): the feedback (5) cancels the
+            friction at the sample instant only, and the model accounts for the friction
+            acting on the velocity change within the sample.
+        chart_policy: when to switch between Z-Y-Z and roll-pitch-yaw.
+        implementation: ``"fast"`` (default) runs the per-step linear algebra of the
+            warm and preview schemes in one compiled kernel (:mod:`cartesian_lq._kernels`,
+            numba); ``"reference"`` is the plain numpy implementation of
+            :mod:`cartesian_lq.lq` and :mod:`cartesian_lq.state_space` that the tests
+            compare the fast one against, step by step. :class:`Exact`, the first step
+            of a warm scheme (the stationary start) and every step the kernel reports as
+            unusual (non-finite input, exact chart singularity, S not positive definite)
+            run the reference code in both. The fast path calls no BLAS, so it is
+            single-threaded whatever the BLAS thread pool; for the reference and
+            :class:`Exact` in a servo loop, pin BLAS to one thread with
+            :func:`servo_threads`.
+
+    The deprecated keywords (this release only) are read by
+    :func:`~cartesian_lq.controller.schemes.scheme_from_options` with a
+    ``DeprecationWarning`` that names the new spelling; one the scheme does not use
+    raises :class:`SchemeError`, as does a scheme object together with any of them.
+
+    Ownership: the command :meth:`step` returns, its :attr:`diagnostics` and
+    :attr:`state` are the caller's; no later step writes into them.
+
+    Raises:
+        ParameterError: bad dt or option name, a scheme setting out of range.
+        SchemeError: a Riccati option the scheme does not use, or contradictory ones.
+        WeightError: weights of the wrong shape or sign.
+        NoStationarySolutionError: the coordinates cannot make a well-posed problem
+            (more coordinates than joints; fewer, without a joint-velocity weight).
+        FrameNotFoundError: a coordinate names an unknown frame or joint.
+    """
+
+    def __init__(
+        self,
+        arm: Arm,
+        *,
+        coordinates: str | TaskCoordinates = "pose",
+        dt: float,
+        weights: Weights,
+        extra: Sequence[ExtraCoordinate] = (),
+        riccati: str | RiccatiScheme = "warm",
+        iterations: int | None = None,
+        feedforward: str = "moving",
+        horizon: int | None = None,
+        preview_terminal: str | None = None,
+        actuators: Actuators | None = None,
+        costate: str | None = None,
+        discretization: str = "euler",
+        chart_policy: charts.ChartPolicy | None = None,
+        implementation: str = "fast",
+    ) -> None:
+        arm.require_dynamics(actuators)  # issue 11: masses needed, M + J_a regular
+        self.arm = arm
+        self.dt = positive_float("dt", dt)
+        self.scheme: RiccatiScheme = _scheme(
+            riccati,
+            iterations=iterations,
+            costate=costate,
+            horizon=horizon,
+            preview_terminal=preview_terminal,
+        )
+        self.feedforward = choice("feedforward", feedforward, FEEDFORWARD_MODES)
+        self.discretization = choice("discretization", discretization, DISCRETIZATION_METHODS)
+        self.implementation = choice("implementation", implementation, IMPLEMENTATIONS)
+        if isinstance(coordinates, str):
+            coordinates = TaskCoordinates(coordinates)
+        self.task = coordinates
+        self.coordinates = CoordinateMap(arm, coordinates, extra)
+        self.actuators = actuators if actuators is not None else arm.actuators
+        if self.actuators.size != arm.nv:
+            raise ShapeError(
+                f"actuators describe {self.actuators.size} joints, the arm has {arm.nv}"
+            )
+        self.chart_policy = chart_policy or charts.ChartPolicy()
+        if not isinstance(weights, Weights):
+            raise WeightError(
+                f"weights must be a cartesian_lq.Weights, got {type(weights).__name__}"
+            )
+        self.weights = weights
+        p, m_extra, nv = self.coordinates.task_size, self.coordinates.extra_size, arm.nv
+        Q11, Q22, P, Qe, W = weights.resolve(p, m_extra, nv)
+        m = p + m_extra
+        _check_well_posed(m, p, nv, W)
+        self._config = ServoConfig(
+            arm=arm,
+            task=coordinates,
+            coordinates=self.coordinates,
+            dt=self.dt,
+            scheme=self.scheme,
+            feedforward=self.feedforward,
+            discretization=self.discretization,
+            actuators=self.actuators,
+            chart_policy=self.chart_policy,
+            m=m,
+            p=p,
+            nx=m + nv,
+            x1_weight=_read_only(np.concatenate((Q11, Qe))),
+            Q22=_read_only(Q22),
+            W=_read_only(W),
+            P=_read_only(np.diag(P)),
+            friction=_read_only(arm.damping + self.actuators.damping),
+            frame_id=arm.frame_id(coordinates.frame),
+            angle_rows=_read_only(np.flatnonzero(self.coordinates.angle_mask)),
+        )
+        self._reference = ReferenceStep(self._config)
+        self._fast: FastStep | None = None
+        if self.implementation == "fast":
+            fast = compile_config(self._config)
+            if fast is not None:
+                self._fast = FastStep(self._config, fast, self._reference)
+        self.reset()
+
+    # ------------------------------------------------------------------ state
+    def reset(self) -> None:
+        """Forget the warm start and the chart: the next step starts afresh."""
+        self._state = ServoState(self.chart_policy.preferred)
+        self._diagnostics: StepDiagnostics | None = None
+
+    @property
+    def config(self) -> ServoConfig:
+        """The frozen configuration both implementations of the step read."""
+        return self._config
+
+    @property
+    def state(self) -> ServoState:
+        """The warm start (R, h) and the chart the next step starts from (read-only)."""
+        return self._state
+
+    @property
+    def diagnostics(self) -> StepDiagnostics | None:
+        """Diagnostics of the last step (None before the first)."""
+        return self._diagnostics
+
+    @property
+    def chart(self) -> str:
+        """The orientation chart in use."""
+        return self._state.chart
+
+    @property
+    def needs_window(self) -> bool:
+        """Whether :meth:`step` takes a reference window (:class:`Preview`)."""
+        return isinstance(self.scheme, Preview)
+
+    @property
+    def compiled(self) -> bool:
+        """Whether the compiled step is used (``"fast"`` and a scheme it compiles)."""
+        return self._fast is not None
+
+    # The scheme in the spelling of earlier releases (read-only; the CLI and the run
+    # summaries record these). An option the scheme does not use reads as its old default.
+    @property
+    def riccati(self) -> str:
+        """The scheme's name: ``"warm"``, ``"exact"`` or ``"preview"``."""
+        return self.scheme.name
+
+    @property
+    def iterations(self) -> int:
+        """Warm passes per sample (Exact: of its fallback; the plain preview: 2, unused)."""
+        scheme = self.scheme
+        if isinstance(scheme, Exact):
+            return scheme.fallback_iterations
+        warm = scheme if isinstance(scheme, Warm) else scheme.terminal_passes
+        return 2 if warm is None else warm.iterations
+
+    @property
+    def costate(self) -> str:
+        """How h is obtained: ``"passes"`` or ``"stationary"`` (always, for Exact)."""
+        scheme = self.scheme
+        if isinstance(scheme, Exact):
+            return "stationary"
+        warm = scheme if isinstance(scheme, Warm) else scheme.terminal_passes
+        return "passes" if warm is None else warm.costate
+
+    @property
+    def horizon(self) -> int | None:
+        """The preview horizon [samples], None without preview."""
+        return self.scheme.horizon if isinstance(self.scheme, Preview) else None
+
+    @property
+    def preview_terminal(self) -> str | None:
+        """``"zero"`` or ``"stationary"`` for a preview, None without."""
+        if not isinstance(self.scheme, Preview):
+            return None
+        return "zero" if self.scheme.terminal_passes is None else "stationary"
+
+    # ------------------------------------------------------------------- step
+    def step(self, q: object, v: object, r1: object, r2: object) -> np.ndarray:
+        """Actuator command u_a for the measured state and the reference.
+
+        Never raises on valid input: where the scheme's linear algebra fails the step
+        falls back and :attr:`diagnostics` ``.fallback`` says how.
+
+        Args:
+            q: measured configuration, shape (nq,) [rad].
+            v: measured joint velocity, shape (nv,) [rad/s].
+            r1: reference position of the task: shape (p,) [m] for ``"planar"`` and
+                ``"position"``; for ``"pose"`` a ``pinocchio.SE3``, a (4, 4) homogeneous
+                matrix or a pair (position (3,), rotation (3, 3)). For a preview, a
+                window of the current and next N samples with a leading time axis
+                ((N+1, p), (N+1, 4, 4), or a sequence of SE3).
+            r2: reference velocity: shape (p,) [m/s]; for ``"pose"`` (6,) = [linear
+                [m/s]; angular [rad/s]] in the base frame. For a preview, (N+1, ·).
+
+        Returns:
+            u_a, shape (nv,) [N m for ideal torque sources], saturated to ±u_max: the
+            caller's (a fresh array, or a view of one; never written again).
+
+        Raises:
+            ShapeError, NonFiniteError: q, v, r1 or r2 malformed.
+            PreviewWindowError: a preview controller got no window or a short one.
+        """
+        fast, state = self._fast, self._state
+        if fast is not None and (state.warm or not fast.keeps_warm_start) and fast.plain(q, v):
+            parsed = fast.parse(r1, r2)
+            if parsed is not None:
+                command, self._state, self._diagnostics = fast.step(state, q, v, *parsed)
+                return command
+        q = as_vector("q", q, self.arm.nq)
+        v = as_vector("v", v, self.arm.nv)
+        arrays = reference_arrays(self._config, r1, r2)
+        if fast is not None and fast.ready(state):
+            command, self._state, self._diagnostics = fast.step(state, q, v, *fast.load(*arrays))
+        else:
+            command, self._state, self._diagnostics = self._reference.step(state, q, v, *arrays)
+        return command
+
+    def step_reference(
+        self, q: object, v: object, reference: ReferenceSample | ReferenceWindow
+    ) -> np.ndarray:
+        """:meth:`step` with a :class:`ReferenceSample` (or, for preview, a window).
+
+        The sample's 3-D position and velocity are reduced to the task coordinates
+        (x, y for ``"planar"``); for ``"pose"`` its rotation and angular velocity are
+        used (a sample without orientation raises ShapeError).
+        """
+        fast, state = self._fast, self._state
+        if fast is not None and (state.warm or not fast.keeps_warm_start) and fast.plain(q, v):
+            parsed = fast.parse_reference(reference)
+            if parsed is not None:
+                command, self._state, self._diagnostics = fast.step(state, q, v, *parsed)
+                return command
+        return self.step(q, v, *sample_inputs(self._config, reference))
+
+
+def _scheme(
+    riccati: object,
+    *,
+    iterations: int | None,
+    costate: str | None,
+    horizon: int | None,
+    preview_terminal: str | None,
+) -> RiccatiScheme:
+    """The typed scheme from ``riccati`` and the deprecated keywords (which warn)."""
+    legacy = {
+        name: value
+        for name, value in (
+            ("iterations", iterations),
+            ("costate", costate),
+            ("horizon", horizon),
+            ("preview_terminal", preview_terminal),
+        )
+        if value is not None
+    }
+    if isinstance(riccati, Warm | Exact | Preview):
+        if legacy:
+            given = ", ".join(f"{name}={value!r}" for name, value in legacy.items())
+            raise SchemeError(
+                f"{given} with riccati={riccati!r}: the scheme carries its settings, pass "
+                "them inside it (e.g. Warm(iterations=3), Preview(50, terminal='stationary'))"
+            )
+        return riccati
+    if not isinstance(riccati, str):
+        raise ParameterError(
+            f"riccati must be a Warm, Exact or Preview (or 'warm', 'exact'), got {riccati!r}"
+        )
+    scheme = scheme_from_options(riccati, **legacy)  # type: ignore[arg-type]
+    if legacy:
+        given = ", ".join(f"{name}={value!r}" for name, value in legacy.items())
+        warnings.warn(
+            f"CartesianLQController(riccati={riccati!r}, {given}) is deprecated and will be "
+            f"removed in the next release: pass riccati={new_spelling(scheme)} "
+            "(from cartesian_lq.controller import Warm, Exact, Preview)",
+            DeprecationWarning,
+            stacklevel=3,
+        )
+    return scheme
+
+
+def _check_well_posed(m: int, p: int, nv: int, joint_velocity_weight: np.ndarray) -> None:
+    if m > nv:
+        raise NoStationarySolutionError(
+            f"{m} coordinates ({p} task + {m - p} extra) for {nv} joints: the "
+            "coordinates the joints cannot move are uncontrollable, so the Riccati "
+            "equation has no stationary solution; track fewer coordinates"
+        )
+    if m < nv and not np.all(joint_velocity_weight > 0.0):
+        raise NoStationarySolutionError(
+            f"{m} coordinates ({p} task + {m - p} extra) for {nv} joints: "
+            f"{nv - m} joint motion(s) leave every weighted coordinate unchanged, so the "
+            "cost does not see them (undetectable) and there is no stationary solution. "
+            "Add extra coordinates (eq. 16) up to dim(x1A) = nv, or give "
+            "Weights(joint_velocity=...) a small positive value"
+        )
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    array = np.array(array)
+    array.flags.writeable = False
+    return array

@@ -1,0 +1,480 @@
+"""The compiled implementation of one servo step (the warm and preview schemes).
+
+Pinocchio, then one call of the kernel (:func:`cartesian_lq._kernels.servo_step`).
+
+:func:`compile_config` decides once what can be decided once (the kernel's integer and
+float configuration, the frames the extra coordinates need, the output block's layout)
+into a frozen :class:`FastConfig`, or finds that the configuration cannot be compiled.
+:class:`FastStep` holds that and its buffers (the work array and its views, Pinocchio's
+data); every step the kernel reports as unusual (non-finite input, an exact chart
+singularity, S not positive definite) is redone by the reference implementation, so
+that errors and fallbacks are exactly the reference's.
+
+Buffer ownership: every step writes a fresh output block [u_a (nv), u (nv), error (m),
+saturated flags (nv), J_A (m nv), with a stationary terminal the sweep's R (nx²), then
+the new R (nx²) and h (nx)]. The command returned is a view of it, the diagnostics and
+the next state read it, and nothing writes into it again: whatever a caller keeps stays
+as it was. The work array (the reference samples and the kernel's scratch) is the
+step's own and nothing returned refers to it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .. import _kernels, charts
+from ..errors import ParameterError
+from ..references import ReferenceSample
+from .diagnostics import FastDiagnostics, StepResult
+from .inputs import Arrays, raise_non_finite
+from .reference_step import ReferenceStep
+from .schemes import Warm
+from .state import ServoConfig, ServoState, carry_warm_start, select_chart
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_NDARRAY = np.ndarray
+_FLOAT64 = np.dtype(np.float64)
+_UNIT_STRIDE = (8,)
+_REDO = _kernels.NON_FINITE | _kernels.CHART_SINGULAR | _kernels.NOT_POSITIVE_DEFINITE
+_KINDS = {
+    "pose": _kernels.KIND_POSE,
+    "position": _kernels.KIND_POSITION,
+    "planar": _kernels.KIND_PLANAR,
+}
+_EXTRA_KINDS = {"joint": _kernels.EXTRA_JOINT, "relative": _kernels.EXTRA_RELATIVE}
+
+
+@dataclass(frozen=True, eq=False)
+class FastConfig:
+    """What the compiled step decides once (read-only by rule).
+
+    Attributes:
+        cfg_i: the kernel's integer configuration.
+        cfg_f: the kernel's float configuration (copied to the head of the work array).
+        extra_frames: frames whose placements and Jacobians the extra coordinates need.
+        samples: reference samples per step (1, or N + 1 for preview).
+        keeps_warm_start: whether R, h are carried from step to step (warm, terminal).
+        terminal: preview with the stationary terminal cost.
+        passes: Riccati passes of a step (the diagnostics').
+        block_size: floats of a step's output block.
+        at: where the new R starts in the block (then h).
+        r_used_at: where the R the control used starts in the block.
+        plain_policy: the default chart policy (selected in the kernel).
+    """
+
+    cfg_i: np.ndarray
+    cfg_f: np.ndarray
+    extra_frames: tuple[int, ...]
+    samples: int
+    keeps_warm_start: bool
+    terminal: bool
+    passes: int
+    block_size: int
+    at: int
+    r_used_at: int
+    plain_policy: bool
+
+
+def compile_config(config: ServoConfig) -> FastConfig | None:
+    """The kernel's configuration for ``config``, or None if it cannot be compiled.
+
+    Not compiled: the exact scheme, a user-defined extra coordinate, and the stationary
+    terminal cost with the stationary costate (both run the reference).
+
+    Raises:
+        ParameterError: a task kind the kernel does not know (never compiled as another).
+    """
+    K = _kernels
+    scheme, arm, cmap = config.scheme, config.arm, config.coordinates
+    if config.exact:
+        return None
+    window = config.window
+    warm = config.warm
+    terminal = window and warm is not None
+    if terminal and warm.costate == "stationary":  # type: ignore[union-attr]
+        return None  # the stationary costate of the terminal sample: reference only
+    rows = cmap.extra_rows()
+    if rows is None:  # a user-defined extra coordinate: only the reference evaluates it
+        return None
+    kind = config.task.kind
+    if kind not in _KINDS:
+        raise ParameterError(
+            f"the compiled step knows the task kinds {', '.join(_KINDS)}, got {kind!r}"
+        )
+    m, p, nv = config.m, config.p, arm.nv
+    cfg_i = np.zeros(K.I_EXTRA + 4 * (m - p), dtype=np.int64)
+    cfg_i[K.I_M], cfg_i[K.I_P], cfg_i[K.I_NV] = m, p, nv
+    cfg_i[K.I_KIND] = _KINDS[kind]
+    for i, component in enumerate(cmap.components[:3]):
+        cfg_i[K.I_COMPONENTS + i] = component
+    cfg_i[K.I_ZOH] = config.discretization == "zoh"
+    cfg_i[K.I_MOVING] = config.feedforward == "moving"
+    cfg_i[K.I_STATIONARY] = isinstance(scheme, Warm) and scheme.costate == "stationary"
+    cfg_i[K.I_ITERATIONS] = warm.iterations if warm is not None else 2
+    cfg_i[K.I_PREVIEW] = window
+    cfg_i[K.I_TERMINAL] = terminal
+    cfg_i[K.I_FRICTION] = config.has_friction
+    frames: list[int] = []
+
+    def slot(frame_id: int) -> int:
+        if frame_id == config.frame_id:
+            return -1
+        if frame_id not in frames:
+            frames.append(frame_id)
+        return frames.index(frame_id)
+
+    for r, (extra_kind, a, b, axis) in enumerate(rows):
+        if extra_kind == "relative":
+            a, b = slot(a), slot(b)
+        cfg_i[K.I_EXTRA + 4 * r : K.I_EXTRA + 4 * r + 4] = (_EXTRA_KINDS[extra_kind], a, b, axis)
+    layout = K.float_layout(m, p, nv)
+    cfg_f = np.zeros(layout["chart_policy"][1])
+    actuators, policy = config.actuators, config.chart_policy
+    base = arm.base_in_world
+    rotation_world_to_base = base.rotation.T
+    cfg_i[K.I_PREFERRED] = 0 if policy.preferred == "zyz" else 1
+    values = {
+        "dt": config.dt,
+        "x1_weight": config.x1_weight,
+        "Q22": config.Q22,
+        "W": config.W,
+        "P": np.diag(config.P),
+        "gain": actuators.gain,
+        "friction": config.friction,
+        "limit": actuators.command_limit,
+        "rotor": actuators.rotor_inertia,
+        "extra_reference": cmap.extra_reference,
+        "rotation_world_to_base": rotation_world_to_base.ravel(),
+        "base_translation": base.translation,
+        "chart_row": (0.0, 0.0, 1.0) if _base_is_world(arm) else rotation_world_to_base[2],
+        "chart_policy": (policy.switch_below, policy.return_above),
+    }
+    for name, (start, stop) in layout.items():
+        cfg_f[start:stop] = values[name]
+    samples = config.samples
+    cfg_i[K.I_FRAMES] = len(frames)
+    cfg_i[K.I_SAMPLES] = samples
+    cfg_i[K.I_FLOATS] = cfg_f.size
+    cfg_i.flags.writeable = False
+    cfg_f.flags.writeable = False
+    nx = m + nv
+    n_out = 3 * nv + m
+    tail = m * nv + (nx * nx if terminal else 0)  # J_A, and the sweep's R
+    at = n_out + tail
+    keeps_warm_start = terminal or not window
+    horizon = samples - 1 if window else 0
+    return FastConfig(
+        cfg_i=cfg_i,
+        cfg_f=cfg_f,
+        extra_frames=tuple(frames),
+        samples=samples,
+        keeps_warm_start=keeps_warm_start,
+        terminal=terminal,
+        passes=horizon + (warm.iterations if keeps_warm_start else 0),  # type: ignore[union-attr]
+        block_size=at + nx * nx + nx,
+        at=at,
+        r_used_at=at - nx * nx if terminal else at,
+        plain_policy=type(policy) is charts.ChartPolicy,
+    )
+
+
+def _base_is_world(arm) -> bool:
+    return bool(arm.base_in_world.isIdentity(1e-14))
+
+
+class FastStep:
+    """The compiled step of one controller: its frozen configuration and its buffers.
+
+    Args:
+        config: the controller's configuration.
+        fast: :func:`compile_config` of it.
+        reference: the reference implementation that redoes the unusual steps.
+    """
+
+    __slots__ = (
+        "H_extra",
+        "J_extra",
+        "at",
+        "base_is_world",
+        "block_size",
+        "cfg_i",
+        "chart_fixed",
+        "config",
+        "data",
+        "extra_frames",
+        "fast",
+        "frame",
+        "keeps_warm_start",
+        "model",
+        "nx",
+        "p",
+        "pose",
+        "position",
+        "q_shape",
+        "reference",
+        "rotation",
+        "rotation_world_to_base",
+        "sample_views",
+        "samples",
+        "sizes",
+        "v_shape",
+        "velocity",
+        "window",
+        "ws",
+    )
+
+    def __init__(self, config: ServoConfig, fast: FastConfig, reference: ReferenceStep) -> None:
+        arm, K = config.arm, _kernels
+        self.config, self.fast, self.reference = config, fast, reference
+        m, p, nv = config.m, config.p, arm.nv
+        self.pose = config.task.has_orientation
+        self.p, self.nx = p, m + nv
+        self.window, self.samples = config.window, fast.samples
+        self.cfg_i = fast.cfg_i
+        self.extra_frames = fast.extra_frames
+        self.keeps_warm_start = fast.keeps_warm_start
+        self.block_size, self.at = fast.block_size, fast.at
+        self.sizes = (m, nv, fast.passes)
+        self.chart_fixed = 0 if fast.plain_policy else K.CHART_FIXED
+        self.q_shape, self.v_shape = (arm.nq,), (nv,)
+        self.model, self.frame = arm.model, config.frame_id
+        self.data = arm.create_data()
+        self.base_is_world = _base_is_world(arm)
+        self.rotation_world_to_base = arm.base_in_world.rotation.T.copy()
+        # One work array: configuration, extra frames, reference samples, scratch; the
+        # views below are made once and written in place every step.
+        frames = len(fast.extra_frames)
+        packed = K.packed_layout(m, p, nv, frames, fast.samples, self.pose)
+        self.ws = np.zeros(K.packed_size(m, p, nv, frames, fast.samples, self.pose))
+
+        def view(name: str) -> np.ndarray:
+            start, *shape = packed[name]
+            return self.ws[start : start + math.prod(shape)].reshape(shape)
+
+        view("cfg_f")[:] = fast.cfg_f
+        self.H_extra = view("H_extra")
+        self.J_extra = view("J_extra")
+        self.position = view("ref_position")
+        self.rotation = view("ref_rotation")
+        self.velocity = view("ref_velocity")
+        # sample 0's views: linear and angular velocity, rotation, position
+        self.sample_views = (
+            self.velocity[0, :3],
+            self.velocity[0, 3:],
+            self.rotation[0],
+            self.position[0],
+        )
+
+    # ---------------------------------------------------------------- inputs
+    def ready(self, state: ServoState) -> bool:
+        """Whether the kernel can take this state (warm schemes need a warm start)."""
+        return state.warm or not self.keeps_warm_start
+
+    def plain(self, q: object, v: object) -> bool:
+        """Whether q and v are contiguous float64 vectors of the arm's sizes."""
+        return (
+            type(q) is _NDARRAY
+            and type(v) is _NDARRAY
+            and q.dtype is _FLOAT64  # type: ignore[attr-defined]
+            and v.dtype is _FLOAT64  # type: ignore[attr-defined]
+            and q.shape == self.q_shape  # type: ignore[attr-defined]
+            and v.shape == self.v_shape  # type: ignore[attr-defined]
+            and q.strides == _UNIT_STRIDE  # type: ignore[attr-defined]
+            and v.strides == _UNIT_STRIDE  # type: ignore[attr-defined]
+        )
+
+    def load(
+        self, positions: np.ndarray, rotations: np.ndarray | None, velocities: np.ndarray
+    ) -> Arrays:
+        """Copy validated reference arrays (K = samples rows) into the work array's views."""
+        self.position[:] = positions
+        self.velocity[:] = velocities
+        if rotations is None:
+            return self.position, None, self.velocity
+        self.rotation[:] = rotations
+        return self.position, self.rotation, self.velocity
+
+    def parse(self, r1: object, r2: object) -> Arrays | None:
+        """(positions, rotations, velocities) for the common input types, else None.
+
+        Values are not checked here: the kernel reports non-finite input, and the
+        reference parsing then raises its error.
+        """
+        if type(r2) is not np.ndarray or r2.dtype != np.float64:
+            return None
+        if self.window:
+            count = self.samples
+            if r2.ndim != 2 or r2.shape[0] < count or r2.shape[1] != self.p:
+                return None
+            if type(r1) is not np.ndarray or r1.dtype != np.float64 or r1.shape[0] < count:
+                return None
+            if self.pose:
+                if r1.shape[1:] != (4, 4):
+                    return None
+                self.position[:] = r1[:count, :3, 3]
+                self.rotation[:] = r1[:count, :3, :3]
+                self.velocity[:] = r2[:count]
+                return self.position, self.rotation, self.velocity
+            if r1.shape[1:] != (self.p,):
+                return None
+            self.position[:] = r1[:count]
+            self.velocity[:] = r2[:count]
+            return self.position, None, self.velocity
+        if r2.shape != (self.p,):
+            return None
+        if self.pose:
+            if type(r1) is pin.SE3:
+                self.position[0] = r1.translation
+                self.rotation[0] = r1.rotation
+            elif type(r1) is np.ndarray and r1.shape == (4, 4) and r1.dtype == np.float64:
+                self.position[0] = r1[:3, 3]
+                self.rotation[0] = r1[:3, :3]
+            else:
+                return None
+            self.velocity[0] = r2
+            return self.position, self.rotation, self.velocity
+        if type(r1) is not np.ndarray or r1.shape != (self.p,) or r1.dtype != np.float64:
+            return None
+        self.position[0] = r1
+        self.velocity[0] = r2
+        return self.position, None, self.velocity
+
+    def parse_reference(self, reference: object) -> Arrays | None:
+        """(positions, rotations, velocities) from a reference sample or window, or None."""
+        p = self.p
+        if isinstance(reference, ReferenceSample):
+            if self.window:
+                return None
+            if self.pose:
+                rotation, omega = reference.rotation, reference.angular_velocity
+                if rotation is None or omega is None:
+                    return None
+                lin, ang, rot, pos = self.sample_views
+                pos[:] = reference.position
+                rot[:] = rotation
+                lin[:] = reference.velocity
+                ang[:] = omega
+                return self.position, self.rotation, self.velocity
+            self.position[0] = reference.position[:p]
+            self.velocity[0] = reference.velocity[:p]
+            return self.position, None, self.velocity
+        if not self.window:
+            return None
+        count = self.samples
+        positions = reference.positions  # type: ignore[attr-defined]
+        if positions.shape[0] < count:
+            return None
+        if self.pose:
+            rotations = reference.rotations  # type: ignore[attr-defined]
+            omegas = reference.angular_velocities  # type: ignore[attr-defined]
+            if rotations is None or omegas is None:
+                return None
+            self.position[:] = positions[:count]
+            self.rotation[:] = rotations[:count]
+            self.velocity[:, :3] = reference.velocities[:count]  # type: ignore[attr-defined]
+            self.velocity[:, 3:] = omegas[:count]
+            return self.position, self.rotation, self.velocity
+        self.position[:] = positions[:count, :p]
+        self.velocity[:] = reference.velocities[:count, :p]  # type: ignore[attr-defined]
+        return self.position, None, self.velocity
+
+    # ------------------------------------------------------------------ step
+    def step(
+        self,
+        state: ServoState,
+        q: np.ndarray,
+        v: np.ndarray,
+        positions: np.ndarray,
+        rotations: np.ndarray | None,
+        velocities: np.ndarray,
+    ) -> StepResult:
+        """One step through the kernel (:meth:`ready` holds for ``state``).
+
+        The reference samples are already in the work array's views (:meth:`parse`,
+        :meth:`parse_reference`, :meth:`load`); ``positions`` etc. are those views.
+
+        Returns:
+            (u_a, shape (nv,), the state after the step, its diagnostics): the
+            caller's, never written again.
+        """
+        model, data, frame = self.model, self.data, self.frame
+        pin.computeJointJacobians(model, data, q)
+        H = pin.updateFramePlacement(model, data, frame).homogeneous
+        J_frame = pin.getFrameJacobian(model, data, frame, _LWA)
+        if self.extra_frames:
+            for slot, extra_frame in enumerate(self.extra_frames):
+                self.H_extra[slot] = pin.updateFramePlacement(model, data, extra_frame).homogeneous
+                self.J_extra[slot] = pin.getFrameJacobian(model, data, extra_frame, _LWA)
+        # the default chart policy runs in the kernel (status CHART_SWITCH), others here
+        switched = False
+        if self.chart_fixed and self.pose and math.isfinite(H[2, 0]) and math.isfinite(H[2, 2]):
+            state, switched = select_chart(self.config, state, self._base_rotation(H))
+        M = pin.crba(model, data, q)
+        nle = pin.nonLinearEffects(model, data, q, v)
+        block = np.empty(self.block_size)
+        prev = state.block
+        if prev is None:  # a state from the reference (or none: the plain preview)
+            prev = self._packed(state, block)
+        chart = (0 if state.chart == "zyz" else 1) + self.chart_fixed
+        status = _kernels.servo_step(
+            H, J_frame, q, v, M, nle, prev, block, chart, self.cfg_i, self.ws
+        )
+        if status & _kernels.CHART_SWITCH:  # call again in the other chart, fixed
+            new = "rpy" if state.chart == "zyz" else "zyz"
+            state = carry_warm_start(self.config, state, self._base_rotation(H), new)
+            switched = True
+            prev = self._packed(state, block)
+            chart = (0 if new == "zyz" else 1) + _kernels.CHART_FIXED
+            status = _kernels.servo_step(
+                H, J_frame, q, v, M, nle, prev, block, chart, self.cfg_i, self.ws
+            )
+        if status & _kernels.WRONG_SIZES:
+            raise RuntimeError("cartesian_lq internal error: the fast path's buffers do not fit")
+        if status & _REDO:
+            if status & _kernels.NON_FINITE:
+                raise_non_finite(self.config, q, v, positions, rotations, velocities)
+            command, new_state, diagnostics = self.reference.step(
+                state, q, v, positions, rotations, velocities
+            )
+            if switched:
+                diagnostics.chart_switched = True
+            return command, new_state, diagnostics
+        if self.keeps_warm_start:
+            state = ServoState(state.chart, block=block, at=self.at, nx=self.nx)
+        diagnostics = FastDiagnostics(
+            self.sizes, state.chart, block, (self._linear_model, M, block)
+        )
+        if switched:
+            diagnostics.chart_switched = True
+        if status & _kernels.COSTATE_SINGULAR:
+            diagnostics.fallback = "singular: costate from passes"
+        return block[: self.sizes[1]], state, diagnostics
+
+    # ------------------------------------------------------------- internals
+    def _packed(self, state: ServoState, block: np.ndarray) -> np.ndarray:
+        """A block holding the state's R, h where the kernel reads them (``block`` if none)."""
+        if not state.warm:
+            return block  # the plain preview starts from R(N) = 0 and reads no R
+        if state.block is not None:
+            return state.block
+        nx, at = self.nx, self.at
+        prev = np.empty(self.block_size)
+        prev[at : at + nx * nx] = np.asarray(state.R).ravel()
+        prev[at + nx * nx : at + nx * nx + nx] = state.h
+        return prev
+
+    def _base_rotation(self, H: np.ndarray) -> np.ndarray:
+        """The tracked frame's rotation in the base frame, (3, 3)."""
+        if self.base_is_world:
+            return np.array(H[:3, :3])
+        return self.rotation_world_to_base @ H[:3, :3]
+
+    def _linear_model(self, J: np.ndarray, M: np.ndarray, block: np.ndarray):
+        """(Φ, Γ, Qbar, P, R) of a compiled step from its block (for the diagnostics)."""
+        nx, start = self.nx, self.fast.r_used_at
+        R = block[start : start + nx * nx].reshape(nx, nx)
+        return self.reference.linear_model(J, M, R)

@@ -1,0 +1,379 @@
+"""The plain numpy implementation of one servo step: the reference of the compiled one.
+
+It runs with ``implementation="reference"``, for the exact scheme, and for every step
+the kernel hands back.
+
+One step, in :meth:`ReferenceStep.step`: Pinocchio's kinematics and dynamics at (q, q̇),
+the chart (:func:`~cartesian_lq.controller.state.select_chart`), z = [Δx1A; q̇], Φ, Γ
+(:func:`cartesian_lq.state_space.discretize`), Qbar, s, c, R and h by the scheme
+(:mod:`cartesian_lq.lq`), then u (eq. 11) and u_a (eq. 5), saturated.
+
+It never raises on valid input: a linear-algebra failure of the scheme (warm passes
+whose S is not positive definite, an exact solve with no stabilising solution, a costate
+system that is singular) falls back to what is still defined, down to u = 0 (the
+feedback linearisation alone), and :attr:`StepDiagnostics.fallback` says which.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import scipy.linalg
+
+from .. import charts, lq
+from ..errors import NoStationarySolutionError, ParameterError
+from ..state_space import discretize
+from .diagnostics import LinearModel, StepDiagnostics, StepResult
+from .schemes import Preview, Warm
+from .state import ServoConfig, ServoState, select_chart
+
+_START_DISCOUNT = 1.0 - 1e-3
+"""Discount γ of the one-off start solution when the first step is at a singularity."""
+
+_LinAlgError = np.linalg.LinAlgError  # scipy.linalg.LinAlgError is the same class
+
+
+class ReferenceStep:
+    """The numpy step for one controller's configuration.
+
+    Args:
+        config: the controller's configuration.
+    """
+
+    def __init__(self, config: ServoConfig) -> None:
+        self.config = config
+        self._data = config.arm.create_data()
+
+    # ------------------------------------------------------------------ step
+    def step(
+        self,
+        state: ServoState,
+        q: np.ndarray,
+        v: np.ndarray,
+        positions: np.ndarray,
+        rotations: np.ndarray | None,
+        velocities: np.ndarray,
+    ) -> StepResult:
+        """One step from validated arrays (:func:`.inputs.reference_arrays`).
+
+        Args:
+            state: the state before the step.
+            q: configuration, shape (nq,) [rad].
+            v: joint velocity, shape (nv,) [rad/s].
+            positions: reference positions, shape (K, p_lin) [m].
+            rotations: reference rotations, shape (K, 3, 3), or None without orientation.
+            velocities: reference velocities, shape (K, p) [m/s, rad/s].
+
+        Returns:
+            (u_a, shape (nv,), the state after the step, its diagnostics).
+        """
+        config = self.config
+        arm, dt = config.arm, config.dt
+        model, data = arm.model, self._data
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        switched = False
+        if config.task.has_orientation:
+            rotation = arm.placement_from_data(data, config.frame_id).rotation
+            state, switched = select_chart(config, state, rotation)
+        chart = state.chart
+        values = config.coordinates.evaluate(data, q, chart)
+        r1_task, r2_task, fallback = _reference_in_chart(chart, positions, rotations, velocities)
+        error = values.x1 - np.concatenate((r1_task, config.coordinates.extra_reference))
+        if config.angle_rows.size:
+            error[config.angle_rows] = charts.wrap_angle(error[config.angle_rows])
+        z = np.concatenate((error, v))
+        nle = pin.nonLinearEffects(model, data, q, v)
+        u_a0 = (nle + config.friction * v) / config.gain  # eq. (5) with u = 0
+        m, p, nv = config.m, config.p, arm.nv
+        try:
+            Phi, Gamma = self._model(q, values.jacobian)
+        except _LinAlgError as failure:  # M + J_a not positive definite: no model
+            return self._uncorrected(state, chart, switched, error, u_a0, fallback, failure)
+        Qbar = _qbar(config, values.jacobian)
+        J_task = values.jacobian[:p]
+        s_all = np.zeros((r2_task.shape[0], config.nx))
+        s_all[:, m:] = -(r2_task * config.Q22) @ J_task  # eq. (14): −[0; JᵀQ22 r2]
+        c_all = None
+        if config.feedforward == "moving":
+            c_all = np.zeros_like(s_all)
+            c_all[:, :p] = -dt * r2_task
+        P = config.P
+        R, h, passes, new_state, scheme_fallback = self._riccati(
+            state, Phi, Gamma, Qbar, s_all, c_all
+        )
+        fallback = _join(fallback, scheme_fallback)
+        c0 = None if c_all is None else c_all[0]
+        try:
+            u = lq.control(z, R, h, Phi, Gamma, P, c0, validate=False)  # eq. (11)
+        except _LinAlgError as failure:  # S = P + ΓᵀRΓ not positive definite
+            u = np.zeros(nv)
+            fallback = _join(fallback, f"control failed ({failure}): u = 0")
+        command, saturated = config.actuators.saturate(u_a0 + u)
+        diagnostics = StepDiagnostics(
+            passes=passes,
+            saturated=saturated,
+            chart=chart,
+            chart_switched=switched,
+            fallback=fallback,
+            error=error,
+            correction=u,
+            _model=(Phi, Gamma, Qbar, P, R),
+        )
+        return command, new_state, diagnostics
+
+    def linear_model(self, J: np.ndarray, M: np.ndarray, R: np.ndarray) -> LinearModel:
+        """(Φ, Γ, Qbar, P, R) from J_A (m, nv) and the mass matrix M (nv, nv) (diagnostics)."""
+        config = self.config
+        Minv_Ba, Minv_friction = _inverse_terms(config, M)
+        Phi, Gamma = discretize(
+            J,
+            Minv_Ba,
+            config.dt,
+            config.discretization,
+            Minv_friction=Minv_friction,
+            validate=False,
+        )
+        return Phi, Gamma, _qbar(config, J), config.P, R
+
+    # ------------------------------------------------------------- internals
+    def _model(self, q: np.ndarray, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Φ, Γ (eq. 7): (M + J_a)⁻¹ B_a without inverting a Jacobian."""
+        config, model, data = self.config, self.config.arm.model, self._data
+        Minv_friction = None
+        if config.ideal_inertia:
+            Minv = pin.computeMinverse(model, data, q)
+            Minv = np.triu(Minv) + np.triu(Minv, 1).T
+            Minv_Ba = Minv * config.gain
+            if config.has_friction:
+                Minv_friction = Minv * config.friction
+        else:
+            Minv_Ba, Minv_friction = _inverse_terms(config, pin.crba(model, data, q))
+        return discretize(
+            J,
+            Minv_Ba,
+            config.dt,
+            config.discretization,
+            Minv_friction=Minv_friction,
+            validate=False,
+        )
+
+    def _riccati(
+        self,
+        state: ServoState,
+        Phi: np.ndarray,
+        Gamma: np.ndarray,
+        Qbar: np.ndarray,
+        s_all: np.ndarray,
+        c_all: np.ndarray | None,
+    ) -> tuple[np.ndarray, np.ndarray, int, ServoState, str | None]:
+        """(R, h) for the control, passes, the state after the step, the fallback reason."""
+        config, P = self.config, self.config.P
+        scheme = config.scheme
+        if isinstance(scheme, Preview):
+            terminal, passes, fallback, new_state = None, 0, None, state
+            if scheme.terminal_passes is not None:
+                c_last = None if c_all is None else c_all[-1]
+                R_T, h_T, passes, fallback = self._stationary(
+                    state, scheme.terminal_passes, Phi, Gamma, Qbar, s_all[-1], c_last
+                )
+                new_state = ServoState(state.chart, R_T, h_T)
+                terminal = (R_T, h_T)
+            try:
+                R, h = lq.preview_sweep(
+                    Phi, Gamma, Qbar, P, s_all, c_all, terminal=terminal, validate=False
+                )
+            except _LinAlgError as failure:  # S not positive definite in the sweep
+                if terminal is None:
+                    raise  # P > 0 and R(N) = 0: S >= P, cannot happen; u = 0 by the caller
+                R, h = terminal
+                fallback = _join(fallback, f"preview sweep failed ({failure}): terminal R, h")
+            return R, h, passes + scheme.horizon, new_state, fallback
+        c = None if c_all is None else c_all[0]
+        warm = scheme if isinstance(scheme, Warm) else None
+        R, h, passes, fallback = self._stationary(state, warm, Phi, Gamma, Qbar, s_all[0], c)
+        return R, h, passes, ServoState(state.chart, R, h), fallback
+
+    def _stationary(
+        self,
+        state: ServoState,
+        warm: Warm | None,
+        Phi: np.ndarray,
+        Gamma: np.ndarray,
+        Qbar: np.ndarray,
+        s: np.ndarray,
+        c: np.ndarray | None,
+    ) -> tuple[np.ndarray, np.ndarray, int, str | None]:
+        """R and h of the warm (``warm``) and exact (None) schemes: (R, h, passes, fallback)."""
+        P = self.config.P
+        if not state.warm or warm is None:
+            try:
+                R = lq.stationary_riccati(Phi, Gamma, Qbar, P)
+                h = lq.stationary_costate(R, Phi, Gamma, P, s, c, validate=False)
+                return R, h, 0, None
+            except (NoStationarySolutionError, _LinAlgError) as error:
+                if state.warm:  # exact mode at a singular point: keep going
+                    iterations = self.config.scheme.fallback_iterations  # type: ignore[union-attr]
+                    reason = f"exact solve failed ({error}); warm passes"
+                    return self._passes(state, iterations, Phi, Gamma, Qbar, s, c, reason)
+                R, h = self._regularised_start(Phi, Gamma, Qbar, s, c, error)
+                return R, h, 0, "singular start: discounted stationary solution"
+        R, h, passes, fallback = self._passes(state, warm.iterations, Phi, Gamma, Qbar, s, c)
+        if warm.costate == "stationary" and fallback is None:
+            try:
+                h = lq.stationary_costate(R, Phi, Gamma, P, s, c, validate=False)
+            except _LinAlgError:  # exactly singular J_A: keep the passes' h
+                return R, h, passes, "singular: costate from passes"
+        return R, h, passes, fallback
+
+    def _passes(
+        self,
+        state: ServoState,
+        iterations: int,
+        Phi: np.ndarray,
+        Gamma: np.ndarray,
+        Qbar: np.ndarray,
+        s: np.ndarray,
+        c: np.ndarray | None,
+        reason: str | None = None,
+    ) -> tuple[np.ndarray, np.ndarray, int, str | None]:
+        """Warm passes from the state; if they fail, the state's R, h unchanged."""
+        try:
+            R, h = lq.warm_passes(
+                state.R,
+                state.h,
+                Phi,
+                Gamma,
+                Qbar,
+                self.config.P,
+                s,
+                c,
+                iterations,
+                validate=False,
+            )
+        except _LinAlgError as failure:  # S not positive definite in a pass
+            kept = f"warm passes failed ({failure}): previous R, h kept"
+            return np.array(state.R), np.array(state.h), 0, _join(reason, kept)
+        return R, h, iterations, reason
+
+    def _regularised_start(
+        self,
+        Phi: np.ndarray,
+        Gamma: np.ndarray,
+        Qbar: np.ndarray,
+        s: np.ndarray,
+        c: np.ndarray | None,
+        error: Exception,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """First-step fallback at a singular start: the slightly discounted problem.
+
+        At an exactly singular J_A a coordinate cannot be moved, (Φ, Γ) has an
+        uncontrollable eigenvalue 1 and (13) has no stabilising solution. The
+        discounted problem (Φ, Γ scaled by √γ, γ = 1 − 1e-3, i.e. a 1 s horizon at
+        1 kHz) always has one; warm passes take over from it at the next sample.
+        The one case left, where even that fails, raises ``error``: a start the
+        problem has no solution for is not valid input.
+        """
+        P = self.config.P
+        root = np.sqrt(_START_DISCOUNT)
+        try:
+            R = lq.stationary_riccati(root * Phi, root * Gamma, Qbar, P)
+            h = lq.stationary_costate(R, root * Phi, root * Gamma, P, s, c, validate=False)
+        except (NoStationarySolutionError, _LinAlgError):
+            raise error from None
+        return R, h
+
+    def _uncorrected(
+        self,
+        state: ServoState,
+        chart: str,
+        switched: bool,
+        error: np.ndarray,
+        u_a0: np.ndarray,
+        fallback: str | None,
+        failure: Exception,
+    ) -> StepResult:
+        """The step without a model: u = 0, the state kept (M + J_a not positive definite)."""
+        config = self.config
+        nv = config.arm.nv
+        command, saturated = config.actuators.saturate(u_a0)
+        nan = np.full((config.nx, config.nx), np.nan)
+        diagnostics = StepDiagnostics(
+            passes=0,
+            saturated=saturated,
+            chart=chart,
+            chart_switched=switched,
+            fallback=_join(fallback, f"no linear model ({failure}): u = 0"),
+            error=error,
+            correction=np.zeros(nv),
+            _model=(nan, np.full((config.nx, nv), np.nan), nan, config.P, nan),
+        )
+        return command, state, diagnostics
+
+
+def _inverse_terms(config: ServoConfig, M: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    """(M + J_a)⁻¹ B_a and (M + J_a)⁻¹ (V + C_a) (None without friction) by Cholesky."""
+    M = np.triu(M) + np.triu(M, 1).T + np.diag(config.actuators.rotor_inertia)
+    factor = scipy.linalg.cho_factor(M)
+    Minv_Ba = scipy.linalg.cho_solve(factor, np.diag(config.gain))
+    Minv_friction = (
+        scipy.linalg.cho_solve(factor, np.diag(config.friction)) if config.has_friction else None
+    )
+    return Minv_Ba, Minv_friction
+
+
+def _qbar(config: ServoConfig, J: np.ndarray) -> np.ndarray:
+    """Qbar = diag(Q11, Q̃) ⊕ (J_taskᵀ Q22 J_task + W) (eq. 15, 17; DᵀQD)."""
+    m, p = config.m, config.p
+    J_task = J[:p]
+    Qbar = np.zeros((config.nx, config.nx))
+    Qbar[np.arange(m), np.arange(m)] = config.x1_weight  # Q11 and Q̃ (eq. 15, 17)
+    Qbar[m:, m:] = J_task.T @ (config.Q22[:, None] * J_task) + np.diag(config.W)  # DᵀQD
+    return Qbar
+
+
+def _reference_in_chart(
+    chart: str, positions: np.ndarray, rotations: np.ndarray | None, velocities: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, str | None]:
+    """Task reference of sample 0 (p,), all velocities in chart coordinates (K, p), fallback.
+
+    A sample whose rotation lies exactly on the chart's singularity has no angle rates
+    (the inverse of J_ωE does not exist there): it takes those of the nearest sample
+    before it that has them, else after it, else zero, and the fallback says so.
+    """
+    if rotations is None:
+        return positions[0], velocities, None
+    r2 = velocities.copy()
+    angles0 = None
+    singular = []
+    for k in range(rotations.shape[0]):
+        angles = charts.angles_from_rotation(rotations[k], chart)
+        if k == 0:
+            angles0 = angles
+        try:
+            E_inv = charts.inverse_angular_velocity_matrix(angles, chart)
+        except ParameterError:  # exactly on the singularity
+            singular.append(k)
+            continue
+        r2[k, 3:] = E_inv @ velocities[k, 3:]
+    fallback = None
+    if singular:
+        regular = [k for k in range(rotations.shape[0]) if k not in set(singular)]
+        for k in singular:
+            before = [j for j in regular if j < k]
+            after = [j for j in regular if j > k]
+            source = before[-1] if before else after[0] if after else None
+            r2[k, 3:] = 0.0 if source is None else r2[source, 3:]
+        fallback = (
+            f"reference sample(s) {singular} exactly on the {chart} chart singularity: "
+            "angle rates from the nearest regular sample (zero if none)"
+        )
+    return np.concatenate((positions[0], angles0)), r2, fallback
+
+
+def _join(first: str | None, second: str | None) -> str | None:
+    if first is None:
+        return second
+    if second is None:
+        return first
+    return f"{first}; {second}"

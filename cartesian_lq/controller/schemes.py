@@ -1,0 +1,245 @@
+"""The Riccati scheme of the controller as one typed option: Warm, Exact or Preview.
+
+Each scheme carries exactly the settings it uses, so that an option the scheme would
+ignore, or one that contradicts another, cannot be written:
+
+* :class:`Warm` (the paper): ``iterations`` passes of (13)-(14) per sample from the
+  previous sample's R, h (started from the exact solution); ``costate`` says how h is
+  obtained, by the same passes or by one linear solve of (14)'s stationary equation.
+* :class:`Exact`: scipy's DARE every sample (the reference), h from (14)'s stationary
+  equation; where the exact solve fails (an exactly singular J_A) the step falls back to
+  ``fallback_iterations`` warm passes from the previous sample.
+* :class:`Preview`: the finite-horizon sweep over the next ``horizon`` samples, from
+  R(N) = 0 (``terminal="zero"``, the paper) or from the stationary solution at the
+  window's last sample kept up by warm passes (``terminal="stationary"``, or a
+  :class:`Warm` to choose its passes).
+
+:func:`scheme_from_options` reads the spelling of earlier releases (``riccati="preview",
+horizon=50, preview_terminal="stationary"``, the CLI's flags) into a scheme.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal, Union
+
+import numpy as np
+
+from ..errors import ParameterError
+
+COSTATES = ("passes", "stationary")
+"""How :class:`Warm` obtains h: by the passes of (14), or by its stationary equation."""
+TERMINALS = ("zero", "stationary")
+"""The boundary of the preview sweep: R(N) = 0, h(N) = 0, or the stationary solution."""
+
+
+class SchemeError(ParameterError):
+    """A Riccati scheme option that the scheme does not use or that contradicts another.
+
+    E.g. a horizon without preview, a costate with the exact scheme, or a scheme object
+    together with the deprecated keywords. A :class:`~cartesian_lq.ParameterError` (and
+    so a ``ValueError``).
+    """
+
+
+def _count(name: str, value: object, scheme: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ParameterError(f"{scheme}: {name} must be an integer >= 1, got {value!r}")
+    return int(value)
+
+
+def _option(name: str, value: object, options: tuple[str, ...], scheme: str) -> str:
+    if not isinstance(value, str) or value not in options:
+        allowed = ", ".join(map(repr, options))
+        raise ParameterError(f"{scheme}: {name} must be one of {allowed}, got {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class Warm:
+    """The paper's scheme: passes of (13)-(14) per sample from the previous sample's R, h.
+
+    The first step (or the first after :meth:`~CartesianLQController.reset`) starts from
+    the exact stationary solution: from zero, a 1 ms sample takes thousands of passes.
+
+    Attributes:
+        iterations: passes per sample (the paper: 1-3), >= 1.
+        costate: ``"passes"`` (h iterated like R, as the paper does) or
+            ``"stationary"`` (one linear solve of (14)'s stationary equation per sample).
+            The stationary h of the moving reference model asks for J q̇ = r2 exactly,
+            which near a singular J_A demands very large speeds: passes are the default.
+    """
+
+    iterations: int = 2
+    costate: Literal["passes", "stationary"] = "passes"
+
+    name = "warm"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "iterations", _count("iterations", self.iterations, "Warm"))
+        _option("costate", self.costate, COSTATES, "Warm")
+
+
+@dataclass(frozen=True)
+class Exact:
+    """The stationary solution every sample (scipy's DARE: the reference, and the slowest).
+
+    h is the stationary costate of (14). At an exactly singular J_A the DARE has no
+    stabilising solution; the step then takes warm passes from the previous sample.
+
+    Attributes:
+        fallback_iterations: warm passes of a step whose exact solve fails, >= 1.
+    """
+
+    fallback_iterations: int = 2
+
+    name = "exact"
+
+    def __post_init__(self) -> None:
+        value = _count("fallback_iterations", self.fallback_iterations, "Exact")
+        object.__setattr__(self, "fallback_iterations", value)
+
+
+@dataclass(frozen=True)
+class Preview:
+    """The finite-horizon sweep of (12)-(14) over the next ``horizon`` reference samples.
+
+    :meth:`~CartesianLQController.step` then takes a window of ``horizon + 1`` samples.
+
+    Attributes:
+        horizon: N [samples], >= 1.
+        terminal: R(N), h(N) of the sweep: ``"zero"`` (as the paper states) or the
+            stationary solution for the window's last sample, kept up from sample to
+            sample by warm passes: ``"stationary"`` (two passes, h by passes) or a
+            :class:`Warm` giving those passes (normalised to a :class:`Warm`). With
+            R(N) = 0 a short horizon need not stabilise a redundant arm (the small
+            manipulator's slow modes lie beyond it); the stationary terminal is the
+            usual receding-horizon remedy.
+    """
+
+    horizon: int
+    terminal: Literal["zero", "stationary"] | Warm = "zero"
+
+    name = "preview"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "horizon", _count("horizon", self.horizon, "Preview"))
+        if isinstance(self.terminal, Warm):
+            return
+        if not isinstance(self.terminal, str) or self.terminal not in TERMINALS:
+            raise ParameterError(
+                f"Preview: terminal must be 'zero', 'stationary' or a Warm, got {self.terminal!r}"
+            )
+        if self.terminal == "stationary":
+            object.__setattr__(self, "terminal", Warm())
+
+    @property
+    def terminal_passes(self) -> Warm | None:
+        """The warm passes that keep the stationary terminal, None for R(N) = 0."""
+        return self.terminal if isinstance(self.terminal, Warm) else None
+
+
+RiccatiScheme = Union[Warm, Exact, Preview]  # noqa: UP007 (a runtime alias on Python 3.10)
+"""Any of the three schemes."""
+
+SCHEMES: dict[str, type] = {"warm": Warm, "exact": Exact, "preview": Preview}
+"""The schemes by name (the ``riccati`` strings of earlier releases and of the CLI)."""
+
+_LEGACY_DEFAULTS = {"iterations": 2, "costate": "passes", "preview_terminal": "zero"}
+
+
+def scheme_from_options(
+    riccati: str,
+    *,
+    iterations: int | None = None,
+    costate: str | None = None,
+    horizon: int | None = None,
+    preview_terminal: str | None = None,
+) -> RiccatiScheme:
+    """The scheme of the earlier spelling ``riccati="warm"|"exact"|"preview"`` + keywords.
+
+    A keyword left at None, or at its earlier default (``iterations=2``,
+    ``costate="passes"``, ``preview_terminal="zero"``), asks for nothing: that is what
+    callers that forward every option (the CLI) pass. A keyword set to anything else
+    that the named scheme does not use raises :class:`SchemeError`. (With ``"exact"``,
+    ``costate="stationary"`` is what the scheme does and ``"passes"`` the default: both
+    are accepted.)
+
+    Args:
+        riccati: ``"warm"``, ``"exact"`` or ``"preview"``.
+        iterations: warm passes per sample (warm; exact: its fallback; preview: the
+            stationary terminal's passes).
+        costate: ``"passes"`` or ``"stationary"`` (warm, and the stationary terminal).
+        horizon: preview horizon [samples] (preview only, required there).
+        preview_terminal: ``"zero"`` or ``"stationary"`` (preview only).
+
+    Returns:
+        :class:`Warm`, :class:`Exact` or :class:`Preview`.
+
+    Raises:
+        ParameterError: an unknown name or a value out of range.
+        SchemeError: an option the scheme does not use, or preview without a horizon.
+    """
+    if not isinstance(riccati, str) or riccati not in SCHEMES:
+        raise ParameterError(
+            f"riccati must be one of {', '.join(map(repr, SCHEMES))}, a Warm, Exact or "
+            f"Preview; got {riccati!r}"
+        )
+    if costate is not None:
+        _option("costate", costate, COSTATES, "riccati")
+    if preview_terminal is not None:
+        _option("preview_terminal", preview_terminal, TERMINALS, "riccati")
+    asked = {
+        name: value
+        for name, value in (
+            ("iterations", iterations),
+            ("costate", costate),
+            ("preview_terminal", preview_terminal),
+        )
+        if value is not None and (isinstance(value, bool) or value != _LEGACY_DEFAULTS[name])
+    }
+
+    def unused(names: tuple[str, ...], why: str) -> None:
+        given = [f"{n}={asked[n]!r}" for n in names if n in asked]
+        if given:
+            raise SchemeError(f"{', '.join(given)} {'is' if len(given) == 1 else 'are'} {why}")
+
+    if riccati != "preview":
+        if horizon is not None:
+            raise SchemeError(
+                f"horizon is only used with riccati='preview' (got horizon={horizon!r} "
+                f"with riccati={riccati!r}); pass riccati=Preview(horizon={horizon!r})"
+            )
+        unused(("preview_terminal",), f"only used with riccati='preview', not {riccati!r}")
+    if riccati == "warm":
+        return Warm(2 if iterations is None else iterations, costate or "passes")
+    if riccati == "exact":
+        # costate: "stationary" is what Exact does, "passes" the earlier default: neither asks
+        return Exact(2 if iterations is None else iterations)
+    if horizon is None or isinstance(horizon, bool):
+        raise SchemeError(f"riccati='preview' needs an integer horizon >= 1, got {horizon!r}")
+    if preview_terminal != "stationary":
+        unused(
+            ("iterations", "costate"),
+            "only used by the preview's stationary terminal (preview_terminal='stationary')",
+        )
+        return Preview(horizon)
+    return Preview(horizon, Warm(2 if iterations is None else iterations, costate or "passes"))
+
+
+def new_spelling(scheme: RiccatiScheme) -> str:
+    """The scheme as it is written now, e.g. ``Preview(horizon=50, terminal=Warm())``."""
+    if isinstance(scheme, Preview):
+        if scheme.terminal_passes is None:
+            return f"Preview(horizon={scheme.horizon})"
+        return f"Preview(horizon={scheme.horizon}, terminal={new_spelling(scheme.terminal_passes)})"
+    if isinstance(scheme, Warm):
+        options = []
+        if scheme.iterations != 2:
+            options.append(f"iterations={scheme.iterations}")
+        if scheme.costate != "passes":
+            options.append(f"costate={scheme.costate!r}")
+        return f"Warm({', '.join(options)})"
+    if scheme.fallback_iterations != 2:
+        return f"Exact(fallback_iterations={scheme.fallback_iterations})"
+    return "Exact()"

@@ -1,0 +1,213 @@
+"""What both implementations of the servo step share: the frozen configuration and the state.
+
+:class:`ServoConfig` is everything decided once, at construction (sizes, weights, the
+scheme, the actuators, the chart policy); :class:`ServoState` is what a step carries to
+the next: the warm start (R, h) and the orientation chart. An implementation of the
+step takes the configuration (at its construction), the state and the inputs, and
+returns the command, the new state and the diagnostics
+(:data:`~cartesian_lq.controller.diagnostics.StepResult`); it never writes into the
+state it was given, and never reaches into the controller.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import charts
+from ..actuators import Actuators
+from ..arm import Arm
+from ..coordinates import CoordinateMap, TaskCoordinates
+from .schemes import Exact, Preview, RiccatiScheme, Warm
+
+
+@dataclass(frozen=True, eq=False)
+class ServoConfig:
+    """The controller's settings and the weights resolved to arrays (read-only by rule).
+
+    Attributes:
+        arm: the arm.
+        task: the task coordinates.
+        coordinates: task and extra coordinates bound to the arm.
+        dt: sample time [s].
+        scheme: the Riccati scheme.
+        feedforward: ``"moving"`` or ``"paper"``.
+        discretization: ``"euler"`` or ``"zoh"``.
+        actuators: the actuator model (eq. 2).
+        chart_policy: when to switch between Z-Y-Z and roll-pitch-yaw.
+        m: dim(x1A) = p + extra coordinates.
+        p: number of task coordinates.
+        nx: m + nv.
+        x1_weight: diagonal of Q11 and Q̃ (eq. 15, 17), shape (m,).
+        Q22: task velocity weight, shape (p,).
+        W: joint velocity weight, shape (nv,).
+        P: input weight, shape (nv, nv).
+        friction: V + C_a, shape (nv,) [N m s/rad].
+        frame_id: Pinocchio index of the tracked frame.
+        angle_rows: rows of x1A that are angles, shape (≤ 3,).
+    """
+
+    arm: Arm
+    task: TaskCoordinates
+    coordinates: CoordinateMap
+    dt: float
+    scheme: RiccatiScheme
+    feedforward: str
+    discretization: str
+    actuators: Actuators
+    chart_policy: charts.ChartPolicy
+    m: int
+    p: int
+    nx: int
+    x1_weight: np.ndarray
+    Q22: np.ndarray
+    W: np.ndarray
+    P: np.ndarray
+    friction: np.ndarray
+    frame_id: int
+    angle_rows: np.ndarray
+
+    @property
+    def has_friction(self) -> bool:
+        """Whether V + C_a is nonzero (the exact velocity response under friction)."""
+        return bool(np.any(self.friction))
+
+    @property
+    def gain(self) -> np.ndarray:
+        """B_a, shape (nv,)."""
+        return self.actuators.gain
+
+    @property
+    def ideal_inertia(self) -> bool:
+        """Whether J_a = 0 (M⁻¹ from Pinocchio, no factorisation)."""
+        return not np.any(self.actuators.rotor_inertia)
+
+    @property
+    def window(self) -> bool:
+        """Whether a step takes a reference window (preview)."""
+        return isinstance(self.scheme, Preview)
+
+    @property
+    def samples(self) -> int:
+        """Reference samples per step: N + 1 for preview, else 1."""
+        return self.scheme.horizon + 1 if isinstance(self.scheme, Preview) else 1
+
+    @property
+    def warm(self) -> Warm | None:
+        """The warm passes this scheme carries from step to step (None: no warm start)."""
+        scheme = self.scheme
+        if isinstance(scheme, Warm):
+            return scheme
+        if isinstance(scheme, Preview):
+            return scheme.terminal_passes
+        return None
+
+    @property
+    def exact(self) -> bool:
+        """Whether the scheme is :class:`Exact`."""
+        return isinstance(self.scheme, Exact)
+
+
+class ServoState:
+    """The warm start (R, h) and the orientation chart carried from one step to the next.
+
+    Immutable by rule: an implementation returns a new state and never writes into the
+    one it was given, so a state read from :attr:`CartesianLQController.state` stays
+    what it was. R and h are None before the first step (and after a reset); a state
+    made by the compiled path holds them in its output block (:attr:`block`, as
+    ``block[at : at + nx²]`` and the next nx floats) and forms the (read-only) arrays
+    only when they are read.
+
+    Args:
+        chart: ``"zyz"`` or ``"rpy"``.
+        R: the Riccati matrix, shape (nx, nx), or None.
+        h: the costate, shape (nx,), or None (with R).
+        block: a compiled step's output block holding R and h, instead of R and h.
+        at: where R starts in ``block``.
+        nx: the state size (with ``block``).
+    """
+
+    __slots__ = ("_R", "_h", "at", "block", "chart", "nx")
+
+    def __init__(
+        self,
+        chart: str,
+        R: np.ndarray | None = None,
+        h: np.ndarray | None = None,
+        *,
+        block: np.ndarray | None = None,
+        at: int = 0,
+        nx: int = 0,
+    ) -> None:
+        self.chart = chart
+        self._R = R
+        self._h = h
+        self.block = block
+        self.at = at
+        self.nx = nx
+
+    @property
+    def R(self) -> np.ndarray | None:
+        """The Riccati matrix the next step starts from, shape (nx, nx), or None."""
+        if self._R is None and self.block is not None:
+            nx, at = self.nx, self.at
+            R = self.block[at : at + nx * nx].reshape(nx, nx)
+            R.flags.writeable = False
+            self._R = R
+        return self._R
+
+    @property
+    def h(self) -> np.ndarray | None:
+        """The costate the next step starts from, shape (nx,), or None."""
+        if self._h is None and self.block is not None:
+            start = self.at + self.nx * self.nx
+            h = self.block[start : start + self.nx]
+            h.flags.writeable = False
+            self._h = h
+        return self._h
+
+    @property
+    def warm(self) -> bool:
+        """Whether the state holds a warm start."""
+        return self._R is not None or self.block is not None
+
+    def __repr__(self) -> str:
+        return f"ServoState(chart={self.chart!r}, warm={self.warm})"
+
+
+def carry_warm_start(
+    config: ServoConfig, state: ServoState, rotation: np.ndarray, new: str
+) -> ServoState:
+    """The state in the chart ``new``: R and h expressed in its coordinates, z_old = T z_new.
+
+    Args:
+        config: the configuration.
+        state: the state in its chart.
+        rotation: the tracked frame's rotation in the base frame, shape (3, 3).
+        new: the chart to carry the warm start into.
+    """
+    if not state.warm:
+        return ServoState(new)
+    old = state.chart
+    old_angles = charts.angles_from_rotation(rotation, old)
+    new_angles = charts.angles_from_rotation(rotation, new)
+    # d(old angles) = E_old⁻¹ E_new d(new angles), E = J_ωE of each chart.
+    block = charts.inverse_angular_velocity_matrix(
+        old_angles, old
+    ) @ charts.angular_velocity_matrix(new_angles, new)
+    T = np.eye(config.nx)  # position, extra and velocity blocks unchanged
+    T[3:6, 3:6] = block
+    R = T.T @ state.R @ T
+    R = 0.5 * (R + R.T)
+    return ServoState(new, R, T.T @ state.h)
+
+
+def select_chart(
+    config: ServoConfig, state: ServoState, rotation: np.ndarray
+) -> tuple[ServoState, bool]:
+    """The chart policy at ``rotation``: (the state, carried if the chart changes, switched)."""
+    new = config.chart_policy.select(rotation, state.chart)
+    if new == state.chart:
+        return state, False
+    return carry_warm_start(config, state, rotation, new), True
