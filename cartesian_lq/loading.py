@@ -4,6 +4,9 @@ yourdfpy reads and checks the file and gives the kinematic tree; the chain is fo
 on that tree; the URDF is written back (continuous joints turned into revolute ones so
 that every joint has one coordinate, ``nq == nv``), built by Pinocchio and reduced
 with :func:`pinocchio.buildReducedModel` to the joints of the chain.
+
+The arm's SRDF, where one lies next to the URDF, is read here too
+(:func:`read_srdf_state`: a named rest configuration of the chain's joints).
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ import importlib.metadata
 import logging
 import math
 import warnings
+import xml.etree.ElementTree as ET
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,6 +40,8 @@ MOVABLE_JOINT_TYPES = ("revolute", "continuous", "prismatic")
 UNSUPPORTED_JOINT_TYPES = ("floating", "planar")
 CONTINUOUS_RANGE_RAD = 2.0 * math.pi
 """Position range [rad] given to a continuous joint that has no limits of its own."""
+SRDF_PREFERRED_STATES = ("default", "home", "ready", "neutral", "initial", "zero")
+"""Names of an SRDF ``group_state`` that :func:`read_srdf_state` prefers, in this order."""
 TIP_NAMES = (
     "tool0",
     "flange",
@@ -376,6 +382,43 @@ def find_chain(
     return base, tip, chain
 
 
+def _xml_text(urdf: yourdfpy.URDF) -> str:
+    text = urdf.write_xml_string()
+    return text.decode("utf-8") if isinstance(text, bytes) else text
+
+
+def _drop_empty_textures(urdf: yourdfpy.URDF) -> None:
+    """Remove ``<texture/>`` elements without a file name (yourdfpy cannot write them)."""
+    materials = list(urdf.robot.materials)
+    for link in urdf.robot.links:
+        materials += [visual.material for visual in link.visuals if visual.material]
+    for material in materials:
+        if material.texture is not None and not material.texture.filename:
+            material.texture = None
+
+
+def _rename_clashing_joints(urdf: yourdfpy.URDF, chain_names: Sequence[str]) -> dict[str, str]:
+    """Rename joints off the chain that are named like a link; returns {new: old name}.
+
+    Mimic references follow the renamed joints. The names are unique in the URDF.
+    """
+    links = {link.name for link in urdf.robot.links}
+    taken = links | {joint.name for joint in urdf.robot.joints}
+    renamed: dict[str, str] = {}
+    for joint in urdf.robot.joints:
+        if joint.name in links and joint.name not in chain_names:
+            new = f"{joint.name}_joint"
+            while new in taken:
+                new += "_"
+            taken.add(new)
+            renamed[joint.name] = new
+            joint.name = new
+    for joint in urdf.robot.joints:
+        if joint.mimic is not None and joint.mimic.joint in renamed:
+            joint.mimic.joint = renamed[joint.mimic.joint]
+    return {new: old for old, new in renamed.items()}
+
+
 def load_chain(
     path: str | Path,
     *,
@@ -437,12 +480,15 @@ def load_chain(
             effort = limit.effort if limit.effort is not None else 0.0
             velocity = limit.velocity if limit.velocity is not None else 0.0
             joint.limit = yourdfpy.Limit(effort=effort, velocity=velocity, lower=lower, upper=upper)
+    _drop_empty_textures(urdf)
     try:
         with _collect_unresolved(unresolved):  # yourdfpy resolves mesh names on writing
-            urdf_xml = urdf.write_xml_string()
-        if isinstance(urdf_xml, bytes):
-            urdf_xml = urdf_xml.decode("utf-8")
-        full_model = pin.buildModelFromXML(urdf_xml)
+            urdf_xml = _xml_text(urdf)
+            # A joint to be locked that is named like a link: Pinocchio's reduction looks
+            # frames up by name alone, so Pinocchio gets it under another name.
+            original_names = _rename_clashing_joints(urdf, chain_names)
+            pinocchio_xml = _xml_text(urdf) if original_names else urdf_xml
+        full_model = pin.buildModelFromXML(pinocchio_xml)
     except Exception as error:
         raise URDFError(f"Pinocchio cannot build URDF {path}: {error}") from error
 
@@ -458,6 +504,7 @@ def load_chain(
         name = full_model.names[joint_id]
         if name in chain_names:
             continue
+        name = original_names.get(name, name)
         if full_model.joints[joint_id].nq != 1:
             # A floating or planar joint off the chain (above the base, or elsewhere in
             # the tree) is locked at its neutral configuration.
@@ -490,3 +537,95 @@ def load_chain(
         locked_joints=locked,
         package_dirs=tuple(folders),
     )
+
+
+# --------------------------------------------------------------------------------------
+# SRDF
+# --------------------------------------------------------------------------------------
+
+
+def srdf_files(urdf_path: str | Path) -> list[Path]:
+    """The SRDF files that may belong to a URDF, most likely first.
+
+    ``*.srdf`` in ``../srdf`` relative to the URDF (example-robot-data's layout), then
+    next to it; in each folder the one named like the URDF first, the others by name.
+    """
+    urdf_path = Path(urdf_path)
+    found: list[Path] = []
+    for folder in (urdf_path.parent.parent / "srdf", urdf_path.parent):
+        if folder.is_dir():
+            files = sorted(folder.glob("*.srdf"), key=lambda p: (p.stem != urdf_path.stem, p.name))
+            found += [f for f in files if f not in found]
+    return found
+
+
+def _state_rank(state: ET.Element) -> int:
+    name = (state.get("name") or "").lower()
+    if name in SRDF_PREFERRED_STATES:
+        return SRDF_PREFERRED_STATES.index(name)
+    return len(SRDF_PREFERRED_STATES)
+
+
+def _state_positions(
+    state: ET.Element, joints: Mapping[str, tuple[float, float]]
+) -> dict[str, float] | None:
+    """The state's values for ``joints`` (shifted by ±2π into the limits), None if unusable."""
+    positions: dict[str, float] = {}
+    for joint in state.findall("joint"):
+        name = joint.get("name")
+        if name not in joints:
+            continue
+        try:
+            value = float(joint.get("value", "nan").split()[0])
+        except (ValueError, IndexError):
+            return None
+        lower, upper = joints[name]
+        for shift in (0.0, 2 * math.pi, -2 * math.pi):
+            if lower <= value + shift <= upper:
+                positions[name] = value + shift
+                break
+        else:
+            return None
+    return positions or None
+
+
+def read_srdf_state(
+    urdf_path: str | Path,
+    joint_names: Sequence[str],
+    lower_limits: Sequence[float],
+    upper_limits: Sequence[float],
+) -> tuple[dict[str, float], str] | None:
+    """A named rest configuration of a chain from the SRDF next to its URDF, if usable.
+
+    Reads the files of :func:`srdf_files` in turn and in each the ``group_state``
+    elements, the one named ``default``, ``home``, ``ready``, ``neutral``, ``initial``
+    or ``zero`` first (:data:`SRDF_PREFERRED_STATES`, in that order), else in file
+    order. A value outside a joint's limits is shifted by ±2π if that brings it inside
+    (the same angle of a revolute joint). A state is usable if it names at least one
+    of ``joint_names`` and every value it gives them is then inside the limits; the
+    first usable state is returned. Unreadable files are skipped.
+
+    Args:
+        urdf_path: the URDF file.
+        joint_names: the chain's joints, shape (nv,).
+        lower_limits: their lower position limits, shape (nv,) [rad or m].
+        upper_limits: their upper position limits, shape (nv,) [rad or m].
+
+    Returns:
+        (positions by joint name [rad or m] for the joints the state names,
+        ``"file.srdf:state"``), or None.
+    """
+    joints = {
+        name: (float(lower), float(upper))
+        for name, lower, upper in zip(joint_names, lower_limits, upper_limits, strict=True)
+    }
+    for path in srdf_files(urdf_path):
+        try:
+            root = ET.parse(path).getroot()
+        except (ET.ParseError, OSError):
+            continue
+        for state in sorted(root.findall("group_state"), key=_state_rank):
+            positions = _state_positions(state, joints)
+            if positions is not None:
+                return positions, f"{path.name}:{state.get('name')}"
+    return None

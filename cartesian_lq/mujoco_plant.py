@@ -30,10 +30,13 @@ How the URDF is made into the model of the :class:`Arm` (:func:`mujoco_urdf`):
   inequality, e.g. the 1 mg antennas of TIAGo's base) when MuJoCo refuses the URDF
   for it: it is then compiled again with such tensors replaced by the nearest
   physical ones (eigenvalues raised to the triangle inequality,
-  :func:`_physical_inertia`); the model check below bounds what that changes. Visuals are
-  dropped (``discardvisual``); a collision mesh MuJoCo cannot read (COLLADA ``.dae``,
-  anything but STL/OBJ/MSH, or a missing file) is dropped too; the rest is kept for
-  viewing.
+  :func:`_physical_inertia`), and massless moving bodies (e.g. the virtual links
+  between the three joints of a shoulder, which MuJoCo refuses below its ``mjMINVAL``)
+  given :data:`REPAIR_MASS` and :data:`REPAIR_INERTIA` (MuJoCo's ``boundmass``,
+  ``boundinertia``); the model check below bounds what that changes. Every visual and
+  collision element is dropped: contacts are off, so meshes play no part, and a mesh
+  MuJoCo cannot read (COLLADA, ASCII STL, one of too small a volume, a missing file)
+  cannot stop the plant.
 * Every movable joint the Arm locked (off the chain, mimic, above the base) becomes a
   fixed joint whose origin carries its locked value; floating and planar joints off
   the chain become fixed at their neutral placement, as in :func:`load_chain`. MuJoCo's
@@ -59,8 +62,6 @@ MuJoCo is an optional dependency: ``pip install -e ".[mujoco]"``.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pinocchio as pin
 from lxml import etree
@@ -69,23 +70,26 @@ from ._checks import choice, positive_float
 from .actuators import Actuators
 from .arm import Arm
 from .errors import ShapeError, URDFError
-from .loading import resolve_package_uri
 from .simulation import Plant
 
 __all__ = [
     "IMPLICIT_TIMESTEP",
     "MODEL_CHECK_RTOL",
     "MUJOCO_INTEGRATORS",
-    "MUJOCO_MESH_SUFFIXES",
+    "REPAIR_INERTIA",
+    "REPAIR_MASS",
     "MujocoPlant",
     "mujoco_urdf",
 ]
 
-MUJOCO_MESH_SUFFIXES = (".stl", ".obj", ".msh")
-"""Mesh files MuJoCo reads; other collision meshes (COLLADA ``.dae``...) are dropped."""
 
 MODEL_CHECK_RTOL = 1e-6
 """Relative tolerance of the build-time check of MuJoCo's M(q) and g(q) against the Arm's."""
+
+REPAIR_MASS = 1e-9
+"""Mass [kg] given to a massless moving body when MuJoCo refuses the URDF for it."""
+REPAIR_INERTIA = 1e-12
+"""Principal inertia [kg m^2] given to a body without inertia in that case."""
 
 MUJOCO_INTEGRATORS = ("implicitfast", "implicit", "rk4")
 """MuJoCo integrators :class:`MujocoPlant` offers (``mjINT_IMPLICITFAST``...)."""
@@ -157,24 +161,15 @@ def _lock(joint: etree._Element, value: float) -> None:
     _set_origin(joint, placement)
 
 
-def _mesh_file(uri: str, arm: Arm) -> Path | None:
-    path = resolve_package_uri(uri, arm.package_dirs)
-    if path is None and not uri.startswith(("package://", "file://", "/")):
-        candidate = arm.urdf_path.parent / uri
-        path = candidate if candidate.exists() else None
-    if path is None or path.suffix.lower() not in MUJOCO_MESH_SUFFIXES:
-        return None
-    return path.resolve()
-
-
 def mujoco_urdf(arm: Arm, physical_inertia: bool = False) -> str:
     """The Arm's URDF rewritten for MuJoCo (see the module docstring).
 
-    Mesh paths absolute, visuals and unreadable collision meshes dropped, every joint
-    the Arm locked made fixed at its locked value, ``<dynamics>`` and ``<limit>`` of
-    the chain's joints removed (damping and limits are set on the compiled model), and
-    a ``<mujoco><compiler .../></mujoco>`` element that keeps the URDF's inertials
-    (with ``physical_inertia``, every unphysical inertia tensor made physical).
+    Visuals and collisions dropped, every joint the Arm locked made fixed at its locked
+    value, ``<dynamics>`` and ``<limit>`` of the chain's joints removed (damping and
+    limits are set on the compiled model), and a ``<mujoco><compiler .../></mujoco>``
+    element that keeps the URDF's inertials (with ``physical_inertia``, every
+    unphysical inertia tensor made physical and massless moving bodies given
+    :data:`REPAIR_MASS`, :data:`REPAIR_INERTIA`).
 
     Raises:
         URDFError: the URDF text does not parse, or a chain joint is missing from it.
@@ -189,17 +184,8 @@ def mujoco_urdf(arm: Arm, physical_inertia: bool = False) -> str:
     for inertia in root.findall("link/inertial/inertia") if physical_inertia else ():
         _physical_inertia(inertia)
     for link in root.findall("link"):
-        for visual in link.findall("visual"):
-            link.remove(visual)
-        for collision in link.findall("collision"):
-            mesh = collision.find("geometry/mesh")
-            if mesh is None:
-                continue
-            path = _mesh_file(mesh.get("filename", ""), arm)
-            if path is None:
-                link.remove(collision)
-            else:
-                mesh.set("filename", str(path))
+        for element in link.findall("visual") + link.findall("collision"):
+            link.remove(element)
     found = set()
     for joint in root.findall("joint"):
         name, kind = joint.get("name"), joint.get("type")
@@ -223,6 +209,11 @@ def mujoco_urdf(arm: Arm, physical_inertia: bool = False) -> str:
         inertiafromgeom="false",
         fusestatic="false",
         angle="radian",
+        **(
+            {"boundmass": repr(REPAIR_MASS), "boundinertia": repr(REPAIR_INERTIA)}
+            if physical_inertia
+            else {}
+        ),
     )
     return etree.tostring(root, encoding="unicode")
 
@@ -448,7 +439,7 @@ def _compile(mujoco, arm: Arm):
     except Exception as error:  # MuJoCo raises ValueError with its compiler message
         if "inertia" not in str(error):
             raise URDFError(f"MuJoCo cannot compile the URDF of {arm.name!r}: {error}") from error
-        try:  # an unphysical inertia tensor: again with the nearest physical ones
+        try:  # an unphysical inertia or a massless body: again with physical ones
             model = mujoco.MjModel.from_xml_string(mujoco_urdf(arm, physical_inertia=True))
         except Exception as again:
             raise URDFError(f"MuJoCo cannot compile the URDF of {arm.name!r}: {again}") from again

@@ -16,7 +16,10 @@ with realistic masses (about 16 kg moving, a 0.25 kg wrist link), and change one
 * :func:`prismatic_joint`: a linear rail under the arm (7 joints);
 * :func:`continuous_joints`: joints 1, 4 and 6 continuous, without limits;
 * :func:`mimic_joint`: a two-finger gripper on the last link, one finger mimicking the
-  other.
+  other;
+* :func:`locked_joint_named_like_a_link`: a jaw off the chain whose joint has the name
+  of a link (the SO-100's ``gripper``);
+* :func:`empty_texture`: ``<texture/>`` elements without a file name (iCub).
 
 No pytest here: the module is imported by the tests (and usable from a shell).
 """
@@ -322,6 +325,33 @@ def mimic_joint(folder: str | Path) -> Path:
     return write_urdf(robot, folder)
 
 
+def locked_joint_named_like_a_link(folder: str | Path) -> Path:
+    """A jaw on the last link whose revolute joint is named ``gripper``, like a link.
+
+    ``gripper`` is a link fixed to ``link_6``; the jaw hangs off it on the joint
+    ``gripper`` (as in the SO-100's description). With ``tool0`` as tip the jaw is off
+    the chain and locked.
+    """
+    robot = spatial_arm_tree("locked_joint_named_like_a_link")
+    add_link(robot, "gripper", 0.05, (0.0, 0.0, 0.0), (1e-5, 1e-5, 1e-5))
+    add_link(robot, "jaw", 0.05, (0.0, 0.0, 0.02), (1e-5, 1e-5, 1e-5))
+    add_joint(robot, "link_6-gripper", "link_6", "gripper", xyz=(0.0, 0.1, 0.0))
+    add_joint(robot, "gripper", "gripper", "jaw", "revolute", axis=(1, 0, 0), limits=(-1.0, 1.0))
+    return write_urdf(robot, folder)
+
+
+def empty_texture(folder: str | Path) -> Path:
+    """Every link drawn as a box whose material has an empty ``<texture/>``."""
+    robot = spatial_arm_tree("empty_texture")
+    for link in robot.findall("link"):
+        visual = ET.SubElement(link, "visual")
+        ET.SubElement(ET.SubElement(visual, "geometry"), "box", size="0.05 0.05 0.05")
+        material = ET.SubElement(visual, "material", name=f"{link.get('name')}_material")
+        ET.SubElement(material, "color", rgba="0.5 0.5 0.5 1")
+        ET.SubElement(material, "texture")
+    return write_urdf(robot, folder)
+
+
 FIXTURES: dict[str, Callable[[str | Path], Path]] = {
     "name_clash": name_clash,
     "industrial_tree": industrial_tree,
@@ -333,5 +363,7 @@ FIXTURES: dict[str, Callable[[str | Path], Path]] = {
     "prismatic_joint": prismatic_joint,
     "continuous_joints": continuous_joints,
     "mimic_joint": mimic_joint,
+    "locked_joint_named_like_a_link": locked_joint_named_like_a_link,
+    "empty_texture": empty_texture,
 }
 """One generator per class, each taking only the folder (stiff damping at V dt / M = 1e3)."""

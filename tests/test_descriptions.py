@@ -19,9 +19,12 @@ import description_fixtures as fixtures
 import numpy as np
 import pytest
 
-from cartesian_lq import Actuators, CartesianLQController, Plant, Weights, cli, errors, load_arm
-from cartesian_lq.baselines import OperationalSpaceController, ResolvedRateController
-from cartesian_lq.tracking import effort_scale, run_track
+from cartesian_lq import Actuators, CartesianLQController, Plant, Weights, errors, load_arm
+from cartesian_lq.apps import cli
+from cartesian_lq.apps.track import run_track
+from cartesian_lq.apps.warmup import compile_kernels
+from cartesian_lq.defaults import effort_scale
+from cartesian_lq.studies.baselines import OperationalSpaceController, ResolvedRateController
 
 TRACKING_BOUND_MM = 0.5
 DT = 1e-3
@@ -65,6 +68,8 @@ TRACKED = {
     "prismatic_joint": {},
     "continuous_joints": {},
     "mimic_joint": {"tip": "tool0"},
+    "locked_joint_named_like_a_link": {"tip": "tool0"},
+    "empty_texture": {},
 }
 
 
@@ -94,10 +99,32 @@ def test_stiff_damping_fixture_has_the_asked_ratio(folder: str) -> None:
         assert np.count_nonzero(arm.damping) == 1, arm.damping
 
 
-@pytest.mark.skip(reason="stiff damping is tracked by the plant/controller work of issue 11")
-def test_stiff_damping_tracks(folder: str) -> None:  # pragma: no cover
-    run = run_track(fixtures.stiff_damping(Path(folder), 1e3), dt=DT)
-    assert run.summary["max_position_error_mm"] < TRACKING_BOUND_MM
+@functools.cache
+def undamped_error_mm(folder: str) -> float:
+    return run_track(path_of("spatial_arm", folder), dt=DT).summary["max_position_error_mm"]
+
+
+@pytest.mark.parametrize("ratio", [1.0, 15.0, 250.0, 1e3])
+def test_stiff_damping_tracks_as_the_undamped_arm(folder: str, ratio: float) -> None:
+    """Friction acting up to 1000 times faster than the sample: the exponential plant is
+    stable and the controller's friction-exact model tracks as without the damping
+    (measured 0.0708 mm undamped; 0.0708, 0.0708, 0.0709, 0.0712 mm at these ratios)."""
+    run = run_track(fixtures.stiff_damping(Path(folder), ratio, dt=DT), dt=DT)
+    s = run.summary
+    assert s["all_finite"] and not s["diverged"], s
+    assert s["saturated_fraction"] == 0.0, s["saturated_fraction"]
+    undamped = undamped_error_mm(folder)
+    assert abs(s["max_position_error_mm"] - undamped) <= 0.02 * undamped, (
+        f"V dt / M = {ratio:g}: {s['max_position_error_mm']:.4f} mm against "
+        f"{undamped:.4f} mm without the damping"
+    )
+
+
+def test_a_locked_joint_named_like_a_link_keeps_its_name(folder: str) -> None:
+    arm = quiet_load(path_of("locked_joint_named_like_a_link", folder), tip="tool0")
+    assert arm.locked_joints == {"gripper": 0.0}
+    assert arm.joint_names == fixtures.JOINT_NAMES
+    assert '<joint name="gripper"' in arm.urdf_xml  # the text keeps the description's names
 
 
 # ------------------------------------------------------------------- name clash
@@ -271,13 +298,12 @@ def test_cli_refuses_a_kinematic_only_arm_in_one_line(
 def test_cli_track_of_a_diverged_run_exits_nonzero_without_errors(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
-    import cartesian_lq.tracking as tracking
+    import cartesian_lq.apps.track as track
 
+    compile_kernels()  # a cold cache would announce its compilation on stderr
     summary = {"arm": "fake", "all_finite": False, "diverged": True, "diverged_at_s": 0.001}
     summary["max_position_error_mm"] = None
-    monkeypatch.setattr(
-        tracking, "run_track", lambda *a, **k: types.SimpleNamespace(summary=summary)
-    )
+    monkeypatch.setattr(track, "run_track", lambda *a, **k: types.SimpleNamespace(summary=summary))
     code = cli.main(["track", "ur5", "--out", str(tmp_path), "--json", str(tmp_path / "s.json")])
     out, err = capsys.readouterr()
     assert code == cli.EXIT_DIVERGED, (code, out, err)

@@ -25,18 +25,7 @@ from cartesian_lq.loading import example_robot_data_dir
 
 MAX_POSITION_ERROR_MM = 0.5
 
-_NAME_CLASH = (
-    "link and joint share the name {name!r}: locking the jaw joint {name!r} in "
-    "pinocchio.buildReducedModel raises ValueError 'Several frames match the filter - "
-    "please specify the FrameType' (issue 11 item 1, loading)"
-)
-_TEXTURE = (
-    "icub.urdf has empty <texture/> elements: yourdfpy cannot write the URDF back, "
-    "URDFError 'Pinocchio cannot build URDF ...: Argument must be bytes or unicode, got "
-    "NoneType' (loading)"
-)
 XFAIL_OWN: dict[str, str] = {
-    "so100": _NAME_CLASH.format(name="gripper"),
     "talos_left": (
         "1.57 mm: the warm Riccati passes lag (exact DARE 0.455 mm, without the damping "
         "1.60 mm, so not the friction model); peak torque 0.92 of the limit"
@@ -53,38 +42,10 @@ XFAIL_OWN: dict[str, str] = {
         "saturated 100 %, 3.5 mm: gravity at the default start is 1.22 x shoulder_lift's "
         "30 N m limit (the URDF has no counterbalance spring)"
     ),
-    "icub_left": _TEXTURE,
-    "icub_right": _TEXTURE,
 }
 """Arms whose own-plant run fails today, with the measured failure and its cause."""
 
-_MUJOCO_COMPILE = "MuJoCo cannot compile the URDF (mujoco_plant): {message}"
-XFAIL_MUJOCO: dict[str, str] = {
-    "so100": _NAME_CLASH.format(name="gripper"),
-    "icub_left": _TEXTURE,
-    "icub_right": _TEXTURE,
-    **{
-        name: _MUJOCO_COMPILE.format(
-            message="'mesh volume is too small: nub' (a collision mesh of the hand)"
-        )
-        for name in ("alex_left", "alex_right")
-    },
-    **{
-        name: _MUJOCO_COMPILE.format(
-            message="'stl_decoder: number of faces should be between 1 and 200000' "
-            "(meshes/box.stl is ASCII STL)"
-        )
-        for name in ("simple_humanoid_left", "simple_humanoid_right")
-    },
-    **{
-        name: _MUJOCO_COMPILE.format(
-            message="'mass and inertia of moving bodies must be larger than mjMINVAL', "
-            "link {side}_upperarm_virtual (massless links between the shoulder's three "
-            "joints)".format(side=name.split("_")[1])
-        )
-        for name in ("human_left", "human_right")
-    },
-}
+XFAIL_MUJOCO: dict[str, str] = {}
 """Arms whose MuJoCo run cannot agree today, with the measured failure and its cause."""
 
 
