@@ -1,6 +1,6 @@
 """Simulation throughput of the paper experiment: simulated seconds per wall second.
 
-Runs :func:`cartesian_lq.paper.run_paper_experiment` (the official number), then the
+Runs :func:`cartesian_lq.studies.paper.run_paper_experiment` (the official number), then the
 same closed loop through :func:`cartesian_lq.simulate` with a timed plant, to split
 the wall time into controller steps, plant integration (RK4 on ABA, the default 2
 substeps) and the rest (recording, reference sampling). Both controller implementations.
@@ -26,9 +26,9 @@ from pathlib import Path
 import numpy as np
 from bench_step import machine_info
 
-from cartesian_lq import paper
 from cartesian_lq.controller import servo_threads
 from cartesian_lq.simulation import Plant, simulate
+from cartesian_lq.studies import paper
 
 EXAMPLE_ROBOTS = (
     Path(sys.prefix) / "lib" / f"python{sys.version_info.major}.{sys.version_info.minor}"

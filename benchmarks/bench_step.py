@@ -2,7 +2,7 @@
 
 Preview with horizon 50 is also timed with the stationary terminal cost.
 
-Each arm first tracks its default trajectory with :func:`cartesian_lq.run_track` (a short
+Each arm first tracks its default trajectory with :func:`cartesian_lq.apps.track.run_track` (a short
 closed-loop run); the recorded states and reference samples are then replayed through
 each controller variant, so that warm passes see a slowly changing Φ, Γ as in a servo
 loop. Per variant: a warm-up, then the wall time of each :meth:`step_reference` call
@@ -11,9 +11,15 @@ interleaved with the arm's other variants, so that a burst of load from another
 process cannot fall on one variant's whole measurement. Every ratio is measured in
 the same run: ``speedup_vs_exact`` divides the arm's ``exact`` median by the row's.
 
+Then, unless ``--no-compile``, the kernels' one-off compile (:func:`compile_times`):
+:func:`cartesian_lq.apps.warmup.compile_kernels` in a fresh process on an empty
+``NUMBA_CACHE_DIR`` (cold) and in a second process on the cache the first one wrote
+(warm); ``--compile-only`` measures only that.
+
 Usage::
 
     python benchmarks/bench_step.py --json step.json [--quick] [--arms panda chain30]
+    python benchmarks/bench_step.py --compile-only --json compile.json
 
 BLAS is pinned to one thread (:func:`cartesian_lq.controller.servo_threads`); the fast
 path calls no BLAS anyway, ``exact`` and the reference implementation do.
@@ -38,8 +44,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from chain_urdf import write_chain
 
 import cartesian_lq as cl
+from cartesian_lq.apps.track import run_track
 from cartesian_lq.controller import servo_threads
-from cartesian_lq.tracking import run_track
 
 CATALOG_ARMS = {
     "four_link_planar": "planar",
@@ -212,20 +218,30 @@ def bench_arm(name: str, folder: str, quick: bool, rounds: int) -> list[dict[str
 
 
 COMPILE_SCRIPT = """
-import time
+import json, time
 t0 = time.perf_counter()
-import numpy as np, cartesian_lq as cl
+import cartesian_lq
+from cartesian_lq.apps.warmup import compile_kernels
 t1 = time.perf_counter()
-arm = cl.load_arm("panda")
-from cartesian_lq.tracking import run_track
-run = run_track(arm, duration=0.003)
-t2 = time.perf_counter()
-print(t1 - t0, t2 - t1)
+report = compile_kernels()
+print(json.dumps({
+    "import_s": t1 - t0,
+    "warm_up_s": report.seconds,
+    "compile_s": report.compile_seconds,
+    "kernels_compiled": len(report.compiled),
+}))
 """
 
 
-def compile_times() -> dict[str, float]:
-    """Import and first-run times in fresh processes: cold numba cache, then warm."""
+def compile_times() -> dict[str, dict[str, float]]:
+    """The kernels' one-off compile, as the commands do it, in two fresh processes.
+
+    Both processes share a new, empty ``NUMBA_CACHE_DIR``: the first compiles every
+    kernel (``cold_cache``), the second loads them from the cache (``warm_cache``).
+    Each reports its import time, the wall time of
+    :func:`cartesian_lq.apps.warmup.compile_kernels`, the part of it spent compiling
+    and how many kernels numba compiled.
+    """
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache)
         times = {}
@@ -235,10 +251,23 @@ def compile_times() -> dict[str, float]:
             )
             if output.returncode != 0:
                 raise RuntimeError(output.stderr)
-            import_s, first_s = map(float, output.stdout.split())
-            times[f"{label}_import_s"] = import_s
-            times[f"{label}_first_run_s"] = first_s
+            times[label] = json.loads(output.stdout.splitlines()[-1])
     return times
+
+
+def compile_markdown(report: dict) -> str:
+    """The compile times as a markdown table, cold cache then warm."""
+    lines = [
+        "| numba cache | import [s] | warm-up [s] | of which compiling [s] | kernels compiled |",
+        "|---|---|---|---|---|",
+    ]
+    for label, name in (("cold_cache", "cold (fresh)"), ("warm_cache", "warm (second process)")):
+        row = report["compile"][label]
+        lines.append(
+            f"| {name} | {row['import_s']:.1f} | {row['warm_up_s']:.1f} | "
+            f"{row['compile_s']:.1f} | {row['kernels_compiled']} |"
+        )
+    return "\n".join(lines)
 
 
 def markdown(report: dict) -> str:
@@ -273,25 +302,34 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--rounds", type=int, default=5, help="interleaved blocks per variant")
     parser.add_argument("--no-compile", action="store_true", help="skip the compile timing")
+    parser.add_argument(
+        "--compile-only", action="store_true", help="only the compile timing (no step timing)"
+    )
     parser.add_argument("--table", type=Path, help="print the table of a JSON file and exit")
     args = parser.parse_args(argv)
     if args.table:
-        print(markdown(json.loads(args.table.read_text())))
+        saved = json.loads(args.table.read_text())
+        print(markdown(saved))
+        if "compile" in saved:
+            print()
+            print(compile_markdown(saved))
         return 0
     report: dict[str, object] = {"command": " ".join(["python", *sys.argv])}
     with servo_threads(1):
         report["machine"] = machine_info()
         rows = []
         with tempfile.TemporaryDirectory() as folder:
-            for name in args.arms:
+            for name in [] if args.compile_only else args.arms:
                 rows.extend(bench_arm(name, folder, args.quick, args.rounds))
     report["rows"] = rows
     if not args.no_compile:
         report["compile"] = compile_times()
-        print("compile:", report["compile"])
     if args.json:
         args.json.write_text(json.dumps(report, indent=1))
     print(markdown(report))
+    if "compile" in report:
+        print()
+        print(compile_markdown(report))
     return 0
 
 

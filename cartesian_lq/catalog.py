@@ -223,7 +223,7 @@ def _warn_unknown_effort(arm: Arm) -> Arm:
         warnings.warn(
             f'{arm.name}: the URDF gives no effort limit (effort="0" or none) for '
             f"{', '.join(unknown)}; they are not saturated, and the default torque "
-            "weights use the fallback scale of cartesian_lq.tracking.effort_scale",
+            "weights use the fallback scale of cartesian_lq.defaults.effort_scale",
             UnknownEffortLimitWarning,
             stacklevel=3,
         )

@@ -122,5 +122,5 @@ class UnknownEffortLimitWarning(UserWarning):
     """The URDF gives joints no effort limit (``effort="0"`` or none).
 
     Such joints are not saturated, and the default torque weights use a fallback scale
-    (:func:`cartesian_lq.tracking.effort_scale`) instead of a limit.
+    (:func:`cartesian_lq.defaults.effort_scale`) instead of a limit.
     """

@@ -1,7 +1,8 @@
 """3-D view of an arm in meshcat: configurations, animations, paths, frames, static HTML.
 
 This module is imported only on demand (``import cartesian_lq.view``): the rest of the
-library runs without meshcat and without a display.
+library runs without meshcat and without a display. ``python -m cartesian_lq.view ARM
+PNG`` runs the application :mod:`cartesian_lq.apps.view`.
 
 :class:`ArmViewer` is Pinocchio's :class:`~pinocchio.visualize.MeshcatVisualizer` with
 what it lacks for tracking studies:
@@ -74,7 +75,6 @@ __all__ = [
     "ViewerConnectionError",
     "build_visual_model",
     "find_browser",
-    "main",
     "screenshot",
     "snapshot",
     "split_dae_primitives",
@@ -919,46 +919,22 @@ def snapshot(
         return screenshot(html, png_path, window_size=window_size, browser=browser)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m cartesian_lq.view ARM PNG``: a PNG of an arm tracking a circle.
+def __getattr__(name: str) -> object:
+    """``main``, moved to :mod:`cartesian_lq.apps.view`, with a DeprecationWarning."""
+    if name == "main":
+        warnings.warn(
+            "cartesian_lq.view.main has moved to cartesian_lq.apps.view.main (the alias goes in "
+            "the next release); `python -m cartesian_lq.view` keeps working",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        from .apps.view import main
 
-    The arm (catalog name or URDF path) tracks :func:`cartesian_lq.tracking.run_track`'s
-    default circle; the PNG shows it at the end of the run with the reference and the
-    traced tip path.
-    """
-    import argparse
-
-    from .catalog import load_arm
-    from .tracking import run_track
-
-    parser = argparse.ArgumentParser(prog="python -m cartesian_lq.view", description=main.__doc__)
-    parser.add_argument("arm", help="catalog name or URDF path")
-    parser.add_argument("png", type=Path, help="PNG file to write")
-    parser.add_argument("--duration", type=float, default=2.0, help="tracked time [s]")
-    parser.add_argument("--trajectory", default="circle", help="run_track trajectory")
-    parser.add_argument("--extent", type=float, default=None, help="trajectory size [m]")
-    parser.add_argument("--size", type=int, nargs=2, default=(1024, 768), metavar=("W", "H"))
-    parser.add_argument(
-        "--direction",
-        type=float,
-        nargs=3,
-        default=(1.0, 0.9, 0.55),
-        metavar=("X", "Y", "Z"),
-        help="from the arm towards the camera, scene frame",
-    )
-    args = parser.parse_args(argv)
-    arm = load_arm(args.arm)
-    run = run_track(arm, trajectory=args.trajectory, size=args.extent, duration=args.duration)
-    path = snapshot(
-        arm,
-        args.png,
-        result=run.result,
-        window_size=tuple(args.size),
-        direction=tuple(args.direction),
-    )
-    print(f"wrote {path} ({path.stat().st_size / 1024:.0f} KiB)")
-    return 0
+        return main
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-if __name__ == "__main__":
+if __name__ == "__main__":  # ``python -m cartesian_lq.view``: the application's command
+    from cartesian_lq.apps.view import main
+
     raise SystemExit(main())

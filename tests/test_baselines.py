@@ -14,17 +14,17 @@ from cartesian_lq import (
     ShapeError,
     TaskCoordinates,
     load_arm,
-    paper,
 )
-from cartesian_lq.baselines import (
+from cartesian_lq.references import Circle, ConstantPose, ReferenceSample
+from cartesian_lq.simulation import simulate
+from cartesian_lq.studies import paper
+from cartesian_lq.studies.baselines import (
     OperationalSpaceController,
     ResolvedRateController,
     damped_pseudoinverse,
     damped_task_inertia,
     task_error,
 )
-from cartesian_lq.references import Circle, ConstantPose, ReferenceSample
-from cartesian_lq.simulation import simulate
 
 BASELINES = (ResolvedRateController, OperationalSpaceController)
 DT = 1e-3

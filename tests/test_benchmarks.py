@@ -72,3 +72,11 @@ def test_simulation_benchmark_splits_the_wall_time(scripts, tmp_path):
         assert 0.0 < row["controller_s"] < row["wall_s"]
         assert 0.0 < row["plant_s"] < row["wall_s"]
         assert row["rest_s"] > 0.0
+
+
+def test_step_benchmark_tabulates_the_compile_times(scripts):
+    bench_step, _ = scripts
+    row = {"import_s": 4.0, "warm_up_s": 25.0, "compile_s": 24.0, "kernels_compiled": 31}
+    report = {"compile": {"cold_cache": row, "warm_cache": dict(row, kernels_compiled=0)}}
+    lines = bench_step.compile_markdown(report).splitlines()
+    assert len(lines) == 4 and lines[2].startswith("| cold") and lines[3].endswith("| 0 |")

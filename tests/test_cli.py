@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import os
+import re
 import subprocess
 import sys
 import types
@@ -11,10 +13,20 @@ from pathlib import Path
 import pytest
 from test_paper import ISSUE_KEYS  # the JSON keys the issue asks for, listed once
 
-from cartesian_lq import CATALOG, cli, figures, paper
-from cartesian_lq.figures import PAPER_FIGURES
+from cartesian_lq import CATALOG
+from cartesian_lq.apps import cli
+from cartesian_lq.apps.warmup import compile_kernels
+from cartesian_lq.studies import figures, paper
+from cartesian_lq.studies.figures import PAPER_FIGURES
 
 SCRIPT = Path(sys.executable).with_name("cartesian-lq")
+COMPILING = "compiling the servo and plant kernels (first run only"
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _kernels_compiled():
+    """The kernels compiled before the commands run, so that none says it compiles."""
+    compile_kernels()
 
 
 def assert_user_error(capsys, code: int, *words: str) -> str:
@@ -115,7 +127,6 @@ def test_argparse_mistakes_exit_2(argv, capsys):
 
 
 def test_track_writes_figures_and_json(tmp_path, capsys):
-    pytest.importorskip("cartesian_lq.tracking")
     out, summary = tmp_path / "track", tmp_path / "track.json"
     code = cli.main(
         [
@@ -156,10 +167,10 @@ def test_compare_is_wired_to_the_comparison_module(tmp_path, capsys, monkeypatch
         calls.update(out_dir=out_dir, quick=quick, progress=progress)
         return {"rows": [{"controller": "lq", "max_position_error_mm": 0.1}]}
 
-    fake = types.ModuleType("cartesian_lq.comparison")
+    fake = types.ModuleType("cartesian_lq.studies.comparison")
     fake.run_comparison = run_comparison
     fake.format_table = lambda values: "TABLE " + values["rows"][0]["controller"]
-    monkeypatch.setitem(sys.modules, "cartesian_lq.comparison", fake)
+    monkeypatch.setitem(sys.modules, "cartesian_lq.studies.comparison", fake)
     summary = tmp_path / "compare.json"
     code = cli.main(["compare", "--quick", "--out", str(tmp_path), "--json", str(summary)])
     assert code == 0
@@ -169,7 +180,7 @@ def test_compare_is_wired_to_the_comparison_module(tmp_path, capsys, monkeypatch
 
 
 def test_console_script_help():
-    command = [str(SCRIPT)] if SCRIPT.exists() else [sys.executable, "-m", "cartesian_lq.cli"]
+    command = [str(SCRIPT)] if SCRIPT.exists() else [sys.executable, "-m", "cartesian_lq.apps.cli"]
     done = subprocess.run([*command, "--help"], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     for word in ("robots", "paper", "track", "compare"):
@@ -182,3 +193,20 @@ def test_console_script_help():
     assert done.stderr.strip().splitlines() == [
         "cartesian-lq: error: duration must be a positive finite number, got -1.0"
     ]
+
+
+def test_a_cold_cache_is_compiled_before_the_run_and_announced_once(tmp_path):
+    """A fresh numba cache: the message, then the time; the second run says nothing."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"))
+    command = [sys.executable, "-m", "cartesian_lq.apps.cli", "paper", "--duration", "0.003"]
+    command += ["--out", str(tmp_path / "out")]
+    runs = [
+        subprocess.run(command, capture_output=True, text=True, env=env, timeout=1800)
+        for _ in range(2)
+    ]
+    for run in runs:
+        assert run.returncode == 0, run.stderr
+    cold, warm = (run.stderr.splitlines() for run in runs)
+    assert cold[0].startswith(COMPILING) and cold[0].endswith(" s)..."), cold
+    assert re.fullmatch(r"compiled in \d+\.\d s", cold[1]), cold
+    assert not any("compil" in line for line in warm), warm

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from cartesian_lq import CartesianLQController
-from cartesian_lq.comparison import (
+from cartesian_lq.simulation import simulate
+from cartesian_lq.studies.comparison import (
     CONTROLLERS,
     DT,
     PREVIEW_HORIZON,
@@ -17,7 +18,6 @@ from cartesian_lq.comparison import (
     run_comparison,
     scenarios,
 )
-from cartesian_lq.simulation import simulate
 
 SCENARIOS = ("paper", "four_link_stretch", "panda_circle", "ur5_wrist", "macro_mini")
 

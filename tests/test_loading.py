@@ -21,8 +21,10 @@ from cartesian_lq.loading import (
     default_tip,
     example_robot_data_dir,
     load_chain,
+    read_srdf_state,
     read_urdf,
     resolve_package_uri,
+    srdf_files,
 )
 
 SEED = 20240611
@@ -511,3 +513,24 @@ def test_an_operational_frame_name_is_found_where_no_link_has_it(tmp_path: Path)
     arm = load_arm(write(tmp_path, "two_arms", TWO_ARMS), tip="l_tool")
     frame = arm.model.frames[arm.frame_id("lj2")]  # a joint's frame: no link of that name
     assert (frame.name, frame.type) == ("lj2", pin.FrameType.JOINT), frame
+
+
+def test_srdf_state_is_read_from_the_preferred_usable_group_state(tmp_path: Path) -> None:
+    urdf = tmp_path / "urdf" / "arm.urdf"
+    urdf.parent.mkdir()
+    urdf.write_text("<robot name='arm'/>")
+    (tmp_path / "srdf").mkdir()
+    state = '<group_state name="{}" group="arm"><joint name="{}" value="{}"/></group_state>'
+    (tmp_path / "srdf" / "arm.srdf").write_text(
+        "<robot name='arm'>"
+        + state.format("first", "j1", 0.5)
+        + state.format("home", "j1", 9.0)  # outside the limits even shifted by 2 pi: unusable
+        + state.format("ready", "j1", 2 * math.pi - 0.25)  # inside once shifted by -2 pi
+        + state.format("zero", "other", 0.0)  # names no joint of the chain
+        + "</robot>"
+    )
+    (tmp_path / "srdf" / "broken.srdf").write_text("<robot")
+    assert srdf_files(urdf) == [tmp_path / "srdf" / "arm.srdf", tmp_path / "srdf" / "broken.srdf"]
+    positions, label = read_srdf_state(urdf, ["j1", "j2"], [-1.0, -1.0], [1.0, 1.0])
+    assert label == "arm.srdf:ready" and positions == pytest.approx({"j1": -0.25})
+    assert read_srdf_state(urdf, ["j2"], [-1.0], [1.0]) is None

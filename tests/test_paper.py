@@ -14,9 +14,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cartesian_lq import ParameterError, Weights, paper
-from cartesian_lq.figures import PAPER_FIGURES, write_paper_figures
+from cartesian_lq import ParameterError, Weights
 from cartesian_lq.simulation import SimulationResult
+from cartesian_lq.studies import paper
+from cartesian_lq.studies.figures import PAPER_FIGURES, write_paper_figures
 
 HERE = Path(__file__).resolve().parent
 _spec = importlib.util.spec_from_file_location("analytic_four_link", HERE / "analytic_four_link.py")

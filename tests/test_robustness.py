@@ -44,11 +44,11 @@ from cartesian_lq import (
     load_arm,
     paper,
 )
-from cartesian_lq.baselines import OperationalSpaceController, ResolvedRateController
-from cartesian_lq.comparison import LQ_WEIGHTS, scenarios
 from cartesian_lq.coordinates import CoordinateMap, extra_from_spec
 from cartesian_lq.references import Circle, ConstantPose, ReferenceSample, Waypoints
 from cartesian_lq.simulation import SensorNoise, simulate
+from cartesian_lq.studies.baselines import OperationalSpaceController, ResolvedRateController
+from cartesian_lq.studies.comparison import LQ_WEIGHTS, scenarios
 
 DT = 1e-3
 

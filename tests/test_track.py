@@ -1,4 +1,6 @@
-"""run_track and its defaults: every catalog arm, every trajectory, arms outside the catalog.
+"""run_track (cartesian_lq.apps.track) and its defaults (cartesian_lq.defaults).
+
+Every catalog arm, every trajectory, arms outside the catalog.
 
 Error bounds of the short runs (default weights, default 2 s period and 5 %-of-reach
 size, dt = 2 ms, the whole run including the T/4 fade-in):
@@ -32,9 +34,9 @@ from cartesian_lq import (
     URDFNotFoundError,
     load_arm,
 )
+from cartesian_lq.apps.track import run_track
 from cartesian_lq.coordinates import CoordinateMap, TaskCoordinates
-from cartesian_lq.loading import example_robot_data_dir
-from cartesian_lq.tracking import (
+from cartesian_lq.defaults import (
     LIMIT_MARGIN,
     TORQUE_FRACTION,
     TRAJECTORIES,
@@ -43,12 +45,12 @@ from cartesian_lq.tracking import (
     default_extra,
     default_weights,
     make_trajectory,
-    run_track,
     srdf_state,
     start_configuration,
     task_conditioning,
     trajectory_plane,
 )
+from cartesian_lq.loading import example_robot_data_dir
 
 DT = 2e-3
 DURATION = 1.0  # the 0.5 s fade-in, then 0.5 s at full speed

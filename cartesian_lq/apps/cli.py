@@ -1,0 +1,375 @@
+"""The ``cartesian-lq`` command: ``robots``, ``paper``, ``track`` and ``compare``.
+
+Exit codes: 0 on success, 2 on a user mistake (bad argument, unknown arm or frame, any
+:class:`~cartesian_lq.errors.CartesianLQError`) with a one-line message on stderr and no
+traceback, 3 when a simulated run diverged or became non-finite (one line on stderr, no
+summary printed: it would show errors of a run that did not happen; ``--json`` still
+writes it, with those errors null), 1 when a part of the library the command needs is
+missing, 130 on Ctrl-C.
+A progress bar (tqdm) appears for runs that take more than a couple of seconds;
+``--quiet`` turns it, and everything but errors, off. ``paper``, ``track`` and
+``compare`` compile the numba kernels before their work starts
+(:func:`~cartesian_lq.apps.warmup.compile_kernels`); when the cache is cold (the first
+run after an install) they say so on stderr, and how long it took.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from .._checks import positive_float
+from ..errors import CartesianLQError, DivergedError
+
+__all__ = ["main"]
+
+PROG = "cartesian-lq"
+PROGRESS_DELAY = 2.0
+"""A progress bar is shown once a run has taken this long [s]."""
+DEFAULT_PREVIEW_HORIZON = 100
+"""Preview horizon [samples] used with ``--riccati preview`` when --horizon is not given."""
+EXIT_DIVERGED = 3
+"""Exit code of a command one of whose simulated runs diverged or became non-finite."""
+
+
+# ------------------------------------------------------------------- helpers
+def _say(quiet: bool, text: str = "") -> None:
+    if not quiet:
+        print(text)
+
+
+def _progress(quiet: bool) -> Callable[[int, int], None] | None:
+    """A simulate() progress callback drawing a tqdm bar after PROGRESS_DELAY seconds."""
+    if quiet:
+        return None
+    from tqdm.auto import tqdm
+
+    state: dict[str, object] = {}
+
+    def update(k: int, total: int) -> None:
+        bar = state.get("bar")
+        if bar is None:
+            bar = state["bar"] = tqdm(
+                total=total, unit="step", leave=False, delay=PROGRESS_DELAY, file=sys.stderr
+            )
+        bar.update(1)  # type: ignore[attr-defined]
+        if k + 1 == total:
+            bar.close()  # type: ignore[attr-defined]
+            state.pop("bar")
+
+    return update
+
+
+def _compile_kernels(quiet: bool) -> None:
+    """Compile the kernels before a run; on a cold cache say so (stderr) and how long."""
+    from .warmup import COMPILE_ESTIMATE_S, compile_kernels
+
+    def announce() -> None:
+        if not quiet:
+            print(
+                f"compiling the servo and plant kernels (first run only, about "
+                f"{COMPILE_ESTIMATE_S:.0f} s)...",
+                file=sys.stderr,
+                flush=True,
+            )
+
+    report = compile_kernels(announce)
+    if report.cold and not quiet:
+        print(f"compiled in {report.compile_seconds:.1f} s", file=sys.stderr, flush=True)
+
+
+def _check_times(args: argparse.Namespace) -> None:
+    """The run's duration and dt, checked before the kernels are compiled for nothing."""
+    positive_float("duration", args.duration)
+    positive_float("dt", args.dt)
+
+
+def _jsonable(value: object) -> object:
+    """NaN and infinities become None (JSON has neither); containers recursively."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if hasattr(value, "tolist"):
+        return _jsonable(value.tolist())
+    return value
+
+
+def _write_json(path: str | None, values: dict[str, object], quiet: bool) -> None:
+    if path is None:
+        return
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    target.write_text(json.dumps(_jsonable(values), indent=2) + "\n")
+    _say(quiet, f"summary written to {target}")
+
+
+def _q0(text: str) -> list[float]:
+    try:
+        return [float(part) for part in text.split(",") if part.strip()]
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(
+            f"--q0 must be comma-separated numbers [rad], got {text!r}"
+        ) from error
+
+
+def _horizon(riccati: str, horizon: int | None) -> int | None:
+    if riccati == "preview" and horizon is None:
+        return DEFAULT_PREVIEW_HORIZON
+    return horizon
+
+
+# ------------------------------------------------------------------ commands
+def _robots(args: argparse.Namespace) -> int:
+    from ..catalog import CATALOG, load_arm
+
+    rows = [("name", "DoF", "tip", "source file")]
+    for name, entry in CATALOG.items():
+        try:
+            dof = str(load_arm(name).nv)
+            source = str(entry.urdf())
+        except CartesianLQError as error:  # e.g. example-robot-data not installed
+            dof, source = "?", f"unavailable: {error}"
+        rows.append((name, dof, entry.tip, source))
+    widths = [max(len(row[i]) for row in rows) for i in range(3)]
+    for index, row in enumerate(rows):
+        print("  ".join([*(row[i].ljust(widths[i]) for i in range(3)), row[3]]))
+        if index == 0:
+            print("  ".join("-" * w for w in [*widths, len(row[3])]))
+    return 0
+
+
+def _paper(args: argparse.Namespace) -> int:
+    from ..studies import figures, paper
+
+    _check_times(args)
+    _compile_kernels(args.quiet)
+    run = paper.run_paper_experiment(
+        dt=args.dt,
+        duration=args.duration,
+        riccati=args.riccati,
+        iterations=args.iterations,
+        feedforward=args.feedforward,
+        horizon=_horizon(args.riccati, args.horizon),
+        costate=args.costate,
+        progress=_progress(args.quiet) or False,
+    )
+    values = paper.summary(run)
+    if not values["all_finite"]:
+        values = {k: None if "error" in k else v for k, v in values.items()}
+        _write_json(args.json, values, True)
+        raise DivergedError(
+            f"the paper's run diverged (non-finite state) after {run.result.t[-1]:.4g} s of "
+            f"{args.duration:g} s; no error to report (try a smaller --dt)"
+        )
+    claims = paper.claims(values)
+    paths = figures.write_paper_figures(run, args.out)
+    _say(args.quiet, paper.format_claims_table(claims))
+    _say(args.quiet)
+    _say(args.quiet, paper.format_summary(values))
+    _say(args.quiet)
+    _say(args.quiet, f"{len(paths)} figures written to {Path(args.out)}")
+    values["claims"] = [
+        {"claim": c.text, "measured": c.measured, "holds": c.holds, "criterion": c.note}
+        for c in claims
+    ]
+    _write_json(args.json, values, args.quiet)
+    return 0
+
+
+def _track(args: argparse.Namespace) -> int:
+    from ..catalog import load_arm
+    from ..studies import figures, paper
+    from . import track
+
+    _check_times(args)
+    arm = load_arm(args.source, tip=args.tip, base=args.base)  # a wrong arm fails first
+    arm.require_dynamics()
+    _compile_kernels(args.quiet)
+    run = track.run_track(
+        arm,
+        coordinates=args.coordinates,
+        trajectory=args.trajectory,
+        size=args.size,
+        period=args.period,
+        duration=args.duration,
+        dt=args.dt,
+        riccati=args.riccati,
+        iterations=args.iterations,
+        feedforward=args.feedforward,
+        horizon=_horizon(args.riccati, args.horizon),
+        q0=args.q0,
+        progress=not args.quiet,
+    )
+    if not run.summary["all_finite"]:
+        _write_json(args.json, run.summary, True)
+        raise DivergedError(
+            f"{run.summary['arm']}: the run diverged (non-finite state) after "
+            f"{run.summary['diverged_at_s']:.4g} s of {args.duration:g} s; no error to report"
+        )
+    paths = figures.write_tracking_figures(run.result, args.out, prefix="track")
+    _say(args.quiet, paper.format_summary(run.summary))
+    _say(args.quiet)
+    _say(args.quiet, f"{len(paths)} figures written to {Path(args.out)}")
+    _write_json(args.json, run.summary, args.quiet)
+    return 0
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from ..studies.comparison import format_table, run_comparison
+
+    _compile_kernels(args.quiet)
+    values = run_comparison(args.out, quick=args.quick, progress=not args.quiet)
+    _say(args.quiet, format_table(values))
+    _write_json(args.json, values, args.quiet)
+    failed = [
+        f"{name}/{controller}"
+        for name, scenario in values.get("scenarios", {}).items()  # type: ignore[union-attr]
+        for controller, metrics in scenario["controllers"].items()
+        if not metrics.get("error") and not metrics.get("all_finite")
+    ]
+    if failed:
+        raise DivergedError(
+            f"{len(failed)} run(s) diverged (non-finite state): {', '.join(failed)}; "
+            "their errors are not reported"
+        )
+    return 0
+
+
+# -------------------------------------------------------------------- parser
+def _add_solver_options(parser: argparse.ArgumentParser, feedforward: str) -> None:
+    parser.add_argument("--dt", type=float, default=1e-3, help="sample time [s] (default 1e-3)")
+    parser.add_argument(
+        "--riccati",
+        choices=("warm", "exact", "preview"),
+        default="warm",
+        help="warm passes from the previous sample (the paper), the exact stationary "
+        "solution, or a finite-horizon preview (default warm)",
+    )
+    parser.add_argument(
+        "--iterations", type=int, default=2, help="warm Riccati passes per sample (default 2)"
+    )
+    parser.add_argument(
+        "--feedforward",
+        choices=("paper", "moving"),
+        default=feedforward,
+        help=f"reference model: eq. 8-14 as printed, or a moving reference (default {feedforward})",
+    )
+    parser.add_argument(
+        "--horizon",
+        type=int,
+        default=None,
+        help=f"preview horizon [samples] (riccati preview only; default {DEFAULT_PREVIEW_HORIZON})",
+    )
+
+
+def _add_output_options(parser: argparse.ArgumentParser, out: str) -> None:
+    parser.add_argument("--out", default=out, help=f"folder for the figures (default {out})")
+    parser.add_argument("--json", default=None, metavar="FILE", help="write the summary here")
+    parser.add_argument(
+        "--quiet", action="store_true", help="no progress bar and no printed output"
+    )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``cartesian-lq``."""
+    parser = argparse.ArgumentParser(
+        prog=PROG,
+        description="Cartesian LQ trajectory tracking for URDF arms (Pinocchio).",
+    )
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    robots = commands.add_parser("robots", help="list the catalog's arms")
+    robots.set_defaults(handler=_robots)
+
+    paper = commands.add_parser(
+        "paper",
+        help="run the paper's four-link experiment (section 4) and check its claims",
+        description="Run section 4 of the paper, write figures 3-8, print each claim "
+        "with what this run measured. Defaults: the method as printed.",
+    )
+    paper.add_argument("--duration", type=float, default=1.0, help="simulated time [s] (default 1)")
+    _add_solver_options(paper, feedforward="paper")
+    paper.add_argument(
+        "--costate",
+        choices=("passes", "stationary"),
+        default="passes",
+        help="warm only: iterate h like R (the paper) or solve its stationary equation",
+    )
+    _add_output_options(paper, "out/paper")
+    paper.set_defaults(handler=_paper)
+
+    track = commands.add_parser(
+        "track",
+        help="track a standard trajectory with a catalog arm or a URDF file",
+        description="Track a standard trajectory around the arm's start tip pose, "
+        "with default weights, coordinates and start derived from the arm.",
+    )
+    track.add_argument("source", help="catalog name (see 'robots') or path to a URDF file")
+    track.add_argument("--tip", default=None, help="tip link (default: catalog's or the leaf)")
+    track.add_argument("--base", default=None, help="base link (default: catalog's or root)")
+    track.add_argument(
+        "--coordinates",
+        choices=("pose", "position", "planar"),
+        default=None,
+        help="task coordinates of the tip (default from the arm)",
+    )
+    track.add_argument(
+        "--trajectory",
+        choices=("circle", "line", "figure8", "sine", "point"),
+        default="circle",
+        help="trajectory (default circle)",
+    )
+    track.add_argument("--size", type=float, default=None, help="size [m] (default 5%% reach)")
+    track.add_argument("--period", type=float, default=None, help="period [s] (default 2)")
+    track.add_argument("--duration", type=float, default=2.0, help="simulated time [s] (default 2)")
+    _add_solver_options(track, feedforward="moving")
+    track.add_argument(
+        "--q0", type=_q0, default=None, help="start configuration, comma-separated [rad]"
+    )
+    _add_output_options(track, "out/track")
+    track.set_defaults(handler=_track)
+
+    compare = commands.add_parser(
+        "compare", help="compare the LQ variants and baselines on standard tasks"
+    )
+    compare.add_argument("--quick", action="store_true", help="short runs (smoke test)")
+    _add_output_options(compare, "out/compare")
+    compare.set_defaults(handler=_compare)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``cartesian-lq`` with ``argv`` (default ``sys.argv[1:]``); return the exit code."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exit_:  # argparse has printed its usage line and error
+        return int(exit_.code or 0)
+    try:
+        return int(args.handler(args))
+    except DivergedError as error:
+        print(f"{PROG}: error: {' '.join(str(error).split())}", file=sys.stderr)
+        return EXIT_DIVERGED
+    except CartesianLQError as error:
+        message = " ".join(str(error).split())
+        print(f"{PROG}: error: {message}", file=sys.stderr)
+        return 2
+    except ModuleNotFoundError as error:
+        if not (error.name or "").startswith("cartesian_lq."):
+            raise
+        print(f"{PROG}: error: '{args.command}' needs {error.name}, not installed", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

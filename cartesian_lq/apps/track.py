@@ -1,0 +1,216 @@
+r"""``cartesian-lq track``: a standard trajectory with any arm, every setting defaulted.
+
+:func:`run_track` loads an arm (a catalog name or a URDF path), takes its task
+coordinates, extra coordinates, weights, start configuration and trajectory from
+:mod:`cartesian_lq.defaults`, simulates the closed loop and summarises it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .._checks import choice, positive_float
+from ..arm import Arm
+from ..catalog import load_arm
+from ..controller import CartesianLQController
+from ..defaults import (
+    DEFAULT_PERIOD,
+    RAMP_FRACTION,
+    SIZE_FRACTION,
+    TRAJECTORIES,
+    arm_reach,
+    default_extra,
+    default_weights,
+    make_trajectory,
+    start_configuration,
+    task_coordinates,
+)
+from ..errors import ParameterError
+from ..references import Reference
+from ..simulation import SimulationResult, simulate
+
+__all__ = ["TrackRun", "run_track"]
+
+
+# --------------------------------------------------------------------------------------
+# Result
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class TrackRun:
+    """Everything one :func:`run_track` call built and measured.
+
+    Attributes:
+        arm: the arm.
+        controller: the controller (its ``weights``, ``coordinates`` hold the defaults).
+        reference: the trajectory tracked (base frame).
+        q0: start configuration, shape (nq,) [rad].
+        result: the closed-loop record.
+        summary: JSON-ready numbers and settings (see :func:`run_track`).
+    """
+
+    arm: Arm
+    controller: CartesianLQController
+    reference: Reference
+    q0: np.ndarray
+    result: SimulationResult
+    summary: dict[str, object]
+
+
+# --------------------------------------------------------------------------------------
+# The run
+# --------------------------------------------------------------------------------------
+
+
+def run_track(
+    source: str | Path | Arm,
+    *,
+    tip: str | None = None,
+    base: str | None = None,
+    coordinates: str | None = None,
+    trajectory: str = "circle",
+    size: float | None = None,
+    period: float | None = None,
+    duration: float = 2.0,
+    dt: float = 1e-3,
+    riccati: str = "warm",
+    iterations: int = 2,
+    feedforward: str = "moving",
+    horizon: int | None = None,
+    q0: object | None = None,
+    progress: bool = False,
+) -> TrackRun:
+    """Track a standard trajectory with any arm, every setting defaulted from the arm.
+
+    Loads the arm, then takes from :mod:`cartesian_lq.defaults` its
+    ``default_coordinates``, ``start_configuration`` (unless ``q0`` is given),
+    ``default_extra`` (references at q0), ``default_weights`` and ``make_trajectory``,
+    builds a :class:`CartesianLQController` and runs :func:`simulate` from rest at q0.
+
+    Args:
+        source: catalog name, URDF path, or an :class:`Arm`.
+        tip: tip link (see :func:`load_arm`); not with an :class:`Arm`.
+        base: base link (see :func:`load_arm`); not with an :class:`Arm`.
+        coordinates: ``"pose"``, ``"position"`` or ``"planar"``; default
+            :func:`~cartesian_lq.defaults.default_coordinates`.
+        trajectory: one of :data:`~cartesian_lq.defaults.TRAJECTORIES`.
+        size: trajectory size [m]; default 5 % of the reach.
+        period: trajectory period [s]; default 2 s.
+        duration: simulated time [s], > 0.
+        dt: control period [s], > 0.
+        riccati: ``"warm"``, ``"exact"`` or ``"preview"`` (:class:`CartesianLQController`).
+        iterations: warm Riccati passes per sample, >= 1.
+        feedforward: ``"moving"`` or ``"paper"`` (:class:`CartesianLQController`).
+        horizon: preview horizon [samples], with ``riccati="preview"`` only.
+        q0: start configuration, shape (nq,) [rad], inside the joint limits.
+        progress: show a progress bar.
+
+    Returns:
+        A :class:`TrackRun`. Its ``summary`` holds ``arm``, ``nv``, ``coordinates``,
+        ``extra`` (labels), ``trajectory``, ``size`` [m], ``period`` [s],
+        ``ramp_time`` [s], ``duration`` [s], ``dt`` [s], ``riccati``, ``iterations``,
+        ``feedforward``, ``horizon``, ``q0`` [rad], ``max_position_error_mm``,
+        ``rms_position_error_mm`` (over the tracked axes: x, y for planar),
+        ``max_orientation_error_rad`` (None without orientation),
+        ``peak_torque_Nm`` and ``effort_limit_Nm`` (per joint, None if unlimited),
+        ``peak_torque_fraction`` (largest peak over limit), ``saturated_fraction``,
+        ``all_finite``, ``diverged``, ``diverged_at_s`` (the time of the last sample
+        recorded, None for a finite run), ``step_time_us_median``. A run that
+        diverged or became non-finite has None for its three errors: it has none.
+
+    Raises:
+        UnknownRobotError, URDFNotFoundError, FrameNotFoundError...: see
+            :func:`load_arm`.
+        ParameterError: an unknown trajectory or coordinates, size, period, duration
+            or dt not positive, q0 outside the joint limits, bad controller options.
+        ShapeError, NonFiniteError: a malformed q0.
+        MissingDynamicsError: the arm has no masses, or a joint moves none
+            (:meth:`Arm.require_dynamics`).
+    """
+    kind = choice("trajectory", trajectory, TRAJECTORIES)
+    duration = positive_float("duration", duration)
+    dt = positive_float("dt", dt)
+    if size is not None:
+        size = positive_float("size", size)
+    if period is not None:
+        period = positive_float("period", period)
+    if isinstance(source, Arm):
+        if tip is not None or base is not None:
+            raise ParameterError("tip and base select a chain when loading; the arm is loaded")
+        arm = source
+    else:
+        arm = load_arm(source, tip=tip, base=base)
+    arm.require_dynamics()  # before the start search: a kinematic-only arm fails here
+    task = task_coordinates(arm, coordinates)
+    if q0 is None:
+        start = start_configuration(arm, task)
+    else:
+        start = arm.check_configuration(q0, "q0")
+        outside = (start < arm.lower_limits) | (start > arm.upper_limits)
+        if np.any(outside):
+            names = [arm.joint_names[i] for i in np.flatnonzero(outside)]
+            raise ParameterError(
+                f"q0 is outside the joint limits at {', '.join(names)}: q0 = {start}, "
+                f"limits {arm.lower_limits} .. {arm.upper_limits}"
+            )
+    extra = default_extra(arm, task, q0=start)
+    weights = default_weights(arm, task, extra)
+    controller = CartesianLQController(
+        arm,
+        coordinates=task,
+        dt=dt,
+        weights=weights,
+        extra=extra,
+        riccati=riccati,
+        iterations=iterations,
+        feedforward=feedforward,
+        horizon=horizon,
+    )
+    size = SIZE_FRACTION * arm_reach(arm) if size is None else size
+    period = DEFAULT_PERIOD if period is None else period
+    reference = make_trajectory(kind, arm, start, task, size, period)
+    result = simulate(arm, controller, reference, start, duration=duration, progress=progress)
+    axes = "xy" if task.kind == "planar" else "xyz"
+    metrics = result.metrics(axes=axes)
+    limits = np.asarray(arm.effort_limits, dtype=float)
+    peak = np.asarray(metrics["peak_torque_Nm"], dtype=float)
+    finite = np.isfinite(limits)
+    happened = bool(metrics["all_finite"])
+    if not happened:  # the errors of a run that did not happen are no errors
+        for key in ("max_position_error_mm", "rms_position_error_mm", "max_orientation_error_rad"):
+            metrics[key] = None
+    summary: dict[str, object] = {
+        "arm": arm.name,
+        "nv": arm.nv,
+        "coordinates": task.kind,
+        "extra": [block.label() for block in extra],
+        "trajectory": kind,
+        "size": size,
+        "period": period,
+        "ramp_time": RAMP_FRACTION * period if kind in ("circle", "figure8", "sine") else 0.0,
+        "duration": duration,
+        "dt": dt,
+        "riccati": controller.riccati,
+        "iterations": controller.iterations,
+        "feedforward": controller.feedforward,
+        "horizon": controller.horizon,
+        "q0": start.tolist(),
+        "max_position_error_mm": metrics["max_position_error_mm"],
+        "rms_position_error_mm": metrics["rms_position_error_mm"],
+        "max_orientation_error_rad": metrics["max_orientation_error_rad"],
+        "peak_torque_Nm": peak.tolist(),
+        "effort_limit_Nm": [float(x) if f else None for x, f in zip(limits, finite, strict=True)],
+        "peak_torque_fraction": float(np.max(peak[finite] / limits[finite]))
+        if np.any(finite)
+        else None,
+        "saturated_fraction": metrics["saturated_fraction"],
+        "all_finite": metrics["all_finite"],
+        "diverged": metrics["diverged"],
+        "diverged_at_s": None if happened else float(result.t[-1]) if result.t.size else 0.0,
+        "step_time_us_median": metrics["step_time_us_median"],
+    }
+    return TrackRun(arm, controller, reference, start, result, summary)
