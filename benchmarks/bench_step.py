@@ -309,9 +309,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.table:
         saved = json.loads(args.table.read_text())
-        print(markdown(saved))
+        if saved.get("rows"):
+            print(markdown(saved))
         if "compile" in saved:
-            print()
             print(compile_markdown(saved))
         return 0
     report: dict[str, object] = {"command": " ".join(["python", *sys.argv])}
@@ -326,9 +326,9 @@ def main(argv: list[str] | None = None) -> int:
         report["compile"] = compile_times()
     if args.json:
         args.json.write_text(json.dumps(report, indent=1))
-    print(markdown(report))
+    if rows:
+        print(markdown(report))
     if "compile" in report:
-        print()
         print(compile_markdown(report))
     return 0
 

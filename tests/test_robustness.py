@@ -42,11 +42,11 @@ from cartesian_lq import (
     Weights,
     charts,
     load_arm,
-    paper,
 )
 from cartesian_lq.coordinates import CoordinateMap, extra_from_spec
 from cartesian_lq.references import Circle, ConstantPose, ReferenceSample, Waypoints
 from cartesian_lq.simulation import SensorNoise, simulate
+from cartesian_lq.studies import paper
 from cartesian_lq.studies.baselines import OperationalSpaceController, ResolvedRateController
 from cartesian_lq.studies.comparison import LQ_WEIGHTS, scenarios
 

@@ -64,8 +64,12 @@ def _progress(quiet: bool) -> Callable[[int, int], None] | None:
     return update
 
 
-def _compile_kernels(quiet: bool) -> None:
-    """Compile the kernels before a run; on a cold cache say so (stderr) and how long."""
+def _compile_kernels(quiet: bool, friction: bool = True) -> None:
+    """Compile the kernels before a run; on a cold cache say so (stderr) and how long.
+
+    ``friction``: whether the run's plant has viscous friction (its exponential scheme
+    is compiled only then).
+    """
     from .warmup import COMPILE_ESTIMATE_S, compile_kernels
 
     def announce() -> None:
@@ -77,7 +81,7 @@ def _compile_kernels(quiet: bool) -> None:
                 flush=True,
             )
 
-    report = compile_kernels(announce)
+    report = compile_kernels(announce, friction=friction)
     if report.cold and not quiet:
         print(f"compiled in {report.compile_seconds:.1f} s", file=sys.stderr, flush=True)
 
@@ -149,7 +153,7 @@ def _paper(args: argparse.Namespace) -> int:
     from ..studies import figures, paper
 
     _check_times(args)
-    _compile_kernels(args.quiet)
+    _compile_kernels(args.quiet, friction=False)  # the paper's arm has no friction
     run = paper.run_paper_experiment(
         dt=args.dt,
         duration=args.duration,
@@ -184,6 +188,8 @@ def _paper(args: argparse.Namespace) -> int:
 
 
 def _track(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from ..catalog import load_arm
     from ..studies import figures, paper
     from . import track
@@ -191,7 +197,7 @@ def _track(args: argparse.Namespace) -> int:
     _check_times(args)
     arm = load_arm(args.source, tip=args.tip, base=args.base)  # a wrong arm fails first
     arm.require_dynamics()
-    _compile_kernels(args.quiet)
+    _compile_kernels(args.quiet, friction=bool(np.any(arm.damping + arm.actuators.damping)))
     run = track.run_track(
         arm,
         coordinates=args.coordinates,

@@ -15,7 +15,7 @@ import numpy as np
 from .._checks import choice, positive_float
 from ..arm import Arm
 from ..catalog import load_arm
-from ..controller import CartesianLQController
+from ..controller import CartesianLQController, scheme_from_options
 from ..defaults import (
     DEFAULT_PERIOD,
     RAMP_FRACTION,
@@ -165,10 +165,8 @@ def run_track(
         dt=dt,
         weights=weights,
         extra=extra,
-        riccati=riccati,
-        iterations=iterations,
+        riccati=scheme_from_options(riccati, iterations=iterations, horizon=horizon),
         feedforward=feedforward,
-        horizon=horizon,
     )
     size = SIZE_FRACTION * arm_reach(arm) if size is None else size
     period = DEFAULT_PERIOD if period is None else period

@@ -24,13 +24,13 @@ import numpy as np
 from numba.core import event
 
 from ..catalog import load_arm
-from ..controller import CartesianLQController
+from ..controller import CartesianLQController, Preview, Warm
 from ..defaults import default_coordinates, default_extra, default_weights, make_trajectory
 from ..simulation import Plant, simulate
 
 __all__ = ["COMPILE_ESTIMATE_S", "CompileReport", "compile_kernels"]
 
-COMPILE_ESTIMATE_S = 20.0
+COMPILE_ESTIMATE_S = 60.0
 """What the commands announce for a cold compile [s]; the measured cold and warm times
 are in ``benchmarks/results/step.json`` (``compile``, from ``benchmarks/bench_step.py``)."""
 
@@ -39,8 +39,8 @@ _SAMPLES = 3
 _DT = 1e-3
 _DAMPING = 1.0
 """Viscous friction [N m s/rad] of the actuators of the friction run (any nonzero value)."""
-_loaded: list[bool] = []
-"""Non-empty once :func:`compile_kernels` has run in this process."""
+_loaded: set[bool] = set()
+"""The ``friction`` arguments :func:`compile_kernels` has run with in this process."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -85,8 +85,8 @@ class _CompileListener(event.Listener):
         pass
 
 
-def _closed_loops() -> None:
-    """A few samples of every kernel path: warm, preview + terminal, with friction."""
+def _closed_loops(friction: bool) -> None:
+    """A few samples of every kernel path: warm, preview + terminal, friction if asked."""
     arm = load_arm(_ARM)
     coordinates = default_coordinates(arm)
     extra = default_extra(arm, coordinates)
@@ -94,11 +94,12 @@ def _closed_loops() -> None:
     q0 = np.array(arm.q_nominal, dtype=float)
     reference = make_trajectory("circle", arm, q0, coordinates)
     damped = dataclasses.replace(arm.actuators, damping=np.full(arm.nv, _DAMPING))
-    runs = (
-        ({"riccati": "warm"}, None),
-        ({"riccati": "preview", "horizon": 4, "preview_terminal": "stationary"}, None),
-        ({"riccati": "warm", "actuators": damped}, Plant(arm, actuators=damped)),
-    )
+    runs: list[tuple[dict[str, object], Plant | None]] = [
+        ({"riccati": Warm()}, None),
+        ({"riccati": Preview(horizon=4, terminal="stationary")}, None),
+    ]
+    if friction:  # the controller's friction model and the plant's exponential scheme
+        runs.append(({"riccati": Warm(), "actuators": damped}, Plant(arm, actuators=damped)))
     for options, plant in runs:
         controller = CartesianLQController(
             arm, coordinates=coordinates, dt=_DT, weights=weights, extra=extra, **options
@@ -106,26 +107,31 @@ def _closed_loops() -> None:
         simulate(arm, controller, reference, q0, duration=_SAMPLES * _DT, plant=plant)
 
 
-def compile_kernels(on_compile: Callable[[], None] | None = None) -> CompileReport:
+def compile_kernels(
+    on_compile: Callable[[], None] | None = None, *, friction: bool = True
+) -> CompileReport:
     """Compile the servo and plant kernels now, or load them from numba's cache.
 
-    Once per process: a second call returns at once (the kernels are loaded), with an
-    empty report.
+    Once per process and kind: a second call returns at once (the kernels are loaded),
+    with an empty report.
 
     Args:
         on_compile: called once, just before numba starts compiling (not at all when
             every kernel is in the cache): the place to tell the user to wait.
+        friction: also the plant's exponential scheme, which only arms with viscous
+            friction use (:class:`~cartesian_lq.simulation.Plant`); without it a first
+            run on such an arm compiles that scheme when its plant first steps.
 
     Returns:
         The :class:`CompileReport`.
     """
-    if _loaded:
+    if friction in _loaded or True in _loaded:
         return CompileReport((), 0.0, 0.0)
     listener = _CompileListener(on_compile)
     start = time.perf_counter()
     with event.install_listener("numba:compile", listener):
-        _closed_loops()
+        _closed_loops(friction)
     end = time.perf_counter()
-    _loaded.append(True)
+    _loaded.add(friction)
     compile_seconds = 0.0 if listener.started is None else end - listener.started
     return CompileReport(tuple(listener.names), end - start, compile_seconds)

@@ -55,7 +55,7 @@ import pinocchio as pin
 
 from ..arm import Arm
 from ..catalog import load_arm
-from ..controller import CartesianLQController
+from ..controller import CartesianLQController, Preview, Warm
 from ..coordinates import ExtraCoordinate, extra_from_spec
 from ..errors import CartesianLQError
 from ..references import (
@@ -289,25 +289,22 @@ def make_controller(
 ) -> CartesianLQController | ResolvedRateController | OperationalSpaceController:
     """Build the controller ``name`` (one of :data:`CONTROLLERS`) for ``scenario``."""
     arm, coordinates = scenario.arm, scenario.coordinates
-    lq_settings = {
-        "LQ warm/paper": {"riccati": "warm", "feedforward": "paper"},
-        "LQ moving": {"riccati": "warm", "feedforward": "moving"},
-        "LQ preview": {"riccati": "preview", "feedforward": "moving", "horizon": PREVIEW_HORIZON},
-        "LQ preview+terminal": {
-            "riccati": "preview",
-            "feedforward": "moving",
-            "horizon": PREVIEW_HORIZON,
-            "preview_terminal": "stationary",
-        },
+    lq_settings: dict[str, tuple[Warm | Preview, str]] = {
+        "LQ warm/paper": (Warm(), "paper"),
+        "LQ moving": (Warm(), "moving"),
+        "LQ preview": (Preview(horizon=PREVIEW_HORIZON), "moving"),
+        "LQ preview+terminal": (Preview(horizon=PREVIEW_HORIZON, terminal="stationary"), "moving"),
     }
     if name in lq_settings:
+        scheme, feedforward = lq_settings[name]
         return CartesianLQController(
             arm,
             coordinates=coordinates,
             dt=DT,
             weights=scenario.weights,
             extra=scenario.extra,
-            **lq_settings[name],  # type: ignore[arg-type]
+            riccati=scheme,
+            feedforward=feedforward,
         )
     if name == "RR+PD":
         return ResolvedRateController(arm, coordinates=coordinates, dt=DT)

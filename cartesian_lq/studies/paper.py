@@ -44,7 +44,7 @@ import numpy as np
 from .._checks import positive_float
 from ..arm import Arm
 from ..catalog import load_arm
-from ..controller import CartesianLQController
+from ..controller import CartesianLQController, scheme_from_options
 from ..coordinates import RelativePosition
 from ..references import PaperReference
 from ..simulation import SimulationResult, simulate
@@ -151,11 +151,10 @@ def paper_controller(
         dt=dt,
         weights=Weights.paper(),
         extra=paper_extra(),
-        riccati=riccati,
-        iterations=iterations,
+        riccati=scheme_from_options(
+            riccati, iterations=iterations, costate=costate, horizon=horizon
+        ),
         feedforward=feedforward,
-        horizon=horizon,
-        costate=costate,
     )
 
 
