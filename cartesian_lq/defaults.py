@@ -8,8 +8,9 @@ be inspected and reused on its own:
 * :func:`default_extra` – extra coordinates of eq. (16) so that dim(x1A) = nv;
 * :func:`default_weights` – Q11, Q22, Q̃ and P of eq. (8), (15), (17) from tolerances;
 * :func:`effort_scale` – the torque scale of each joint (its effort limit or a stand-in);
-* :func:`start_configuration` – a start well inside the limits, away from singularities
-  (seeded from the SRDF's rest state where one is usable, :func:`srdf_state`);
+* :func:`start_configuration` – a start well inside the limits, away from singularities,
+  where the arm holds itself against gravity with a margin (:func:`gravity_load`;
+  seeded from the SRDF's rest state where one is usable, :func:`srdf_state`);
 * :func:`make_trajectory` – circle, line, figure eight, sine or point around the start.
 
 The weights follow the paper's reading of its own numbers (section 4): each weight is
@@ -44,6 +45,7 @@ from .weights import Weights
 
 __all__ = [
     "DEFAULT_PERIOD",
+    "GRAVITY_FRACTION",
     "LIMIT_MARGIN",
     "POSITION_TOLERANCE",
     "RAMP_FRACTION",
@@ -55,6 +57,7 @@ __all__ = [
     "default_extra",
     "default_weights",
     "effort_scale",
+    "gravity_load",
     "make_trajectory",
     "srdf_state",
     "start_configuration",
@@ -109,6 +112,14 @@ RAMP_FRACTION = 0.25
 
 LIMIT_MARGIN = 0.1
 """A start keeps at least this fraction of each bounded joint's range from its limits."""
+
+GRAVITY_FRACTION = 0.5
+"""A start should hold the arm against gravity with at most this fraction of each joint's
+torque scale (:func:`gravity_load`; the rest is left for the motion and the feedback)."""
+
+GRAVITY_PENALTY = 100.0
+"""Weight of the gravity term of :func:`start_configuration`'s objective: a joint loaded
+at 0.6 of its scale costs as much as a factor e^4 of manipulability, one at its limit e^100."""
 
 _ASCENT_STEPS = 10
 _ASCENT_STEP = 0.1
@@ -465,8 +476,27 @@ def _margin_box(arm: Arm) -> tuple[np.ndarray, np.ndarray]:
     return np.where(bounded, lower + margin, -np.inf), np.where(bounded, upper - margin, np.inf)
 
 
-def _start_objective(arm: Arm, q: np.ndarray, task: TaskCoordinates, reach: float) -> float:
-    """Objective f of :func:`start_configuration`: log det(J Jᵀ) plus the margin term."""
+def gravity_load(arm: Arm, q: object, effort: np.ndarray | None = None) -> np.ndarray:
+    """Holding torque per joint as a fraction of its torque scale: |g_i(q)| / τ_i.
+
+    Args:
+        arm: the arm.
+        q: configuration, shape (nq,) [rad].
+        effort: the torque scales τ, shape (nv,) [N m or N]; default
+            :func:`effort_scale` (the effort limits, or their stand-ins).
+
+    Returns:
+        Shape (nv,), dimensionless; above 1 the joint cannot hold the arm at q.
+    """
+    q = arm.check_configuration(q)
+    effort = effort_scale(arm) if effort is None else np.asarray(effort, dtype=float)
+    return np.abs(arm.gravity(q)) / effort
+
+
+def _start_objective(
+    arm: Arm, q: np.ndarray, task: TaskCoordinates, reach: float, effort: np.ndarray
+) -> float:
+    """Objective f of :func:`start_configuration`: log det(J Jᵀ), the margin and gravity terms."""
     J = _task_jacobian(arm, q, task, reach)
     sign, logdet = np.linalg.slogdet(J @ J.T + 1e-12 * np.eye(J.shape[0]))
     value = float(logdet) if sign > 0 else -np.inf
@@ -479,16 +509,23 @@ def _start_objective(arm: Arm, q: np.ndarray, task: TaskCoordinates, reach: floa
         if np.any(fraction <= 0.0):
             return -np.inf
         value += float(np.sum(np.log(np.minimum(fraction / _MARGIN_ZONE, 1.0))))
+    excess = np.maximum(np.abs(arm.gravity(q)) / effort - GRAVITY_FRACTION, 0.0)
+    value -= GRAVITY_PENALTY * float(np.sum((excess / GRAVITY_FRACTION) ** 2))
     return value
 
 
 def _ascend(
-    arm: Arm, q: np.ndarray, task: TaskCoordinates, reach: float, box: tuple[np.ndarray, np.ndarray]
+    arm: Arm,
+    q: np.ndarray,
+    task: TaskCoordinates,
+    reach: float,
+    box: tuple[np.ndarray, np.ndarray],
+    effort: np.ndarray,
 ) -> tuple[np.ndarray, float]:
     """Projected gradient ascent of :func:`_start_objective` with backtracking."""
     lower, upper = box
     q = np.clip(q, lower, upper)
-    value = _start_objective(arm, q, task, reach)
+    value = _start_objective(arm, q, task, reach, effort)
     step = _ASCENT_STEP
     for _ in range(_ASCENT_STEPS):
         gradient = np.zeros(arm.nv)
@@ -496,15 +533,15 @@ def _ascend(
             dq = np.zeros(arm.nv)
             dq[i] = 1e-6
             gradient[i] = (
-                _start_objective(arm, q + dq, task, reach)
-                - _start_objective(arm, q - dq, task, reach)
+                _start_objective(arm, q + dq, task, reach, effort)
+                - _start_objective(arm, q - dq, task, reach, effort)
             ) / 2e-6
         if not np.all(np.isfinite(gradient)) or np.linalg.norm(gradient) < 1e-8:
             break
         direction = gradient / np.linalg.norm(gradient)
         while step > 1e-4:
             candidate = np.clip(q + step * direction, lower, upper)
-            candidate_value = _start_objective(arm, candidate, task, reach)
+            candidate_value = _start_objective(arm, candidate, task, reach, effort)
             if candidate_value > value + 1e-9:
                 break
             step *= 0.5
@@ -530,28 +567,37 @@ def _above_base(arm: Arm, q: np.ndarray, task: TaskCoordinates) -> bool:
 def start_configuration(
     arm: Arm, coordinates: str | TaskCoordinates | None = None, *, seed: int = 0
 ) -> np.ndarray:
-    """A start configuration: well inside the limits, away from singularities.
+    """A start configuration: well inside the limits, away from singularities, self-holding.
 
     * A catalog arm on its catalog chain: its ``q_nominal`` (chosen by hand).
     * Otherwise a seed: the SRDF's default ``group_state`` if one is usable
       (:func:`srdf_state`), else the middle of the joint ranges (±π for very wide or
-      unbounded joints); then improved for manipulability by a few steps of
-      projected gradient ascent (central differences, backtracking, at most 10 steps
-      of at most 0.1 rad, so a good seed stays recognisable) on
+      unbounded joints); then improved by a few steps of projected gradient ascent
+      (central differences, backtracking, at most 10 steps of at most 0.1 rad, so a
+      good seed stays recognisable) on
 
-      f(q) = log det(J Jᵀ) + Σ_bounded log(min(1, d_i / 0.25)),
+      f(q) = log det(J Jᵀ) + Σ_bounded log(min(1, d_i / 0.25))
+             − 100 Σ_i (max(0, ℓ_i(q) − 0.5) / 0.5)²,
 
       J the task Jacobian with its linear rows divided by the reach (a row scaling
       only adds a constant to log det, so units do not matter), d_i the distance of
       joint i to its nearer limit as a fraction of its range: the margin term is flat
-      in the middle half of each range and falls to −∞ at the limits. q is kept
-      inside the limits shrunk by 10 % of each range (:data:`LIMIT_MARGIN`).
+      in the middle half of each range and falls to −∞ at the limits. ℓ_i =
+      |g_i(q)| / τ_i is the gravity load (:func:`gravity_load`, τ =
+      :func:`effort_scale`): the gravity term is zero while every joint holds the
+      arm with at most half its torque (:data:`GRAVITY_FRACTION`) and grows
+      quadratically beyond (:data:`GRAVITY_PENALTY`: ℓ = 0.6 costs 4, ℓ = 1 costs
+      100), so a start leaves each joint at least half its effort for the motion and
+      the feedback. q is kept inside the limits shrunk by 10 % of each range
+      (:data:`LIMIT_MARGIN`).
     * If the result is still badly conditioned (:func:`task_conditioning` < 0.05,
       e.g. a seed on a singularity, where the gradient vanishes by symmetry: the
-      middle of a UR's ranges is the stretched arm), the same ascent also runs from
-      24 seeded random configurations inside that box; the best f wins, preferring
-      starts with every joint and the tip above the base's xy-plane (an arm on a
-      table).
+      middle of a UR's ranges is the stretched arm) or some joint's gravity load is
+      above 0.5 (a seed where the arm cannot hold itself with that margin, PR2's
+      outstretched shoulder), the same ascent also runs from 24 seeded random
+      configurations inside that box. The winner is the best by, in this order:
+      every gravity load at most 0.5, every joint and the tip above the base's
+      xy-plane (an arm on a table), f.
 
     Args:
         arm: the arm.
@@ -571,14 +617,19 @@ def start_configuration(
     seed_q = found[0] if found is not None else _midrange(arm)
     reach = arm_reach(arm)
     box = _margin_box(arm)
-    best, best_value = _ascend(arm, seed_q, task, reach, box)
-    if task_conditioning(arm, best, task) < _WELL_CONDITIONED:
+    effort = effort_scale(arm)
+
+    def holds(q: np.ndarray) -> bool:
+        return bool(np.max(gravity_load(arm, q, effort)) <= GRAVITY_FRACTION)
+
+    best, best_value = _ascend(arm, seed_q, task, reach, box, effort)
+    if task_conditioning(arm, best, task) < _WELL_CONDITIONED or not holds(best):
         rng = np.random.default_rng(seed)
-        best_key = (_above_base(arm, best, task), best_value)
+        best_key = (holds(best), _above_base(arm, best, task), best_value)
         for _ in range(_RANDOM_STARTS):
             start = np.clip(arm.random_configuration(rng, LIMIT_MARGIN), *box)
-            q, value = _ascend(arm, start, task, reach, box)
-            key = (_above_base(arm, q, task), value)
+            q, value = _ascend(arm, start, task, reach, box, effort)
+            key = (holds(q), _above_base(arm, q, task), value)
             if key > best_key:
                 best, best_key = q, key
     return best
