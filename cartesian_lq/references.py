@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 import operator
+import warnings
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -366,16 +367,54 @@ class ReferenceWindow:
 class Reference(ABC):
     """A Cartesian reference, position and optionally orientation, in the base frame.
 
-    Subclasses implement one vectorised method, ``_evaluate(times)``: given finite times
-    of shape (K,) [s] it returns ``(positions (K, 3), velocities (K, 3), rotations
-    (K, 3, 3) or None, angular_velocities (K, 3) or None)``, and override
+    Subclasses implement one vectorised method, :meth:`evaluate`, and override
     :attr:`has_orientation` if they return rotations. :meth:`sample` and :meth:`window`
-    are built on it, so a window equals the stacked samples exactly.
+    check their arguments and are built on it, so a window equals the stacked samples
+    exactly.
+
+    A subclass written for an earlier release that overrides ``_evaluate`` instead
+    still works for this release: its ``_evaluate`` serves as :meth:`evaluate`, with a
+    :class:`DeprecationWarning` when the class is defined.
     """
 
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        legacy = cls.__dict__.get("_evaluate")
+        if legacy is not None and "evaluate" not in cls.__dict__:
+            warnings.warn(
+                f"{cls.__module__}.{cls.__qualname__} overrides Reference._evaluate, "
+                "deprecated since 0.1 and removed in the next release: rename it to "
+                "evaluate",
+                DeprecationWarning,
+                stacklevel=3,  # __init_subclass__, ABCMeta.__new__, the class statement
+            )
+            cls.evaluate = legacy  # type: ignore[method-assign]
+
     @abstractmethod
+    def evaluate(self, times: np.ndarray) -> _Arrays:
+        """The reference at several times (the one method a subclass implements).
+
+        :meth:`sample` and :meth:`window` call it with finite times; they check their
+        arguments, this method need not.
+
+        Args:
+            times: Times, shape (K,) [s], finite.
+
+        Returns:
+            ``(positions, velocities, rotations, angular_velocities)`` of shapes (K, 3)
+            [m], (K, 3) [m/s], (K, 3, 3) or None, (K, 3) [rad/s] or None: the rotations
+            tool -> base and the angular velocities in the base frame, both None
+            without orientation.
+        """
+
     def _evaluate(self, times: np.ndarray) -> _Arrays:
-        """Evaluate at times of shape (K,) [s]; see the class docstring for the result."""
+        """Deprecated alias of :meth:`evaluate` (removed in the next release)."""
+        warnings.warn(
+            "Reference._evaluate is deprecated: call evaluate",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return self.evaluate(times)
 
     @property
     def has_orientation(self) -> bool:
@@ -396,7 +435,7 @@ class Reference(ABC):
             ShapeError: ``t`` is not a scalar.
         """
         time = _scalar("t", t)
-        positions, velocities, rotations, omegas = self._evaluate(np.array([time]))
+        positions, velocities, rotations, omegas = self.evaluate(np.array([time]))
         if rotations is None or omegas is None:
             return ReferenceSample(time, positions[0], velocities[0])
         return ReferenceSample(time, positions[0], velocities[0], rotations[0], omegas[0])
@@ -431,7 +470,7 @@ class Reference(ABC):
             raise NonFiniteError(
                 f"window times overflow: t = {start}, dt = {step}, steps = {count}"
             )
-        positions, velocities, rotations, omegas = self._evaluate(times)
+        positions, velocities, rotations, omegas = self.evaluate(times)
         return ReferenceWindow(times, positions, velocities, rotations, omegas)
 
     def with_orientation(self, rotation: object) -> Reference:
@@ -500,7 +539,8 @@ class PaperReference(Reference):
         self.y_speed = _scalar("y_speed", y_speed)
         self.ramp_time = _nonnegative("ramp_time", ramp_time)
 
-    def _evaluate(self, times: np.ndarray) -> _Arrays:
+    def evaluate(self, times: np.ndarray) -> _Arrays:
+        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
         clock, rate = _ramp_clock(times, self.ramp_time)
         omega = 2.0 * math.pi / self.period
         angle = omega * clock - 0.5 * math.pi
@@ -560,7 +600,8 @@ class Line(Reference):
             raise ParameterError("start and end coincide; a set point is a ConstantPose")
         return cls(begin, finish, distance / rate, start_time)
 
-    def _evaluate(self, times: np.ndarray) -> _Arrays:
+    def evaluate(self, times: np.ndarray) -> _Arrays:
+        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
         elapsed = times - self.start_time
         moving = (elapsed >= 0.0) & (elapsed < self.duration)
         fraction = np.clip(elapsed / self.duration, 0.0, 1.0)
@@ -593,7 +634,8 @@ class MinimumJerk(Reference):
         self.duration = _positive("duration", duration)
         self.start_time = _scalar("start_time", start_time)
 
-    def _evaluate(self, times: np.ndarray) -> _Arrays:
+    def evaluate(self, times: np.ndarray) -> _Arrays:
+        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
         tau = np.clip((times - self.start_time) / self.duration, 0.0, 1.0)
         shape = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
         rate = 30.0 * tau**2 * (1.0 - tau) ** 2 / self.duration
@@ -657,7 +699,8 @@ class Circle(_PlanarPeriodic):
         super().__init__(center, period, normal, axes, phase, ramp_time)
         self.radius = _positive("radius", radius)
 
-    def _evaluate(self, times: np.ndarray) -> _Arrays:
+    def evaluate(self, times: np.ndarray) -> _Arrays:
+        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
         theta, rate = self._angle(times)
         cos, sin = np.cos(theta)[:, None], np.sin(theta)[:, None]
         positions = self.center + self.radius * (cos * self.u + sin * self.v)
@@ -695,7 +738,8 @@ class FigureEight(_PlanarPeriodic):
         super().__init__(center, period, normal, axes, phase, ramp_time)
         self.size = _positive("size", size)
 
-    def _evaluate(self, times: np.ndarray) -> _Arrays:
+    def evaluate(self, times: np.ndarray) -> _Arrays:
+        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
         theta, rate = self._angle(times)
         sin = np.sin(theta)[:, None]
         positions = self.center + self.size * (
@@ -738,7 +782,8 @@ class Sinusoid(Reference):
             self.phase = as_vector("phase", phase, 3)
         self.ramp_time = _nonnegative("ramp_time", ramp_time)
 
-    def _evaluate(self, times: np.ndarray) -> _Arrays:
+    def evaluate(self, times: np.ndarray) -> _Arrays:
+        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
         clock, rate = _ramp_clock(times, self.ramp_time)
         omega = 2.0 * math.pi / self.period
         angle = omega * clock[:, None] + self.phase
@@ -764,7 +809,8 @@ class ConstantPose(Reference):
         """True if a rotation was given."""
         return self.rotation is not None
 
-    def _evaluate(self, times: np.ndarray) -> _Arrays:
+    def evaluate(self, times: np.ndarray) -> _Arrays:
+        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
         count = times.size
         positions = np.repeat(self.position[None], count, axis=0)
         return (positions, np.zeros((count, 3)), *_fixed(self.rotation, count))
@@ -818,7 +864,8 @@ class Waypoints(Reference):
         """True if rotations were given."""
         return self.rotations is not None
 
-    def _evaluate(self, times: np.ndarray) -> _Arrays:
+    def evaluate(self, times: np.ndarray) -> _Arrays:
+        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
         inside = (times >= self.times[0]) & (times <= self.times[-1])
         clipped = np.clip(times, self.times[0], self.times[-1])
         positions = self._spline(clipped)
@@ -879,8 +926,9 @@ class PosePath(Reference):
         """Always True."""
         return True
 
-    def _evaluate(self, times: np.ndarray) -> _Arrays:
-        positions, velocities, _, _ = self.position_reference._evaluate(times)
+    def evaluate(self, times: np.ndarray) -> _Arrays:
+        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
+        positions, velocities, _, _ = self.position_reference.evaluate(times)
         count = times.size
         if self._slerp is None:
             rotations, omegas = _fixed(self.rotations[0], count)
@@ -925,7 +973,8 @@ class CallableReference(Reference):
         """True if ``fn`` returns a rotation and an angular velocity."""
         return self.returns_orientation
 
-    def _evaluate(self, times: np.ndarray) -> _Arrays:
+    def evaluate(self, times: np.ndarray) -> _Arrays:
+        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
         expected = 4 if self.returns_orientation else 2
         count = times.size
         positions = np.empty((count, 3))

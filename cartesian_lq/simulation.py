@@ -18,7 +18,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import partial
 from pathlib import Path
-from typing import Protocol
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 import pinocchio as pin
@@ -38,28 +38,112 @@ from ._rk4 import (
 )
 from .actuators import Actuators
 from .arm import Arm
+from .coordinates import CoordinateMap, TaskCoordinates
 from .errors import ParameterError
 from .references import Reference, ReferenceSample, ReferenceWindow
 
 
+@runtime_checkable
 class Controller(Protocol):
-    """What :func:`simulate` needs of a controller (the LQ controller and the baselines)."""
+    """What :func:`simulate` needs of a controller: these four members and nothing else.
+
+    :class:`CartesianLQController` and the baselines satisfy it, and so does any object
+    with these members. A controller may also offer the optional capabilities
+    :class:`PreviewCapable`, :class:`TaskSpaceCapable` and :class:`DiagnosticsCapable`;
+    :func:`simulate` checks once, before the first step, which of them it has.
+
+    Attributes:
+        dt: control period [s], > 0.
+    """
 
     dt: float
 
     @property
     def needs_window(self) -> bool:
-        """Whether the controller takes a window of future reference samples."""
+        """Whether :meth:`step_reference` takes a window of future reference samples."""
         ...
 
     def step_reference(
         self, q: np.ndarray, v: np.ndarray, reference: ReferenceSample | ReferenceWindow
     ) -> np.ndarray:
-        """Actuator command u_a, shape (nv,)."""
+        """Actuator command u_a, shape (nv,) [N m], for the measured q (nq,) and q̇ (nv,).
+
+        ``reference`` is a :class:`ReferenceSample` when :attr:`needs_window` is False,
+        else a :class:`ReferenceWindow` of ``horizon + 1`` samples (see
+        :class:`PreviewCapable`).
+        """
         ...
 
     def reset(self) -> None:
-        """Forget internal state."""
+        """Forget internal state (called once, before the first step)."""
+        ...
+
+
+@runtime_checkable
+class PreviewCapable(Protocol):
+    """Optional: the length of the reference window a previewing controller takes.
+
+    A controller whose :attr:`Controller.needs_window` is True and that has no
+    ``horizon`` gets windows of one sample (horizon 0).
+
+    Attributes:
+        horizon: future samples after the current one [samples], or None (no preview).
+    """
+
+    @property
+    def horizon(self) -> int | None:
+        """Future samples after the current one, or None."""
+        ...
+
+
+@runtime_checkable
+class TaskSpaceCapable(Protocol):
+    """Optional: the task and coordinates, for the recorded tip pose and coordinates.
+
+    Without them the recorded tip is the arm's default tip frame and
+    :attr:`SimulationResult.coordinates` is None.
+
+    Attributes:
+        task: the task (its ``frame`` is the recorded tip frame; None: the arm's tip).
+        coordinates: the coordinate map x1A is recorded in, or None.
+    """
+
+    @property
+    def task(self) -> TaskCoordinates | None:
+        """The task whose frame is recorded."""
+        ...
+
+    @property
+    def coordinates(self) -> CoordinateMap | None:
+        """The coordinate map whose values are recorded."""
+        ...
+
+
+class StepReport(Protocol):
+    """What :func:`simulate` reads of a step's diagnostics (any member may be absent).
+
+    Attributes:
+        saturated: per joint, whether the controller clipped its command, shape (nv,).
+        chart: orientation chart in use, ``"zyz"`` or ``"rpy"`` (default ``"zyz"``).
+        error: the coordinate error Δx1A, shape (m,) [m, rad].
+    """
+
+    saturated: np.ndarray | None
+    chart: str
+    error: np.ndarray | None
+
+
+@runtime_checkable
+class DiagnosticsCapable(Protocol):
+    """Optional: the diagnostics of the last step, read after every step.
+
+    Attributes:
+        diagnostics: a :class:`StepReport` of the last step, or None.
+    """
+
+    @property
+    def diagnostics(self) -> StepReport | None:
+        """Diagnostics of the last step, None before the first."""
         ...
 
 
@@ -97,18 +181,12 @@ class Plant:
       are integrated exactly (matrix φ-functions of the friction matrix, frozen at the
       period's start configuration), the rest by the 4 RK4-type stages. Stable and
       accurate for any friction: it is exact for a constant torque on a constant
-      inertia whatever h λ_max (``tests/test_stiff_plant.py``: within 1e-13 of the
-      motion's scale for λ dt from 1e-3 to 1e5), and has the quasi-steady velocity (V + C_a)⁻¹ (τ − n − g) right
-      when friction acts faster than h. Measured on TIAGo's arm (λ_max dt = 252) under
-      random torques, 0.1 s: the default 2 substeps are within 5e-10 rad of 64
-      substeps, which are within 5e-12 rad of scipy's Radau at rtol 1e-12 (order
-      reduction: 8 and 16 substeps give 5e-11 and 2e-11). Extra cost per period: one
-      ``crba``, a Cholesky factor and a Jacobi eigen-decomposition of nv x nv
-      (compiled, no BLAS, about 20 us for nv = 7 on a loaded machine). Measured
-      (``benchmarks/bench_simulation.py --plants``, medians, 2 shared cores): 59 us per
-      period on TIAGo's arm, 94 us on the stiff wrist at V dt / M = 1e3, 86 us on the
-      Panda (RK4: 71 us); RK4 at the substeps its stability needs costs 3.8 ms (TIAGo,
-      109 substeps) and 13.8 ms (stiff wrist, 435).
+      inertia whatever h λ_max (``tests/test_stiff_plant.py``), and has the
+      quasi-steady velocity (V + C_a)⁻¹ (τ − n − g) right when friction acts faster
+      than h. Extra cost per period: one ``crba``, a Cholesky factor and a Jacobi
+      eigen-decomposition of nv x nv (compiled, no BLAS). Its accuracy against
+      substeps and scipy's Radau, and its cost per period against RK4 at the substeps
+      its stability needs: ``benchmarks/README.md`` (``bench_simulation.py --plants``).
 
     ``"auto"`` (the default) takes ``"rk4"`` when the arm has no viscous friction
     (V + C_a = 0, e.g. the paper's arm: the results are bitwise those of RK4, at its
@@ -134,7 +212,7 @@ class Plant:
         self,
         arm: Arm,
         actuators: Actuators | None = None,
-        disturbance: np.ndarray | None = None,
+        disturbance: object | None = None,
         integrator: str = "auto",
     ) -> None:
         arm.require_dynamics(actuators)  # issue 11: masses needed, M + J_a regular
@@ -401,7 +479,9 @@ class SimulationResult:
         """Read a result written by :meth:`save`."""
         with np.load(Path(path), allow_pickle=False) as archive:
             header = json.loads(str(archive["header"]))
-            arrays = {name: archive[name] if name in archive else None for name in _ARRAY_FIELDS}
+            arrays: dict[str, Any] = {
+                name: archive[name] if name in archive else None for name in _ARRAY_FIELDS
+            }
         return cls(**arrays, dt=header["dt"], meta=header["meta"], diverged=header["diverged"])
 
 
@@ -441,8 +521,11 @@ def simulate(
 
     Args:
         arm: the controller's arm (used for the recorded tip pose).
-        controller: any controller with ``dt``, ``needs_window`` and
-            ``step_reference`` (:class:`CartesianLQController`, the baselines).
+        controller: any :class:`Controller` (:class:`CartesianLQController`, the
+            baselines, a user's object with ``dt``, ``needs_window``,
+            ``step_reference`` and ``reset``); its optional capabilities
+            (:class:`PreviewCapable`, :class:`TaskSpaceCapable`,
+            :class:`DiagnosticsCapable`) are checked once, before the first step.
         reference: the reference (physical, base frame).
         q0: initial configuration, shape (nq,) [rad].
         v0: initial joint velocity, shape (nv,) [rad/s]; default at rest.
@@ -450,8 +533,7 @@ def simulate(
         plant: the simulated arm (an :class:`Arm` or a :class:`Plant`); default the
             controller's own model.
         substeps: integration steps per control period, >= 1 (RK4 or exponential RK4,
-            see :class:`Plant`). With the default 2 (0.5 ms steps at dt = 1 ms) the
-            paper's experiment differs from 8 substeps by 8e-14 m at the hand.
+            see :class:`Plant`; the default's accuracy: ``benchmarks/README.md``).
         noise: sensor noise on the measured q, q̇.
         disturbance: constant joint torque added to the plant, shape (nv,) [N m]
             (only when ``plant`` is not already a :class:`Plant`).
@@ -479,17 +561,20 @@ def simulate(
         raise ParameterError(f"the plant has {sim_plant.arm.nv} joints, the arm {arm.nv}")
     dt = controller.dt
     steps = max(1, round(duration / dt))
-    horizon = getattr(controller, "horizon", None) or 0
+    # the optional capabilities, checked once (see Controller)
+    window = controller.needs_window
+    horizon = (controller.horizon or 0) if isinstance(controller, PreviewCapable) else 0
+    task_space = controller if isinstance(controller, TaskSpaceCapable) else None
+    coordinate_map = task_space.coordinates if task_space is not None else None
+    frame_id = arm.frame_id(None if task_space is None else getattr(task_space.task, "frame", None))
+    reporter = controller if isinstance(controller, DiagnosticsCapable) else None
     rng = np.random.default_rng(noise.seed) if noise is not None else None
-    coordinate_map = getattr(controller, "coordinates", None)
-    frame_id = arm.frame_id(getattr(getattr(controller, "task", None), "frame", None))
 
     record = _Recorder(steps, arm, coordinate_map, reference.has_orientation)
     controller.reset()
     bar = _progress_bar(progress, steps)
     diverged = False
     # The whole reference at once (vectorised); each step sees views of it.
-    window = controller.needs_window
     samples = reference.window(0.0, dt, steps - 1 + (horizon if window else 0))
     step, saturate, integrate = (
         controller.step_reference,
@@ -500,14 +585,14 @@ def simulate(
     for k in range(steps):
         target = samples.segment(k, horizon) if window else samples._sample_view(k)
         q_measured, v_measured = q, v
-        if rng is not None:
+        if rng is not None and noise is not None:
             q_measured = q + rng.normal(0.0, 1.0, arm.nq) * noise.position_std
             v_measured = v + rng.normal(0.0, 1.0, arm.nv) * noise.velocity_std
         start = clock()
         command = step(q_measured, v_measured, target)
         elapsed = clock() - start
         applied, saturated = saturate(command)
-        diagnostics = getattr(controller, "diagnostics", None)
+        diagnostics = reporter.diagnostics if reporter is not None else None
         flags = getattr(diagnostics, "saturated", None)
         if flags is not None:  # the controller clipped its own command already
             np.logical_or(saturated, flags, out=saturated)
@@ -536,7 +621,7 @@ class _Recorder:
     def __init__(self, steps: int, arm: Arm, coordinate_map, has_orientation: bool) -> None:
         self.arm, self.map = arm, coordinate_map
         m = coordinate_map.size if coordinate_map is not None else 0
-        self.arrays = {
+        self.arrays: dict[str, Any] = {
             "t": np.zeros(steps),
             "q": np.zeros((steps, arm.nq)),
             "v": np.zeros((steps, arm.nv)),
@@ -575,7 +660,7 @@ class _Recorder:
         a["chart"][:] = self._charts[:count]
         a["reference_position"][:] = samples.positions[:count]
         a["reference_velocity"][:] = samples.velocities[:count]
-        if a["reference_rotation"] is not None:
+        if a["reference_rotation"] is not None and samples.rotations is not None:
             a["reference_rotation"][:] = samples.rotations[:count]
         data = self.arm.create_data()
         batch = None if self.map is None else self.map.batch_frames()

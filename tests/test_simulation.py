@@ -26,8 +26,17 @@ from cartesian_lq import (
     Weights,
     load_arm,
 )
-from cartesian_lq.references import PaperReference
-from cartesian_lq.simulation import Plant, SensorNoise, SimulationResult, simulate
+from cartesian_lq.references import PaperReference, ReferenceSample, ReferenceWindow
+from cartesian_lq.simulation import (
+    Controller,
+    DiagnosticsCapable,
+    Plant,
+    PreviewCapable,
+    SensorNoise,
+    SimulationResult,
+    TaskSpaceCapable,
+    simulate,
+)
 
 HERE = Path(__file__).resolve().parent
 _spec = importlib.util.spec_from_file_location("analytic_four_link", HERE / "analytic_four_link.py")
@@ -462,3 +471,79 @@ def test_a_controller_s_own_saturation_flags_may_be_numbers(four_link):
         duration=0.005,
     )
     np.testing.assert_array_equal(result.saturated, np.tile([True, False, False, False], (5, 1)))
+
+
+# ------------------------------------------------------------------ the controller protocol
+class MinimalController:
+    """Only the required members of the Controller protocol: dt, needs_window, step, reset."""
+
+    def __init__(self, nv: int, dt: float = 1e-3) -> None:
+        self.dt = dt
+        self.nv = nv
+        self.needs_window = False
+        self.steps = 0
+        self.resets = 0
+
+    def step_reference(self, q, v, reference):
+        assert isinstance(reference, ReferenceSample), type(reference).__name__
+        self.steps += 1
+        return -10.0 * v
+
+    def reset(self) -> None:
+        self.resets += 1
+
+
+def test_a_minimal_user_controller_with_only_the_required_members_runs(four_link):
+    controller = MinimalController(four_link.nv)
+    assert isinstance(controller, Controller)
+    for capability in (PreviewCapable, TaskSpaceCapable, DiagnosticsCapable):
+        assert not isinstance(controller, capability), capability.__name__
+    result = simulate(four_link, controller, PaperReference(), Q_PAPER, duration=0.01)
+    assert (controller.resets, controller.steps) == (1, 10)
+    assert result.coordinates is None and result.coordinate_error is None
+    assert set(result.chart.tolist()) == {"zyz"}
+    tip = four_link.frame_placement(result.q[-1]).translation  # the arm's default tip
+    np.testing.assert_allclose(result.tip_position[-1], tip, atol=1e-12)
+    assert not result.saturated.any()
+
+
+def test_a_window_controller_without_a_horizon_gets_one_sample_windows(four_link):
+    class WindowController(MinimalController):
+        def step_reference(self, q, v, reference):
+            assert isinstance(reference, ReferenceWindow), type(reference).__name__
+            assert reference.times.size == 1, reference.times.size
+            self.steps += 1
+            return np.zeros(self.nv)
+
+    controller = WindowController(four_link.nv)
+    controller.needs_window = True
+    simulate(four_link, controller, PaperReference(), Q_PAPER, duration=0.005)
+    assert controller.steps == 5
+
+
+def test_the_capabilities_are_read_once_before_the_first_step(four_link):
+    """simulate() asks once whether the optional members exist, not per step."""
+    asked: list[str] = []
+
+    class Counting(MinimalController):
+        def __getattr__(self, name):  # only reached for members the class lacks
+            asked.append(name)
+            raise AttributeError(name)
+
+    simulate(four_link, Counting(four_link.nv), PaperReference(), Q_PAPER, duration=0.02)
+    for name in ("horizon", "task", "coordinates", "diagnostics"):
+        assert asked.count(name) <= 1, f"{name} asked {asked.count(name)} times: {asked}"
+
+
+def test_the_library_controllers_have_every_capability(four_link):
+    from cartesian_lq.studies.baselines import OperationalSpaceController, ResolvedRateController
+
+    lq = paper_controller(four_link)
+    baselines = [
+        cls(four_link, coordinates="planar", dt=1e-3)
+        for cls in (ResolvedRateController, OperationalSpaceController)
+    ]
+    for controller in [lq, *baselines]:
+        for protocol in (Controller, PreviewCapable, TaskSpaceCapable, DiagnosticsCapable):
+            name = type(controller).__name__
+            assert isinstance(controller, protocol), f"{name} is no {protocol.__name__}"

@@ -151,11 +151,11 @@ class _SumReference(Reference):
         self.parts = parts
         self.offset = np.zeros(3) if offset is None else np.asarray(offset, dtype=float)
 
-    def _evaluate(self, times: np.ndarray) -> _Arrays:
+    def evaluate(self, times: np.ndarray) -> _Arrays:
         positions = np.zeros((times.size, 3)) + self.offset
         velocities = np.zeros((times.size, 3))
         for part in self.parts:
-            p, v, _, _ = part._evaluate(times)
+            p, v, _, _ = part.evaluate(times)
             positions = positions + p
             velocities = velocities + v
         return positions, velocities, None, None
