@@ -25,24 +25,7 @@ from cartesian_lq.loading import example_robot_data_dir
 
 MAX_POSITION_ERROR_MM = 0.5
 
-XFAIL_OWN: dict[str, str] = {
-    "talos_left": (
-        "1.57 mm: the warm Riccati passes lag (exact DARE 0.455 mm, without the damping "
-        "1.60 mm, so not the friction model); peak torque 0.92 of the limit"
-    ),
-    "talos_right": (
-        "0.92 mm: the warm Riccati passes lag (without the damping 0.93 mm, so not the "
-        "friction model); peak torque 0.88 of the limit"
-    ),
-    "pr2_left": (
-        "saturated 57 %, 0.53 mm: gravity at the default start is 1.09 x shoulder_lift's "
-        "30 N m limit (the URDF has no counterbalance spring)"
-    ),
-    "pr2_right": (
-        "saturated 100 %, 3.5 mm: gravity at the default start is 1.22 x shoulder_lift's "
-        "30 N m limit (the URDF has no counterbalance spring)"
-    ),
-}
+XFAIL_OWN: dict[str, str] = {}
 """Arms whose own-plant run fails today, with the measured failure and its cause."""
 
 XFAIL_MUJOCO: dict[str, str] = {}

@@ -31,8 +31,13 @@ from ..defaults import (
 from ..errors import ParameterError
 from ..references import Reference
 from ..simulation import SimulationResult, simulate
+from ..tuning import TARGET_ERROR, start_margins, tune_weights
 
-__all__ = ["TrackRun", "run_track"]
+__all__ = ["WEIGHT_CHOICES", "TrackRun", "run_track"]
+
+WEIGHT_CHOICES = ("tuned", "bryson")
+"""``run_track(weights=...)``: tuned by :func:`~cartesian_lq.tuning.tune_weights` or the
+tolerances of :func:`~cartesian_lq.defaults.default_weights` as they are."""
 
 
 # --------------------------------------------------------------------------------------
@@ -82,6 +87,8 @@ def run_track(
     feedforward: str = "moving",
     horizon: int | None = None,
     q0: object | None = None,
+    weights: str = "tuned",
+    target_error: float = TARGET_ERROR,
     progress: bool = False,
 ) -> TrackRun:
     """Track a standard trajectory with any arm, every setting defaulted from the arm.
@@ -90,6 +97,11 @@ def run_track(
     ``default_coordinates``, ``start_configuration`` (unless ``q0`` is given),
     ``default_extra`` (references at q0), ``default_weights`` and ``make_trajectory``,
     builds a :class:`CartesianLQController` and runs :func:`simulate` from rest at q0.
+    By default the torque weight is first tuned to the trajectory
+    (:func:`~cartesian_lq.tuning.tune_weights`: the least-torque rung of a ladder of
+    factors on P whose closed-loop rehearsal of this very run tracks within
+    ``target_error``, unsaturated, peak torques at most 0.8 of the limits); the chosen
+    rung's rehearsal is the run.
 
     Args:
         source: catalog name, URDF path, or an :class:`Arm`.
@@ -107,7 +119,10 @@ def run_track(
         feedforward: ``"moving"`` or ``"paper"`` (:class:`CartesianLQController`).
         horizon: preview horizon [samples], with ``riccati="preview"`` only.
         q0: start configuration, shape (nq,) [rad], inside the joint limits.
-        progress: show a progress bar.
+        weights: ``"tuned"`` (default) or ``"bryson"`` (the tolerances of
+            :func:`~cartesian_lq.defaults.default_weights`, no rehearsal).
+        target_error: accuracy target of the tuning [m], > 0.
+        progress: show a progress bar (of each rehearsal when tuning).
 
     Returns:
         A :class:`TrackRun`. Its ``summary`` holds ``arm``, ``nv``, ``coordinates``,
@@ -119,8 +134,13 @@ def run_track(
         ``peak_torque_Nm`` and ``effort_limit_Nm`` (per joint, None if unlimited),
         ``peak_torque_fraction`` (largest peak over limit), ``saturated_fraction``,
         ``all_finite``, ``diverged``, ``diverged_at_s`` (the time of the last sample
-        recorded, None for a finite run), ``step_time_us_median``. A run that
-        diverged or became non-finite has None for its three errors: it has none.
+        recorded, None for a finite run), ``step_time_us_median``, ``weights``
+        (``"tuned"`` or ``"bryson"``), ``torque_scale`` (the factor on the default P),
+        ``tuning`` (:meth:`Tuning.as_dict <cartesian_lq.tuning.Tuning.as_dict>`: the
+        target, every rehearsal, whether the target was met and why; None for
+        ``"bryson"``), ``spectral_radius`` and ``gain_margin`` (the frozen loop at the
+        start, :func:`~cartesian_lq.tuning.start_margins`). A run that diverged or
+        became non-finite has None for its three errors: it has none.
 
     Raises:
         UnknownRobotError, URDFNotFoundError, FrameNotFoundError...: see
@@ -132,6 +152,7 @@ def run_track(
             (:meth:`Arm.require_dynamics`).
     """
     kind = choice("trajectory", trajectory, TRAJECTORIES)
+    weights = choice("weights", weights, WEIGHT_CHOICES)
     duration = positive_float("duration", duration)
     dt = positive_float("dt", dt)
     if size is not None:
@@ -158,20 +179,40 @@ def run_track(
                 f"limits {arm.lower_limits} .. {arm.upper_limits}"
             )
     extra = default_extra(arm, task, q0=start)
-    weights = default_weights(arm, task, extra)
-    controller = CartesianLQController(
-        arm,
-        coordinates=task,
-        dt=dt,
-        weights=weights,
-        extra=extra,
-        riccati=scheme_from_options(riccati, iterations=iterations, horizon=horizon),
-        feedforward=feedforward,
-    )
+    bryson = default_weights(arm, task, extra)
+    scheme = scheme_from_options(riccati, iterations=iterations, horizon=horizon)
     size = SIZE_FRACTION * arm_reach(arm) if size is None else size
     period = DEFAULT_PERIOD if period is None else period
     reference = make_trajectory(kind, arm, start, task, size, period)
-    result = simulate(arm, controller, reference, start, duration=duration, progress=progress)
+    tuning = None
+    if weights == "tuned":
+        tuning = tune_weights(
+            arm,
+            reference,
+            start,
+            dt=dt,
+            duration=duration,
+            coordinates=task,
+            extra=extra,
+            weights=bryson,
+            target_error=target_error,
+            riccati=scheme,
+            feedforward=feedforward,
+            progress=progress,
+        )
+        controller, result, margins = tuning.controller, tuning.result, tuning.chosen.margins
+    else:
+        controller = CartesianLQController(
+            arm,
+            coordinates=task,
+            dt=dt,
+            weights=bryson,
+            extra=extra,
+            riccati=scheme,
+            feedforward=feedforward,
+        )
+        result = simulate(arm, controller, reference, start, duration=duration, progress=progress)
+        margins = start_margins(controller, start, reference)
     axes = "xy" if task.kind == "planar" else "xyz"
     metrics = result.metrics(axes=axes)
     limits = np.asarray(arm.effort_limits, dtype=float)
@@ -210,5 +251,10 @@ def run_track(
         "diverged": metrics["diverged"],
         "diverged_at_s": None if happened else float(result.t[-1]) if result.t.size else 0.0,
         "step_time_us_median": metrics["step_time_us_median"],
+        "weights": weights,
+        "torque_scale": 1.0 if tuning is None else tuning.scale,
+        "tuning": None if tuning is None else tuning.as_dict(),
+        "spectral_radius": margins.spectral_radius,
+        "gain_margin": list(margins.gain_margin),
     }
     return TrackRun(arm, controller, reference, start, result, summary)
