@@ -51,7 +51,8 @@ from __future__ import annotations
 
 import math
 
-from ._kernels import _all_finite, compiled
+from ._compiled.dense import all_finite as _all_finite
+from ._compiled.dense import compiled
 
 WORK_ROWS = 7
 """Rows of the RK4 work array W (see the module docstring)."""

@@ -33,6 +33,7 @@ from .errors import ChartError, NonFiniteError, ParameterError
 
 __all__ = [
     "CHARTS",
+    "SINGULAR_TOLERANCE",
     "ChartPolicy",
     "angle_difference",
     "angle_rates_from_angular_velocity",
@@ -42,6 +43,8 @@ __all__ = [
     "convert_angle_rates",
     "convert_angles",
     "inverse_angular_velocity_matrix",
+    "measure_of_entry",
+    "policy_switches",
     "rotation_from_angles",
     "singularity_measure",
     "wrap_angle",
@@ -50,10 +53,11 @@ __all__ = [
 CHARTS: tuple[str, ...] = ("zyz", "rpy")
 """Names of the orientation charts, the paper's primary chart ("zyz") first."""
 
-# Below this value of sin(theta) (zyz) or cos(pitch) (rpy) a rotation is treated as
-# exactly singular when converted to angles: the first and last angles can then no
-# longer be told apart in floating point, and the documented convention is applied.
-_SINGULAR_TOLERANCE = 1e-12
+SINGULAR_TOLERANCE = 1e-12
+"""Below this sin(theta) (zyz) or cos(pitch) (rpy) a rotation is exactly singular when
+converted to angles: the first and last angles can then no longer be told apart in
+floating point, and the documented convention is applied (:func:`angles_from_rotation`).
+The compiled kernel (:mod:`cartesian_lq._compiled.orientation`) reads this constant."""
 
 # The no-chattering argument of ChartPolicy needs sqrt(1 - switch_below**2) >= switch_below.
 _MAX_SWITCH_BELOW = math.sqrt(0.5)
@@ -204,7 +208,7 @@ def angles_from_rotation(rotation: ArrayLike, chart: str) -> np.ndarray:
     if chart == "zyz":
         sin_theta = math.hypot(R[0, 2], R[1, 2])
         theta = math.atan2(sin_theta, R[2, 2])
-        if sin_theta < _SINGULAR_TOLERANCE:
+        if sin_theta < SINGULAR_TOLERANCE:
             residual = R @ _rot_y(theta).T  # = Rz(phi) with psi = 0
             phi = math.atan2(residual[1, 0], residual[0, 0])
             return np.array([_wrap_scalar(phi), theta, 0.0])
@@ -214,7 +218,7 @@ def angles_from_rotation(rotation: ArrayLike, chart: str) -> np.ndarray:
         return np.array([_wrap_scalar(phi), theta, _wrap_scalar(psi)])
     cos_pitch = math.hypot(R[0, 0], R[1, 0])
     pitch = math.atan2(-R[2, 0], cos_pitch)
-    if cos_pitch < _SINGULAR_TOLERANCE:
+    if cos_pitch < SINGULAR_TOLERANCE:
         residual = R @ _rot_y(pitch).T  # = Rz(yaw) with roll = 0
         yaw = math.atan2(residual[1, 0], residual[0, 0])
         return np.array([0.0, pitch, _wrap_scalar(yaw)])
@@ -405,9 +409,50 @@ def singularity_measure(rotation: ArrayLike, chart: str) -> float:
     """
     chart = _check_chart(chart)
     R = as_array("rotation", rotation, (3, 3))
-    entry = R[2, 2] if chart == "zyz" else R[2, 0]
-    entry = min(1.0, max(-1.0, float(entry)))
+    return measure_of_entry(float(R[2, 2] if chart == "zyz" else R[2, 0]))
+
+
+def measure_of_entry(entry: float) -> float:
+    """:func:`singularity_measure` from the entry it reads: sqrt(1 − entry²), clipped.
+
+    Plain float arithmetic: the compiled kernel compiles this very function.
+
+    Args:
+        entry: R[2, 2] ("zyz") or R[2, 0] ("rpy") of the rotation in the base frame.
+
+    Returns:
+        The measure, a float in [0, 1].
+    """
+    entry = min(1.0, max(-1.0, entry))
     return math.sqrt(1.0 - entry * entry)
+
+
+def policy_switches(
+    in_preferred: bool,
+    preferred_measure: float,
+    current_measure: float,
+    switch_below: float,
+    return_above: float,
+) -> bool:
+    """The rule of :class:`ChartPolicy`: whether to leave the current chart.
+
+    The one statement of the policy: :meth:`ChartPolicy.select` and the compiled
+    kernel (:mod:`cartesian_lq._compiled.orientation`, which compiles this function)
+    both decide with it.
+
+    Args:
+        in_preferred: whether the current chart is the preferred one.
+        preferred_measure: :func:`singularity_measure` of the preferred chart.
+        current_measure: that of the current chart.
+        switch_below: :attr:`ChartPolicy.switch_below`.
+        return_above: :attr:`ChartPolicy.return_above`.
+
+    Returns:
+        True to switch to the other chart.
+    """
+    if in_preferred:
+        return preferred_measure < switch_below
+    return preferred_measure > return_above or current_measure < switch_below
 
 
 def convert_angles(angles: ArrayLike, from_chart: str, to_chart: str) -> np.ndarray:
@@ -548,13 +593,11 @@ class ChartPolicy:
         """
         current_chart = _check_chart(current_chart)
         R = as_array("rotation", rotation, (3, 3))
-        preferred_measure = singularity_measure(R, self.preferred)
-        if current_chart == self.preferred:
-            if preferred_measure < self.switch_below:
-                return self.fallback
-            return current_chart
-        if preferred_measure > self.return_above:
-            return self.preferred
-        if singularity_measure(R, current_chart) < self.switch_below:
-            return self.preferred
-        return current_chart
+        switch = policy_switches(
+            current_chart == self.preferred,
+            singularity_measure(R, self.preferred),
+            singularity_measure(R, current_chart),
+            self.switch_below,
+            self.return_above,
+        )
+        return _other_chart(current_chart) if switch else current_chart

@@ -25,6 +25,7 @@ import pytest
 
 import cartesian_lq as cl
 from cartesian_lq import _kernels
+from cartesian_lq._compiled import layout as kernel_layout
 from cartesian_lq.actuators import Actuators
 from cartesian_lq.apps.track import run_track
 from cartesian_lq.controller import Exact, Preview, Warm
@@ -329,7 +330,10 @@ def test_the_kernel_refuses_buffers_and_configurations_that_do_not_fit():
         "terminal cost with one sample": dict(cfg_i=terminal_without_sweep),
     }.items():
         assert call(**change) == _kernels.WRONG_SIZES, what
-    assert layout.block_size == _kernels.block_size(config.m, run.arm.nv, False)
+    m, nv = config.m, run.arm.nv
+    nx = m + nv
+    assert layout.block_size == 3 * nv + m + m * nv + nx * nx + nx
+    assert layout.block_size == kernel_layout.total(kernel_layout.OUTPUT, layout.sizes)
 
 
 def test_reference_implementation_is_selectable_and_validated():

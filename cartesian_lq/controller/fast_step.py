@@ -27,6 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from .. import _kernels, charts
+from .._compiled import layout
 from ..errors import ParameterError
 from ..references import ReferenceSample
 from .diagnostics import FastDiagnostics, StepResult
@@ -55,6 +56,7 @@ class FastConfig:
     Attributes:
         cfg_i: the kernel's integer configuration.
         cfg_f: the kernel's float configuration (copied to the head of the work array).
+        sizes: the layout's sizes (1, *layout.SIZES) of this configuration.
         extra_frames: frames whose placements and Jacobians the extra coordinates need.
         samples: reference samples per step (1, or N + 1 for preview).
         keeps_warm_start: whether R, h are carried from step to step (warm, terminal).
@@ -68,6 +70,7 @@ class FastConfig:
 
     cfg_i: np.ndarray
     cfg_f: np.ndarray
+    sizes: tuple[int, ...]
     extra_frames: tuple[int, ...]
     samples: int
     keeps_warm_start: bool
@@ -131,12 +134,16 @@ def compile_config(config: ServoConfig) -> FastConfig | None:
         if extra_kind == "relative":
             a, b = slot(a), slot(b)
         cfg_i[K.I_EXTRA + 4 * r : K.I_EXTRA + 4 * r + 4] = (_EXTRA_KINDS[extra_kind], a, b, axis)
-    layout = K.float_layout(m, p, nv)
-    cfg_f = np.zeros(layout["chart_policy"][1])
     actuators, policy = config.actuators, config.chart_policy
     base = arm.base_in_world
     rotation_world_to_base = base.rotation.T
     cfg_i[K.I_PREFERRED] = 0 if policy.preferred == "zyz" else 1
+    samples = config.samples
+    cfg_i[K.I_FRAMES] = len(frames)
+    cfg_i[K.I_SAMPLES] = samples
+    cfg_i.flags.writeable = False
+    sizes = layout.sizes_of(cfg_i)
+    cfg_f = np.zeros(layout.total(layout.FLOATS, sizes))
     values = {
         "dt": config.dt,
         "x1_weight": config.x1_weight,
@@ -148,36 +155,29 @@ def compile_config(config: ServoConfig) -> FastConfig | None:
         "limit": actuators.command_limit,
         "rotor": actuators.rotor_inertia,
         "extra_reference": cmap.extra_reference,
-        "rotation_world_to_base": rotation_world_to_base.ravel(),
+        "rotation_world_to_base": rotation_world_to_base,
         "base_translation": base.translation,
         "chart_row": (0.0, 0.0, 1.0) if _base_is_world(arm) else rotation_world_to_base[2],
         "chart_policy": (policy.switch_below, policy.return_above),
     }
-    for name, (start, stop) in layout.items():
-        cfg_f[start:stop] = values[name]
-    samples = config.samples
-    cfg_i[K.I_FRAMES] = len(frames)
-    cfg_i[K.I_SAMPLES] = samples
-    cfg_i[K.I_FLOATS] = cfg_f.size
-    cfg_i.flags.writeable = False
+    for name, view in layout.views(cfg_f, layout.FLOATS, sizes).items():
+        view[...] = values[name]
     cfg_f.flags.writeable = False
-    nx = m + nv
-    n_out = 3 * nv + m
-    tail = m * nv + (nx * nx if terminal else 0)  # J_A, and the sweep's R
-    at = n_out + tail
+    output = layout.blocks(layout.OUTPUT, sizes)
     keeps_warm_start = terminal or not window
     horizon = samples - 1 if window else 0
     return FastConfig(
         cfg_i=cfg_i,
         cfg_f=cfg_f,
+        sizes=sizes,
         extra_frames=tuple(frames),
         samples=samples,
         keeps_warm_start=keeps_warm_start,
         terminal=terminal,
         passes=horizon + (warm.iterations if keeps_warm_start else 0),  # type: ignore[union-attr]
-        block_size=at + nx * nx + nx,
-        at=at,
-        r_used_at=at - nx * nx if terminal else at,
+        block_size=layout.total(layout.OUTPUT, sizes),
+        at=output["R"][0],
+        r_used_at=output["R_sweep" if terminal else "R"][0],
         plain_policy=type(policy) is charts.ChartPolicy,
     )
 
@@ -245,22 +245,16 @@ class FastStep:
         self.data = arm.create_data()
         self.base_is_world = _base_is_world(arm)
         self.rotation_world_to_base = arm.base_in_world.rotation.T.copy()
-        # One work array: configuration, extra frames, reference samples, scratch; the
-        # views below are made once and written in place every step.
-        frames = len(fast.extra_frames)
-        packed = K.packed_layout(m, p, nv, frames, fast.samples, self.pose)
-        self.ws = np.zeros(K.packed_size(m, p, nv, frames, fast.samples, self.pose))
-
-        def view(name: str) -> np.ndarray:
-            start, *shape = packed[name]
-            return self.ws[start : start + math.prod(shape)].reshape(shape)
-
-        view("cfg_f")[:] = fast.cfg_f
-        self.H_extra = view("H_extra")
-        self.J_extra = view("J_extra")
-        self.position = view("ref_position")
-        self.rotation = view("ref_rotation")
-        self.velocity = view("ref_velocity")
+        # One work array (layout.PACKED): configuration, extra frames, reference samples,
+        # scratch; the views below are made once and written in place every step.
+        self.ws = np.zeros(layout.total(layout.PACKED, fast.sizes))
+        packed = layout.views(self.ws, layout.PACKED, fast.sizes)
+        packed["cfg_f"][:] = fast.cfg_f
+        self.H_extra = packed["H_extra"]
+        self.J_extra = packed["J_extra"]
+        self.position = packed["ref_position"]
+        self.rotation = packed["ref_rotation"]
+        self.velocity = packed["ref_velocity"]
         # sample 0's views: linear and angular velocity, rotation, position
         self.sample_views = (
             self.velocity[0, :3],
