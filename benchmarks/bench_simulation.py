@@ -61,8 +61,7 @@ def split(duration: float, implementation: str) -> dict[str, float]:
             weights=controller.weights,
             extra=controller.coordinates.extra,
             feedforward=controller.feedforward,
-            costate=controller.costate,
-            iterations=controller.iterations,
+            riccati=controller.scheme,
             implementation="reference",
         )
     plant = TimedPlant(arm)

@@ -46,6 +46,7 @@ from chain_urdf import write_chain
 import cartesian_lq as cl
 from cartesian_lq.apps.track import run_track
 from cartesian_lq.controller import servo_threads
+from cartesian_lq.controller.schemes import scheme_from_options
 
 CATALOG_ARMS = {
     "four_link_planar": "planar",
@@ -104,6 +105,11 @@ def trajectory(arm: cl.Arm, coordinates: str, duration: float):
 
 
 def controller_for(run, **options) -> cl.CartesianLQController:
+    """The run's controller with other options; ``riccati="warm"`` + keywords made typed."""
+    keywords = ("iterations", "horizon", "preview_terminal")
+    legacy = {k: options.pop(k) for k in keywords if k in options}
+    if legacy:
+        options["riccati"] = scheme_from_options(options.get("riccati", "warm"), **legacy)
     c = run.controller
     return cl.CartesianLQController(
         run.arm,

@@ -8,6 +8,7 @@ from .controller import CartesianLQController, StepDiagnostics
 from .coordinates import JointPositions, RelativePosition, TaskCoordinates
 from .errors import (
     AmbiguousTipError,
+    CartesianLQDeprecationWarning,
     CartesianLQError,
     ChainError,
     ChartError,
@@ -48,6 +49,7 @@ __all__ = [
     "AmbiguousTipError",
     "Arm",
     "CartesianLQController",
+    "CartesianLQDeprecationWarning",
     "CartesianLQError",
     "ChainError",
     "ChartError",

@@ -49,3 +49,8 @@ def choice(name: str, value: str, options: tuple[str, ...]) -> str:
         allowed = ", ".join(map(repr, options))
         raise ParameterError(f"{name} must be one of {allowed}, got {value!r}")
     return value
+
+
+def shape_of(value: object) -> tuple[int, ...]:
+    """``np.shape(value)`` of any input (a user's nested lists as well as arrays)."""
+    return tuple(np.shape(value))  # type: ignore[call-overload]

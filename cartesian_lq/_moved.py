@@ -7,6 +7,8 @@ import sys
 import warnings
 from types import ModuleType
 
+from .errors import CartesianLQDeprecationWarning
+
 __all__ = ["moved"]
 
 
@@ -27,7 +29,7 @@ def moved(old: str, new: str) -> ModuleType:
     """
     warnings.warn(
         f"{old} has moved to {new}; import from {new} ({old} goes in the next release)",
-        DeprecationWarning,
+        CartesianLQDeprecationWarning,
         stacklevel=3,
     )
     module = importlib.import_module(new)

@@ -67,5 +67,6 @@ class Actuators:
         command = np.asarray(command, dtype=float)
         if command.shape != (self.size,):
             raise ShapeError(f"command must have shape ({self.size},), got shape {command.shape}")
-        clipped = np.minimum(np.maximum(command, self._negative_limit), self.command_limit)
+        negative_limit: np.ndarray = self._negative_limit  # type: ignore[attr-defined]
+        clipped = np.minimum(np.maximum(command, negative_limit), self.command_limit)
         return clipped, clipped != command  # NaN stays NaN (and is flagged)

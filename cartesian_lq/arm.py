@@ -108,10 +108,10 @@ class Arm:
         self.base_in_world = world_to_base
         self._base_is_world = world_to_base.isIdentity(1e-14)
         self._rotation_world_to_base = world_to_base.rotation.T.copy()
-        if q_nominal is None:
-            q_nominal = _midrange(self.lower_limits, self.upper_limits)
+        midrange = _midrange(self.lower_limits, self.upper_limits)
+        nominal = midrange if q_nominal is None else q_nominal
         # A copy: the caller's array must not become read-only below.
-        self.q_nominal = self.check_configuration(q_nominal, "q_nominal").copy()
+        self.q_nominal = self.check_configuration(nominal, "q_nominal").copy()
         for array in (
             self.lower_limits,
             self.upper_limits,
@@ -423,7 +423,7 @@ class Arm:
             for frame_id in ids:
                 placement = pin.updateFramePlacement(model, data, frame_id)
                 world[frame_id][k] = placement.translation
-                if frame_id == rotation_id:
+                if rotation is not None and frame_id == rotation_id:
                     rotation[k] = placement.rotation
         return world, rotation
 

@@ -197,7 +197,7 @@ def load_arm(
         nominal = q_nominal
         if nominal is None and same_chain and not locked_joints:
             nominal = entry.q_nominal
-        metadata = {"catalog": entry.name, "coordinates": entry.coordinates}
+        metadata: dict[str, object] = {"catalog": entry.name, "coordinates": entry.coordinates}
         if same_chain:
             metadata["extra"] = entry.extra
         return _warn_unknown_effort(

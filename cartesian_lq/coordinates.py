@@ -11,6 +11,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -170,7 +171,10 @@ def extra_from_spec(spec: Mapping[str, object]) -> ExtraCoordinate:
     reference = spec.get("reference")
     if kind == "relative_position":
         return RelativePosition(
-            str(spec["frame"]), str(spec["origin"]), str(spec.get("axes", "xyz")), reference
+            str(spec["frame"]),
+            str(spec["origin"]),
+            str(spec.get("axes", "xyz")),
+            None if reference is None else np.asarray(reference, dtype=float),
         )
     if kind == "joint_positions":
         return JointPositions(tuple(spec["joints"]), reference)  # type: ignore[arg-type]
@@ -416,7 +420,8 @@ class CoordinateMap:
             task_value = np.hstack((position, angles))
         else:
             task_value = position[:, self._components]
-        blocks = [b.values_batch(self.arm, world_positions, q) for b in self._bound]
+        # every extra is vectorised here (batch_frames() is not None): no None among them
+        blocks: list[Any] = [b.values_batch(self.arm, world_positions, q) for b in self._bound]
         return np.hstack([task_value, *blocks]) if blocks else task_value
 
     def compute(self, q: object, chart: str = "zyz") -> CoordinateValues:

@@ -114,6 +114,14 @@ class DivergedError(CartesianLQError, RuntimeError):
     """A simulated run became non-finite (the state diverged): it has no error to report."""
 
 
+class CartesianLQDeprecationWarning(DeprecationWarning):
+    """A deprecated spelling of this library (it goes in the next release).
+
+    Its own class, so that a test run can turn this library's deprecations into errors
+    without turning those of its dependencies into errors too.
+    """
+
+
 class MeshWarning(UserWarning):
     """Mesh files cannot be found: the arm is still controllable, only drawn without them."""
 

@@ -573,7 +573,7 @@ def _state_positions(
     positions: dict[str, float] = {}
     for joint in state.findall("joint"):
         name = joint.get("name")
-        if name not in joints:
+        if name is None or name not in joints:
             continue
         try:
             value = float(joint.get("value", "nan").split()[0])
@@ -592,8 +592,8 @@ def _state_positions(
 def read_srdf_state(
     urdf_path: str | Path,
     joint_names: Sequence[str],
-    lower_limits: Sequence[float],
-    upper_limits: Sequence[float],
+    lower_limits: Sequence[float] | np.ndarray,
+    upper_limits: Sequence[float] | np.ndarray,
 ) -> tuple[dict[str, float], str] | None:
     """A named rest configuration of a chain from the SRDF next to its URDF, if usable.
 

@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from ._checks import as_array, as_vector, positive_float
+from ._checks import as_array, as_vector, positive_float, shape_of
 from .errors import (
     NoStationarySolutionError,
     ParameterError,
@@ -73,12 +73,12 @@ _NO_SOLUTION_HINT = (
 
 
 def _check_model(Phi: object, Gamma: object, P: object) -> tuple[np.ndarray, ...]:
-    shape = np.shape(Phi)
+    shape = shape_of(Phi)
     if len(shape) != 2 or shape[0] != shape[1]:
         raise ShapeError(f"Phi must be square, of shape (nx, nx), got shape {shape}")
     nx = shape[0]
     Phi = as_array("Phi", Phi, (nx, nx))
-    shape = np.shape(Gamma)
+    shape = shape_of(Gamma)
     if len(shape) != 2 or shape[0] != nx:
         raise ShapeError(f"Gamma must have shape ({nx}, nu), got shape {shape}")
     Gamma = as_array("Gamma", Gamma, shape)

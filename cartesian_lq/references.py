@@ -42,7 +42,13 @@ from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, RotationSpline, Slerp
 
 from ._checks import as_array, as_vector
-from .errors import NonFiniteError, ParameterError, PreviewWindowError, ShapeError
+from .errors import (
+    CartesianLQDeprecationWarning,
+    NonFiniteError,
+    ParameterError,
+    PreviewWindowError,
+    ShapeError,
+)
 
 __all__ = [
     "CallableReference",
@@ -176,8 +182,8 @@ def plane_basis(
     if axes is not None:
         if normal is not None:
             raise ParameterError("give either normal or axes, not both")
-        if len(axes) != 2:  # type: ignore[arg-type]
-            raise ShapeError(f"axes must be two vectors of shape (3,), got {len(axes)}")  # type: ignore[arg-type]
+        if len(axes) != 2:
+            raise ShapeError(f"axes must be two vectors of shape (3,), got {len(axes)}")
         first = as_vector("axes[0]", axes[0], 3)
         second = as_vector("axes[1]", axes[1], 3)
         length = float(np.linalg.norm(first))
@@ -385,7 +391,7 @@ class Reference(ABC):
                 f"{cls.__module__}.{cls.__qualname__} overrides Reference._evaluate, "
                 "deprecated since 0.1 and removed in the next release: rename it to "
                 "evaluate",
-                DeprecationWarning,
+                CartesianLQDeprecationWarning,
                 stacklevel=3,  # __init_subclass__, ABCMeta.__new__, the class statement
             )
             cls.evaluate = legacy  # type: ignore[method-assign]
@@ -411,7 +417,7 @@ class Reference(ABC):
         """Deprecated alias of :meth:`evaluate` (removed in the next release)."""
         warnings.warn(
             "Reference._evaluate is deprecated: call evaluate",
-            DeprecationWarning,
+            CartesianLQDeprecationWarning,
             stacklevel=2,
         )
         return self.evaluate(times)
@@ -776,7 +782,7 @@ class Sinusoid(Reference):
         self.center = as_vector("center", center, 3)
         self.amplitude = as_vector("amplitude", amplitude, 3)
         self.period = _positive("period", period)
-        if np.ndim(phase) == 0:
+        if np.ndim(phase) == 0:  # type: ignore[arg-type]
             self.phase = np.full(3, _scalar("phase", phase))
         else:
             self.phase = as_vector("phase", phase, 3)

@@ -427,7 +427,7 @@ class SimulationResult:
         """Boolean mask of the samples with t >= t_start, shape (K,)."""
         return self.t >= t_start - 1e-12
 
-    def metrics(self, t_start: float = 0.0, axes: str = "xyz") -> dict[str, object]:
+    def metrics(self, t_start: float = 0.0, axes: str = "xyz") -> dict[str, Any]:
         """Summary numbers over t >= t_start (SI units; errors of the chosen axes).
 
         Keys: ``max_position_error_mm``, ``rms_position_error_mm``,

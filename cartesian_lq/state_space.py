@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from ._checks import as_array, as_vector, choice, positive_float
+from ._checks import as_array, as_vector, choice, positive_float, shape_of
 from .errors import ParameterError, ShapeError, WeightError
 
 __all__ = [
@@ -46,7 +46,7 @@ DISCRETIZATION_METHODS: tuple[str, ...] = ("euler", "zoh")
 
 def _matrix(name: str, value: object, rows: int | None = None, cols: int | None = None):
     """Return ``value`` as a finite 2-D float array, checking the sizes that are given."""
-    shape = np.shape(value)
+    shape = shape_of(value)
     if len(shape) != 2 or (rows is not None and shape[0] != rows):
         expected = f"({'rows' if rows is None else rows}, {'cols' if cols is None else cols})"
         raise ShapeError(f"{name} must have shape {expected}, got shape {shape}")

@@ -11,12 +11,13 @@ from . import defaults as _defaults
 from .apps import track as _track
 from .apps.track import *  # noqa: F403
 from .defaults import *  # noqa: F403
+from .errors import CartesianLQDeprecationWarning
 
 warnings.warn(
     "cartesian_lq.tracking has moved: the run defaults to cartesian_lq.defaults, run_track "
     "and TrackRun to cartesian_lq.apps.track; import from there (cartesian_lq.tracking goes "
     "in the next release)",
-    DeprecationWarning,
+    CartesianLQDeprecationWarning,
     stacklevel=2,
 )
 

@@ -45,7 +45,7 @@ from collections.abc import Sequence
 from copy import deepcopy
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import meshcat
 import meshcat.animation
@@ -59,7 +59,7 @@ from pinocchio.visualize import MeshcatVisualizer
 from pinocchio.visualize.meshcat_visualizer import applyScalingOnHomegeneousTransform
 
 from ._checks import as_array, positive_float
-from .errors import CartesianLQError, MeshWarning, ShapeError
+from .errors import CartesianLQDeprecationWarning, CartesianLQError, MeshWarning, ShapeError
 from .loading import resolve_package_uri
 
 if TYPE_CHECKING:
@@ -228,7 +228,7 @@ def start_server(log_file: str | Path | None = None, *, timeout: float = 30.0) -
 
 def _check_server(zmq_url: str, timeout: float) -> None:
     """Raise ViewerConnectionError unless a meshcat server answers at ``zmq_url``."""
-    context = zmq.Context.instance()
+    context: Any = zmq.Context.instance()
     socket = context.socket(zmq.REQ)
     socket.setsockopt(zmq.LINGER, 0)
     socket.setsockopt(zmq.RCVTIMEO, int(1000 * timeout))
@@ -318,7 +318,8 @@ def build_visual_model(arm: Arm) -> pin.GeometryModel:
 def _marked_frames(arm: Arm, frames: Sequence[str] | None) -> list[str]:
     """The tip, the origins and frames of the catalog's extra coordinates, and ``frames``."""
     names = [arm.tip]
-    for spec in arm.metadata.get("extra", ()) or ():
+    specs: Any = arm.metadata.get("extra", ()) or ()
+    for spec in specs:
         if isinstance(spec, dict) or hasattr(spec, "get"):
             for key in ("origin", "frame"):
                 value = spec.get(key)
@@ -405,12 +406,12 @@ def split_dae_primitives(text: str) -> str:
     if not split:
         return text
     for instance in [e for e in root.iter() if local(e) == "instance_geometry"]:
-        parts = split.get(instance.get("url", "")[1:])
-        if parts is None:
+        part_ids = split.get(instance.get("url", "")[1:])
+        if part_ids is None:
             continue
         parent = instance.getparent()
         position = parent.index(instance)
-        for k, part_id in enumerate(parts):
+        for k, part_id in enumerate(part_ids):
             copy = deepcopy(instance)
             copy.set("url", "#" + part_id)
             parent.insert(position + 1 + k, copy)
@@ -925,7 +926,7 @@ def __getattr__(name: str) -> object:
         warnings.warn(
             "cartesian_lq.view.main has moved to cartesian_lq.apps.view.main (the alias goes in "
             "the next release); `python -m cartesian_lq.view` keeps working",
-            DeprecationWarning,
+            CartesianLQDeprecationWarning,
             stacklevel=2,
         )
         from .apps.view import main

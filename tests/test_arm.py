@@ -8,11 +8,10 @@ rotated and lifted with respect to the URDF root).
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import cached_arm
 
 from cartesian_lq import Actuators, Arm, catalog_names, charts, errors, load_arm
 
@@ -31,11 +30,11 @@ PANDA_LINK2_LOCKS = {"panda_joint1": 0.4, "panda_joint2": -0.3}
 ARM_CASES = (*catalog_names(), "panda_from_link2")
 
 
-@functools.cache
 def arm_case(case: str) -> Arm:
     if case == "panda_from_link2":
-        return load_arm("panda", base="panda_link2", locked_joints=PANDA_LINK2_LOCKS)
-    return load_arm(case)
+        locks = tuple(PANDA_LINK2_LOCKS.items())
+        return cached_arm("panda", base="panda_link2", locked_joints=locks)
+    return cached_arm(case)
 
 
 def rng_for(case: str, salt: int = 0) -> np.random.Generator:

@@ -30,21 +30,6 @@ BASELINES = (ResolvedRateController, OperationalSpaceController)
 DT = 1e-3
 
 
-@pytest.fixture(scope="module")
-def ur5():
-    return load_arm("ur5")
-
-
-@pytest.fixture(scope="module")
-def four_link():
-    return load_arm("four_link_planar")
-
-
-@pytest.fixture(scope="module")
-def panda():
-    return load_arm("panda")
-
-
 def _hold(arm, q, pose: bool) -> ReferenceSample:
     placement = arm.frame_placement(q)
     if pose:

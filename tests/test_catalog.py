@@ -13,8 +13,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yourdfpy
+from conftest import cached_arm
 
-from cartesian_lq import CATALOG, Arm, catalog_names, charts, errors, load_arm
+from cartesian_lq import CATALOG, catalog_names, charts, errors, load_arm
 
 SEED = 20240612
 
@@ -44,11 +45,6 @@ EXPECTED_DOF = {name: len(joints) for name, joints in EXPECTED_JOINTS.items()}
 
 
 @functools.cache
-def arm_named(name: str) -> Arm:
-    return load_arm(name)
-
-
-@functools.cache
 def parsed_urdf(name: str) -> yourdfpy.URDF:
     """yourdfpy's own parse of the catalog file, an independent reading of the URDF."""
     return yourdfpy.URDF.load(
@@ -67,7 +63,7 @@ def test_catalog_holds_the_expected_arms() -> None:
 
 @pytest.mark.parametrize("name", catalog_names())
 def test_catalog_arm_structure(name: str) -> None:
-    arm = arm_named(name)
+    arm = cached_arm(name)
     entry = CATALOG[name]
     assert (arm.nq, arm.nv) == (EXPECTED_DOF[name], EXPECTED_DOF[name]), (arm.nq, arm.nv)
     assert arm.joint_names == EXPECTED_JOINTS[name], arm.joint_names
@@ -87,7 +83,7 @@ def test_catalog_arm_structure(name: str) -> None:
 
 @pytest.mark.parametrize("name", catalog_names())
 def test_catalog_arm_limits_and_damping_match_the_urdf(name: str) -> None:
-    arm = arm_named(name)
+    arm = cached_arm(name)
     joints = parsed_urdf(name).joint_map
     assert np.all(np.isfinite(arm.effort_limits)) and np.all(arm.effort_limits > 0.0), (
         f"{name}: effort limits must be finite and positive, got {arm.effort_limits}"
@@ -109,14 +105,14 @@ def test_catalog_arm_limits_and_damping_match_the_urdf(name: str) -> None:
 
 
 def test_panda_damping_is_read_from_the_urdf() -> None:
-    arm = arm_named("panda")
+    arm = cached_arm("panda")
     np.testing.assert_array_equal(arm.damping, np.full(7, 0.003))
 
 
 @pytest.mark.parametrize("name", catalog_names())
 def test_catalog_arm_smoke(name: str) -> None:
     """Deterministic excitation: every term finite and shaped; a short rollout stays finite."""
-    arm = arm_named(name)
+    arm = cached_arm(name)
     nv = arm.nv
     rng = np.random.default_rng([SEED, catalog_names().index(name)])
     q = arm.random_configuration(rng, margin=0.05)
@@ -154,7 +150,7 @@ def test_catalog_arm_smoke(name: str) -> None:
 def test_catalog_extra_coordinates_bind(name: str) -> None:
     from cartesian_lq.coordinates import CoordinateMap, TaskCoordinates, extra_from_spec
 
-    arm = arm_named(name)
+    arm = cached_arm(name)
     extra = [extra_from_spec(spec) for spec in arm.metadata.get("extra", ())]
     task = TaskCoordinates(arm.metadata["coordinates"])
     coordinates = CoordinateMap(arm, task, extra)

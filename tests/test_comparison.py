@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from cartesian_lq import CartesianLQController
+from cartesian_lq.controller import Preview
 from cartesian_lq.simulation import simulate
 from cartesian_lq.studies.comparison import (
     CONTROLLERS,
@@ -107,10 +108,8 @@ def test_lq_preview_with_a_stationary_terminal_cost_stays_bounded(name):
         dt=DT,
         weights=scenario.weights,
         extra=scenario.extra,
-        riccati="preview",
+        riccati=Preview(PREVIEW_HORIZON, terminal="stationary"),
         feedforward="moving",
-        horizon=PREVIEW_HORIZON,
-        preview_terminal="stationary",
     )
     result = simulate(
         scenario.arm, controller, scenario.reference, scenario.q0, duration=scenario.duration

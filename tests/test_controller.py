@@ -19,6 +19,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import scipy.linalg
+from conftest import cached_arm, lq_controller
 
 import cartesian_lq as cl
 from cartesian_lq import lq
@@ -53,11 +54,6 @@ POSE_WEIGHTS = cl.Weights(
 # ----------------------------------------------------------------------------- helpers
 
 
-@functools.cache
-def arm_named(name: str) -> cl.Arm:
-    return cl.load_arm(name)
-
-
 def catalog_extra(arm: cl.Arm, *, nominal: bool = False) -> list:
     """The catalog's extra coordinates; ``nominal``: their reference is their nominal value."""
     specs = arm.metadata.get("extra", ())
@@ -67,10 +63,10 @@ def catalog_extra(arm: cl.Arm, *, nominal: bool = False) -> list:
 
 
 def catalog_controller(name: str, *, nominal_extra: bool = False, **options):
-    arm = arm_named(name)
+    arm = cached_arm(name)
     options.setdefault("dt", PAPER_DT)
     options.setdefault("weights", GENERIC_WEIGHTS)
-    controller = cl.CartesianLQController(
+    controller = lq_controller(
         arm,
         coordinates=arm.metadata["coordinates"],
         extra=catalog_extra(arm, nominal=nominal_extra),
@@ -93,8 +89,8 @@ def tip_reference(arm: cl.Arm, coordinates: str, q: np.ndarray, offset=(0.0, 0.0
 def paper_controller(**options) -> cl.CartesianLQController:
     options.setdefault("dt", PAPER_DT)
     options.setdefault("weights", cl.Weights.paper())
-    return cl.CartesianLQController(
-        arm_named("four_link_planar"), coordinates="planar", extra=PAPER_EXTRA, **options
+    return lq_controller(
+        cached_arm("four_link_planar"), coordinates="planar", extra=PAPER_EXTRA, **options
     )
 
 
@@ -213,12 +209,12 @@ def test_warm_passes_converge_to_scipy_dare(name):
     dt = 10 ms keeps the number of passes small (rho is farther from 1).
     """
     coordinates, extra = WARM_CASES[name]
-    arm = arm_named(name)
+    arm = cached_arm(name)
     extra = catalog_extra(arm) if extra is None else list(extra)
     rng = np.random.default_rng(sum(map(ord, name)))
     options = dict(coordinates=coordinates, dt=1e-2, weights=GENERIC_WEIGHTS, extra=extra)
-    warm = cl.CartesianLQController(arm, riccati="warm", iterations=3, **options)
-    exact = cl.CartesianLQController(arm, riccati="exact", **options)
+    warm = lq_controller(arm, riccati="warm", iterations=3, **options)
+    exact = lq_controller(arm, riccati="exact", **options)
     q_nominal = np.asarray(arm.q_nominal)
     q_a = q_nominal + rng.uniform(-0.3, 0.3, arm.nv)
     q_b = q_nominal + rng.uniform(-0.3, 0.3, arm.nv)
@@ -325,7 +321,7 @@ def test_long_preview_on_constant_velocity_approaches_stationary_law(feedforward
     Measured at this state (dt = 1 ms, rho = 0.996): relative gap 0.3-0.5 (N = 100),
     2e-4-6e-4 (N = 1000), < 1e-8 (N = 3000).
     """
-    arm = arm_named("four_link_planar")
+    arm = cached_arm("four_link_planar")
     q = PAPER_Q0 + 0.05
     v = np.array([0.1, -0.2, 0.3, 0.1])
     velocity = np.array([0.05, 0.1])
@@ -544,10 +540,10 @@ def test_chart_switches_through_vertical_and_back(costate, jump_tolerance):
     takes it at once: measured torque step 0.144 N m at the switch back against at most
     0.058 N m between other samples, hence the looser tolerance for it.
     """
-    arm = arm_named("ur5")
+    arm = cached_arm("ur5")
     q0, reference = _tilt_through_vertical(arm, 0.8)
     options = dict(coordinates="pose", dt=PAPER_DT, weights=POSE_WEIGHTS)
-    controller = cl.CartesianLQController(arm, riccati="warm", costate=costate, **options)
+    controller = lq_controller(arm, riccati="warm", costate=costate, **options)
     record = simulate(controller, q0, np.zeros(arm.nv), reference, 900)
     diagnostics = record["obs"]
     charts_used = [d.chart for d in diagnostics]
@@ -578,9 +574,9 @@ def test_chart_switches_through_vertical_and_back(costate, jump_tolerance):
     assert max(position_error) < 2e-3, f"position error up to {max(position_error):.2e} m"
 
     # the carried warm start vs a fresh exact solve, on the recorded states
-    carrying = cl.CartesianLQController(arm, riccati="warm", costate="stationary", **options)
-    forgetting = cl.CartesianLQController(arm, riccati="warm", costate="stationary", **options)
-    exact = cl.CartesianLQController(arm, riccati="exact", **options)
+    carrying = lq_controller(arm, riccati="warm", costate="stationary", **options)
+    forgetting = lq_controller(arm, riccati="warm", costate="stationary", **options)
+    exact = lq_controller(arm, riccati="exact", **options)
 
     def forget(config, state, rotation, new):  # the R of the old chart, untransformed
         return ServoState(new, state.R, state.h)
@@ -628,7 +624,7 @@ def test_chart_switches_through_vertical_and_back(costate, jump_tolerance):
 
 
 def test_saturation_flags_and_limits():
-    arm = arm_named("four_link_planar")
+    arm = cached_arm("four_link_planar")
     limit = np.array([0.5, 0.5, 0.05, 100.0])
     actuators = cl.Actuators(np.zeros(4), np.zeros(4), np.ones(4), limit)
     controller = paper_controller(actuators=actuators)
@@ -732,8 +728,8 @@ def test_preview_window_errors(r1, r2):
 
 
 def test_pose_preview_window_errors():
-    arm = arm_named("ur5")
-    controller = cl.CartesianLQController(
+    arm = cached_arm("ur5")
+    controller = lq_controller(
         arm, coordinates="pose", dt=PAPER_DT, weights=POSE_WEIGHTS, riccati="preview", horizon=3
     )
     q = np.asarray(arm.q_nominal)
@@ -751,7 +747,7 @@ def test_pose_preview_window_errors():
     u = controller.step(q, np.zeros(6), [pose] * 4, np.zeros((4, 6)))
     np.testing.assert_allclose(u, arm.gravity(q), rtol=1e-10, atol=1e-9)
     # a window of two (position, rotation) pairs is a window, not one pair
-    short = cl.CartesianLQController(
+    short = lq_controller(
         arm, coordinates="pose", dt=PAPER_DT, weights=POSE_WEIGHTS, riccati="preview", horizon=1
     )
     for window in ([(pose.translation, pose.rotation)] * 2, [pose] * 2, [pose.homogeneous] * 2):
@@ -815,10 +811,8 @@ def test_wrong_shapes(which, bad):
 
 
 def test_pose_reference_shapes_and_non_finite():
-    arm = arm_named("ur5")
-    controller = cl.CartesianLQController(
-        arm, coordinates="pose", dt=PAPER_DT, weights=POSE_WEIGHTS
-    )
+    arm = cached_arm("ur5")
+    controller = lq_controller(arm, coordinates="pose", dt=PAPER_DT, weights=POSE_WEIGHTS)
     q = np.asarray(arm.q_nominal)
     pose = arm.frame_placement(q)
     with pytest.raises(ShapeError):
@@ -839,12 +833,12 @@ def test_pose_reference_shapes_and_non_finite():
 
 
 def test_panda_pose_without_extra_needs_a_joint_velocity_weight():
-    arm = arm_named("panda")
+    arm = cached_arm("panda")
     weights = cl.Weights(task=1e6, velocity=1e2, torque=1.0)
     with pytest.raises(NoStationarySolutionError, match=r"6 coordinates .* 7 joints"):
-        cl.CartesianLQController(arm, coordinates="pose", dt=PAPER_DT, weights=weights)
+        lq_controller(arm, coordinates="pose", dt=PAPER_DT, weights=weights)
     damped = cl.Weights(task=1e6, velocity=1e2, torque=1.0, joint_velocity=1e-3)
-    controller = cl.CartesianLQController(arm, coordinates="pose", dt=PAPER_DT, weights=damped)
+    controller = lq_controller(arm, coordinates="pose", dt=PAPER_DT, weights=damped)
     q = np.asarray(arm.q_nominal)
     r1, r2 = tip_reference(arm, "pose", q, offset=(0.01, 0.0, 0.0))
     record = simulate(controller, q, np.zeros(7), lambda t: (r1, r2), 200)
@@ -854,11 +848,11 @@ def test_panda_pose_without_extra_needs_a_joint_velocity_weight():
 
 
 def test_more_coordinates_than_joints_has_no_stationary_solution():
-    arm = arm_named("four_link_planar")
+    arm = cached_arm("four_link_planar")
     with pytest.raises(NoStationarySolutionError, match=r"6 coordinates .* 4 joints"):
-        cl.CartesianLQController(arm, coordinates="pose", dt=PAPER_DT, weights=GENERIC_WEIGHTS)
+        lq_controller(arm, coordinates="pose", dt=PAPER_DT, weights=GENERIC_WEIGHTS)
     with pytest.raises(NoStationarySolutionError):  # a joint-velocity weight does not help
-        cl.CartesianLQController(
+        lq_controller(
             arm,
             coordinates="pose",
             dt=PAPER_DT,
@@ -879,9 +873,9 @@ def test_errors_are_library_errors_and_value_errors():
 
 
 def test_preview_terminal_option_is_checked_and_reported():
-    arm = arm_named("four_link_planar")
+    arm = cached_arm("four_link_planar")
     with pytest.raises(cl.ParameterError, match="preview_terminal"):
-        cl.CartesianLQController(
+        lq_controller(
             arm,
             coordinates="planar",
             dt=PAPER_DT,

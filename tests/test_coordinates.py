@@ -2,22 +2,19 @@
 
 from __future__ import annotations
 
-import functools
-import importlib.util
 from pathlib import Path
 
+import analytic_four_link as afl
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import PANDA_FROM_LINK2, cached_arm
 
-from cartesian_lq import JointPositions, RelativePosition, TaskCoordinates, charts, errors, load_arm
+from cartesian_lq import JointPositions, RelativePosition, TaskCoordinates, charts, errors
 from cartesian_lq.arm import Arm
 from cartesian_lq.coordinates import TASK_KINDS, CoordinateMap, extra_from_spec
 
 HERE = Path(__file__).resolve().parent
-_spec = importlib.util.spec_from_file_location("analytic_four_link", HERE / "analytic_four_link.py")
-afl = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(afl)
 
 SEED = 20240614
 RTOL_ANALYTIC = 1e-10
@@ -25,11 +22,10 @@ FD_STEP = 1e-6
 FD_RTOL = 1e-6
 
 
-@functools.cache
 def arm_named(name: str) -> Arm:
     if name == "panda_from_link2":
-        return load_arm("panda", base="panda_link2", locked_joints={"panda_joint1": 0.7})
-    return load_arm(name)
+        return cached_arm("panda", **PANDA_FROM_LINK2)
+    return cached_arm(name)
 
 
 def rel_err(actual, expected) -> float:

@@ -18,6 +18,7 @@ from pathlib import Path
 import description_fixtures as fixtures
 import numpy as np
 import pytest
+from conftest import assert_one_line, require_mujoco
 
 from cartesian_lq import Actuators, CartesianLQController, Plant, Weights, errors, load_arm
 from cartesian_lq.apps import cli
@@ -49,13 +50,6 @@ def quiet_load(path: Path, **options) -> object:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         return load_arm(path, **options)
-
-
-def assert_one_line(error: BaseException, *names: str) -> None:
-    message = str(error)
-    assert "\n" not in message, f"message spans several lines: {message!r}"
-    for name in names:
-        assert name in message, f"{name!r} not named in: {message}"
 
 
 # ------------------------------------------------------------------ tracked classes
@@ -192,7 +186,7 @@ def test_no_inertials_refused_by_every_dynamic_use(folder: str) -> None:
 
 
 def test_no_inertials_refused_by_the_mujoco_plant(folder: str) -> None:
-    pytest.importorskip("mujoco")
+    require_mujoco()
     from cartesian_lq.mujoco_plant import MujocoPlant
 
     with pytest.raises(errors.MissingDynamicsError):

@@ -8,19 +8,18 @@ keeps the measure meaningful where the reference vector is close to zero).
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
+import analytic_four_link as afl
 import numpy as np
 import pinocchio as pin
 import pytest
 
+import cartesian_lq
+
 HERE = Path(__file__).resolve().parent
 URDF = HERE.parent / "urdf" / "four_link_planar.urdf"
 
-_spec = importlib.util.spec_from_file_location("analytic_four_link", HERE / "analytic_four_link.py")
-afl = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(afl)
 
 RTOL = 1e-10
 N_STATES = 120
@@ -239,13 +238,7 @@ def test_pin_paper_initial_state(model_data):
 
 @pytest.fixture(scope="module")
 def arm():
-    pytest.importorskip("cartesian_lq.arm")
-    import cartesian_lq
-
-    load_arm = getattr(cartesian_lq, "load_arm", None)
-    if load_arm is None:
-        pytest.skip("cartesian_lq.load_arm is not exported yet")
-    return load_arm("four_link_planar")
+    return cartesian_lq.load_arm("four_link_planar")
 
 
 def test_arm_mass_matrix(arm):

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import write_urdf_text
 
 import cartesian_lq
 from cartesian_lq import errors, load_arm
@@ -66,10 +67,7 @@ def robot(name: str, *parts: str) -> str:
     return f'<?xml version="1.0"?>\n<robot name="{name}">' + "".join(parts) + "</robot>"
 
 
-def write(tmp_path: Path, name: str, text: str) -> Path:
-    path = tmp_path / f"{name}.urdf"
-    path.write_text(text)
-    return path
+write = write_urdf_text
 
 
 TWO_ARMS = robot(

@@ -26,8 +26,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import require_mujoco
 
-mujoco = pytest.importorskip("mujoco")
+mujoco = require_mujoco()
 
 from description_fixtures import stiff_damping  # noqa: E402
 
@@ -37,8 +38,8 @@ from cartesian_lq import (  # noqa: E402
     URDFError,
     catalog_names,
     load_arm,
-    paper,
 )
+from cartesian_lq.apps.track import run_track  # noqa: E402
 from cartesian_lq.mujoco_plant import (  # noqa: E402
     IMPLICIT_TIMESTEP,
     MUJOCO_INTEGRATORS,
@@ -46,11 +47,7 @@ from cartesian_lq.mujoco_plant import (  # noqa: E402
     mujoco_urdf,
 )
 from cartesian_lq.simulation import Plant, simulate  # noqa: E402
-
-try:  # the module's new home (cartesian_lq.tracking, its old one, may be a shim)
-    from cartesian_lq.apps.track import run_track
-except ImportError:  # pragma: no cover - before the move
-    from cartesian_lq.tracking import run_track
+from cartesian_lq.studies import paper  # noqa: E402
 
 EXAMPLE_ROBOTS = (
     Path(sys.prefix) / "lib" / f"python{sys.version_info.major}.{sys.version_info.minor}"

@@ -6,11 +6,11 @@ what ``cartesian-lq paper`` does.
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 from pathlib import Path
 
+import analytic_four_link as afl
 import numpy as np
 import pytest
 
@@ -20,9 +20,6 @@ from cartesian_lq.studies import paper
 from cartesian_lq.studies.figures import PAPER_FIGURES, write_paper_figures
 
 HERE = Path(__file__).resolve().parent
-_spec = importlib.util.spec_from_file_location("analytic_four_link", HERE / "analytic_four_link.py")
-afl = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(afl)
 
 DURATION = 0.3
 

@@ -588,3 +588,26 @@ def test_callable_reference_checks_what_fn_returns(name, fn, oriented, error):
         reference.sample(0.0)
     with pytest.raises(error):
         reference.window(0.0, 0.1, 2)
+
+
+# ------------------------------------------------------------------ the public hook
+def test_a_subclass_implements_evaluate_and_gets_sample_and_window():
+    class Still(Reference):
+        def evaluate(self, times):
+            return np.zeros((times.size, 3)) + times[:, None], np.ones((times.size, 3)), None, None
+
+    window = Still().window(0.0, 0.5, 2)
+    np.testing.assert_array_equal(window.positions[:, 0], [0.0, 0.5, 1.0])
+    np.testing.assert_array_equal(Still().sample(0.25).position, [0.25] * 3)
+
+
+def test_a_subclass_that_overrides_the_old_private_hook_is_deprecated_but_works():
+    with pytest.deprecated_call(match="_evaluate"):
+
+        class Old(Reference):
+            def _evaluate(self, times):
+                return np.zeros((times.size, 3)), np.zeros((times.size, 3)), None, None
+
+    np.testing.assert_array_equal(Old().sample(1.0).position, np.zeros(3))
+    with pytest.deprecated_call(match="call evaluate"):
+        Reference._evaluate(Line([0, 0, 0], [1, 0, 0], 1.0), np.array([0.5]))

@@ -20,6 +20,7 @@ import re
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import lq_controller, write_urdf_text
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -54,27 +55,12 @@ DT = 1e-3
 
 
 @pytest.fixture(scope="module")
-def four_link():
-    return paper.paper_arm()
-
-
-@pytest.fixture(scope="module")
-def ur5():
-    return load_arm("ur5")
-
-
-@pytest.fixture(scope="module")
-def panda():
-    return load_arm("panda")
-
-
-@pytest.fixture(scope="module")
 def scenario_map():
     return {scenario.name: scenario for scenario in scenarios()}
 
 
 def _lq(arm, kind, weights, extra=(), riccati="warm", feedforward="moving", dt=DT, **kwargs):
-    return CartesianLQController(
+    return lq_controller(
         arm,
         coordinates=kind,
         dt=dt,
@@ -473,10 +459,7 @@ def test_coordinate_jacobian_near_the_stretched_inner_arm(four_link, q2, directi
 
 
 # ---------------------------------------------------------------- bad inputs
-def _write(tmp_path, name, text):
-    path = tmp_path / name
-    path.write_text(text)
-    return path
+_write = write_urdf_text
 
 
 def _bad_input_cases(tmp_path, four_link, ur5):

@@ -7,11 +7,11 @@ and build the same controller as the new spelling.
 
 from __future__ import annotations
 
-import functools
 import warnings
 
 import numpy as np
 import pytest
+from conftest import cached_arm
 
 import cartesian_lq as cl
 from cartesian_lq.controller import (
@@ -28,9 +28,8 @@ EXTRA = (cl.RelativePosition("hand", "link2_end", "xy", reference=[0.1414, 0.0])
 Q0 = np.radians([30.0, -60.0, 75.0, -90.0])
 
 
-@functools.cache
 def paper_arm() -> cl.Arm:
-    return cl.load_arm("four_link_planar")
+    return cached_arm("four_link_planar")
 
 
 def make(**options) -> cl.CartesianLQController:

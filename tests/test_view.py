@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import base64
+import re
 import subprocess
 import sys
 import warnings
@@ -229,22 +231,91 @@ def test_browser_screenshot_shows_the_robot(arms, viewer_factory, tmp_path):
     assert background.std() > 0.01, "the page rendered a uniform image"
 
 
-@pytest.mark.skipif(find_browser() is None, reason="no Chromium on the PATH (see above)")
-def test_exported_html_replays_the_animation(arms, viewer_factory, tmp_path):
-    arm = arms["ur5"]
-    result = _fake_result(arm, steps=41, dt=0.05)  # 2 s
+def _scene_commands(html: str) -> list[dict]:
+    """The meshcat commands a static page replays on load (base64 msgpack, in order)."""
+    import umsgpack  # meshcat's own msgpack
+
+    blobs = re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", html)
+    return [umsgpack.unpackb(base64.b64decode(blob)) for blob in blobs]
+
+
+def _quaternion_matrix(xyzw) -> np.ndarray:
+    x, y, z, w = xyzw
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def _moving_result(arm):
+    """2 s of shoulder motion (0 to 1.2 rad) at 20 Hz, the rest held at q_nominal."""
+    result = _fake_result(arm, steps=41, dt=0.05)
     result.q[:] = arm.q_nominal + np.outer(np.linspace(0.0, 1.2, 41), np.eye(arm.nq)[0])
+    return result
+
+
+def test_exported_html_holds_the_animation_s_frames(arms, viewer_factory, tmp_path):
+    """The page's recorded key frames, read from the HTML: no browser, no clock.
+
+    Every animated node has one key per played frame (30 fps over the run's 2 s), the
+    first key at the run's first pose and the last at its last pose (within 1e-12 m,
+    1e-9 of rotation), and the animation is set to play once on load.
+    """
+    arm = arms["ur5"]
+    result = _moving_result(arm)
+    viewer = viewer_factory(arm)
+    frames = viewer.animate_frames(result, fps=30.0)
+    commands = _scene_commands(viewer.export_html(tmp_path / "anim.html").read_text())
+    (animation,) = [c for c in commands if c["type"] == "set_animation"]
+    assert animation["options"] == {"play": True, "repetitions": 1}, animation["options"]
+    assert frames == round(result.t[-1] * 30.0) + 1, frames
+    tracks = {}
+    for entry in animation["animations"]:
+        assert entry["clip"]["fps"] == 30.0, entry["clip"]
+        tracks[entry["path"]] = {track["name"]: track["keys"] for track in entry["clip"]["tracks"]}
+    expected = {
+        index: {f"/meshcat/{name.lstrip('/')}": T for name, T in viewer._node_transforms(q).items()}
+        for index, q in ((0, result.q[0]), (-1, result.q[-1]))
+    }
+    assert set(tracks) == set(expected[0]), sorted(set(tracks) ^ set(expected[0]))
+    moved = 0
+    for path, keys in tracks.items():
+        positions, quaternions = keys[".position"], keys[".quaternion"]
+        assert [k["time"] for k in positions] == list(range(frames)), path
+        for index in (0, -1):
+            T = expected[index][path]
+            rotation = T[:3, :3] / np.linalg.norm(T[:3, :3], axis=0)
+            np.testing.assert_allclose(positions[index]["value"], T[:3, 3], atol=1e-12)
+            found = _quaternion_matrix(quaternions[index]["value"])
+            np.testing.assert_allclose(found, rotation, atol=1e-9, err_msg=f"{path} [{index}]")
+        moved += not np.allclose(positions[0]["value"], positions[-1]["value"], atol=1e-3)
+    assert moved >= 4, f"only {moved} nodes move between the first and the last key frame"
+
+
+@pytest.mark.skipif(find_browser() is None, reason="no Chromium on the PATH (see above)")
+def test_exported_animation_page_shows_its_first_pose_before_playing(
+    arms, viewer_factory, tmp_path
+):
+    """One pixel check that no clock decides: the page with the animation paused.
+
+    (What the page plays is checked from its recorded frames above; a screenshot of the
+    played page depended on how fast the machine ran the 10 s of virtual time.)
+    """
+    arm = arms["ur5"]
+    result = _moving_result(arm)
     viewer = viewer_factory(arm)
     viewer.show_grid(False)
     viewer.display(result.q[0])
     first = screenshot(viewer.export_html(tmp_path / "first.html"), tmp_path / "first.png")
     viewer.display(result.q[-1])
     last = screenshot(viewer.export_html(tmp_path / "last.html"), tmp_path / "last.png")
-    viewer.animate_frames(result)  # static pose back at q[0], the animation plays on load
-    played = screenshot(viewer.export_html(tmp_path / "anim.html"), tmp_path / "anim.png")
-    # 10 s of virtual time: the 2 s animation has played and is clamped at its last frame.
-    from_last, from_first = _robot_pixels(played, last), _robot_pixels(played, first)
-    assert from_last < 0.005 < MIN_ROBOT_FRACTION < from_first, (
-        f"the played page differs from the last pose in {100 * from_last:.2f} % and from "
-        f"the first in {100 * from_first:.2f} % of the pixels"
+    viewer.animate_frames(result, play=False)  # static pose back at q[0], paused
+    paused = screenshot(viewer.export_html(tmp_path / "anim.html"), tmp_path / "anim.png")
+    from_first, from_last = _robot_pixels(paused, first), _robot_pixels(paused, last)
+    assert from_first < 0.005 < MIN_ROBOT_FRACTION < from_last, (
+        f"the paused page differs from the first pose in {100 * from_first:.2f} % and from "
+        f"the last in {100 * from_last:.2f} % of the pixels"
     )

@@ -21,6 +21,7 @@ import math
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 from .._checks import positive_float
 from ..errors import CartesianLQError, DivergedError
@@ -234,9 +235,10 @@ def _compare(args: argparse.Namespace) -> int:
     values = run_comparison(args.out, quick=args.quick, progress=not args.quiet)
     _say(args.quiet, format_table(values))
     _write_json(args.json, values, args.quiet)
+    scenarios: Any = values.get("scenarios", {})
     failed = [
         f"{name}/{controller}"
-        for name, scenario in values.get("scenarios", {}).items()  # type: ignore[union-attr]
+        for name, scenario in scenarios.items()
         for controller, metrics in scenario["controllers"].items()
         if not metrics.get("error") and not metrics.get("all_finite")
     ]

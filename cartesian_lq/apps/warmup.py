@@ -19,6 +19,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numba.core import event
@@ -94,7 +95,7 @@ def _closed_loops(friction: bool) -> None:
     q0 = np.array(arm.q_nominal, dtype=float)
     reference = make_trajectory("circle", arm, q0, coordinates)
     damped = dataclasses.replace(arm.actuators, damping=np.full(arm.nv, _DAMPING))
-    runs: list[tuple[dict[str, object], Plant | None]] = [
+    runs: list[tuple[dict[str, Any], Plant | None]] = [
         ({"riccati": Warm()}, None),
         ({"riccati": Preview(horizon=4, terminal="stationary")}, None),
     ]

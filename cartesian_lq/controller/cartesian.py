@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Sequence
+from typing import cast
 
 import numpy as np
 
@@ -48,7 +49,13 @@ from .._checks import as_vector, choice, positive_float
 from ..actuators import Actuators
 from ..arm import Arm
 from ..coordinates import CoordinateMap, ExtraCoordinate, TaskCoordinates
-from ..errors import NoStationarySolutionError, ParameterError, ShapeError, WeightError
+from ..errors import (
+    CartesianLQDeprecationWarning,
+    NoStationarySolutionError,
+    ParameterError,
+    ShapeError,
+    WeightError,
+)
 from ..references import ReferenceSample, ReferenceWindow
 from ..state_space import DISCRETIZATION_METHODS
 from ..weights import Weights
@@ -318,7 +325,10 @@ class CartesianLQController:
         if fast is not None and (state.warm or not fast.keeps_warm_start) and fast.plain(q, v):
             parsed = fast.parse(r1, r2)
             if parsed is not None:
-                command, self._state, self._diagnostics = fast.step(state, q, v, *parsed)
+                q_plain, v_plain = cast(np.ndarray, q), cast(np.ndarray, v)  # fast.plain(q, v)
+                command, self._state, self._diagnostics = fast.step(
+                    state, q_plain, v_plain, *parsed
+                )
                 return command
         q = as_vector("q", q, self.arm.nq)
         v = as_vector("v", v, self.arm.nv)
@@ -342,7 +352,10 @@ class CartesianLQController:
         if fast is not None and (state.warm or not fast.keeps_warm_start) and fast.plain(q, v):
             parsed = fast.parse_reference(reference)
             if parsed is not None:
-                command, self._state, self._diagnostics = fast.step(state, q, v, *parsed)
+                q_plain, v_plain = cast(np.ndarray, q), cast(np.ndarray, v)  # fast.plain(q, v)
+                command, self._state, self._diagnostics = fast.step(
+                    state, q_plain, v_plain, *parsed
+                )
                 return command
         return self.step(q, v, *sample_inputs(self._config, reference))
 
@@ -385,7 +398,7 @@ def _scheme(
             f"CartesianLQController(riccati={riccati!r}, {given}) is deprecated and will be "
             f"removed in the next release: pass riccati={new_spelling(scheme)} "
             "(from cartesian_lq.controller import Warm, Exact, Preview)",
-            DeprecationWarning,
+            CartesianLQDeprecationWarning,
             stacklevel=3,
         )
     return scheme

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -53,8 +53,8 @@ class StepDiagnostics:
         Shapes (nx, nx), (nx, nv), (nx, nx), (nv, nv), (nx, nx).
         """
         if not isinstance(self._model, tuple):
-            self._model = self._model()  # type: ignore[assignment]
-        return self._model  # type: ignore[return-value]
+            self._model = self._model()
+        return self._model
 
     # The matrices one by one (for tests and debugging).
     _Phi = property(lambda self: self.linear_model()[0])
@@ -91,8 +91,8 @@ class FastDiagnostics(StepDiagnostics):
         model: (build, M, R): ``build(J_A, M, R)`` forms the linear model on access.
     """
 
-    chart_switched = False  # type: ignore[assignment]
-    fallback = None  # type: ignore[assignment]
+    chart_switched: bool = False
+    fallback: str | None = None
 
     def __init__(
         self, sizes: tuple[int, int, int], chart: str, block: np.ndarray, model: tuple
@@ -127,8 +127,9 @@ class FastDiagnostics(StepDiagnostics):
 
     def linear_model(self) -> LinearModel:
         """(Φ, Γ, Qbar, P, R) of this step (see :meth:`StepDiagnostics.linear_model`)."""
-        if len(self._model) == 3:
-            build, M, R = self._model
+        model: Any = self._model
+        if len(model) == 3:
+            build, M, R = model
             m, nv, _ = self._sizes
             J_A = self._out[3 * nv + m : 3 * nv + m + m * nv].reshape(m, nv)
             self._model = build(J_A, M, R)

@@ -238,10 +238,12 @@ class ReferenceStep:
         reason: str | None = None,
     ) -> tuple[np.ndarray, np.ndarray, int, str | None]:
         """Warm passes from the state; if they fail, the state's R, h unchanged."""
+        R0, h0 = state.R, state.h
+        assert R0 is not None and h0 is not None, "warm passes start from a warm state"
         try:
             R, h = lq.warm_passes(
-                state.R,
-                state.h,
+                R0,
+                h0,
                 Phi,
                 Gamma,
                 Qbar,
@@ -344,12 +346,10 @@ def _reference_in_chart(
     if rotations is None:
         return positions[0], velocities, None
     r2 = velocities.copy()
-    angles0 = None
+    angles0 = charts.angles_from_rotation(rotations[0], chart)
     singular = []
     for k in range(rotations.shape[0]):
-        angles = charts.angles_from_rotation(rotations[k], chart)
-        if k == 0:
-            angles0 = angles
+        angles = angles0 if k == 0 else charts.angles_from_rotation(rotations[k], chart)
         try:
             E_inv = charts.inverse_angular_velocity_matrix(angles, chart)
         except ParameterError:  # exactly on the singularity

@@ -212,7 +212,7 @@ def scheme_from_options(
             )
         unused(("preview_terminal",), f"only used with riccati='preview', not {riccati!r}")
     if riccati == "warm":
-        return Warm(2 if iterations is None else iterations, costate or "passes")
+        return Warm(2 if iterations is None else iterations, _costate(costate))
     if riccati == "exact":
         # costate: "stationary" is what Exact does, "passes" the earlier default: neither asks
         return Exact(2 if iterations is None else iterations)
@@ -224,7 +224,12 @@ def scheme_from_options(
             "only used by the preview's stationary terminal (preview_terminal='stationary')",
         )
         return Preview(horizon)
-    return Preview(horizon, Warm(2 if iterations is None else iterations, costate or "passes"))
+    return Preview(horizon, Warm(2 if iterations is None else iterations, _costate(costate)))
+
+
+def _costate(costate: str | None) -> Literal["passes", "stationary"]:
+    """The old keyword's costate (Warm checks the value itself)."""
+    return costate or "passes"  # type: ignore[return-value]
 
 
 def new_spelling(scheme: RiccatiScheme) -> str:

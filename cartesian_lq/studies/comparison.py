@@ -49,6 +49,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -162,7 +163,8 @@ class _SumReference(Reference):
 
 
 def _catalog_extra(arm: Arm) -> tuple[ExtraCoordinate, ...]:
-    return tuple(extra_from_spec(spec) for spec in arm.metadata.get("extra", ()))
+    specs: Any = arm.metadata.get("extra", ())
+    return tuple(extra_from_spec(spec) for spec in specs)
 
 
 def _rot_z(angle: float) -> np.ndarray:
@@ -216,9 +218,12 @@ def scenarios() -> list[Scenario]:
     q0 = np.array(arm.q_nominal)
     placement = arm.frame_placement(q0)
     radius, period = 0.1, 2.0
-    circle_shape = {"normal": (1.0, 0.0, 0.0), "ramp_time": 0.5}
-    offset = Circle(np.zeros(3), radius, period, **circle_shape).sample(0.0).position
-    circle = Circle(placement.translation - offset, radius, period, **circle_shape)
+    normal, ramp_time = (1.0, 0.0, 0.0), 0.5
+    offset = Circle(np.zeros(3), radius, period, normal=normal, ramp_time=ramp_time)
+    offset_position = offset.sample(0.0).position
+    circle = Circle(
+        placement.translation - offset_position, radius, period, normal=normal, ramp_time=ramp_time
+    )
     base_rotation = placement.rotation
     keys = [base_rotation, _rot_z(0.3) @ base_rotation, _rot_z(-0.3) @ base_rotation]
     items.append(
@@ -537,7 +542,8 @@ def format_table(summary: dict[str, object]) -> str:
     """
     header = ["scenario", "controller", *(title for _, title, _ in _COLUMNS)]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    for name, scenario in summary["scenarios"].items():  # type: ignore[union-attr]
+    scenarios: Any = summary["scenarios"]
+    for name, scenario in scenarios.items():
         for controller, metrics in scenario["controllers"].items():
             if metrics.get("error"):
                 cells = [name, controller, f"raised: {metrics['error'][:80]}"]

@@ -407,23 +407,28 @@ def _about(measured: float, claimed: float) -> bool:
     )
 
 
+def _number(value: object) -> float:
+    """A summary value as a float (the values are numbers written by :func:`summary`)."""
+    return float(value)  # type: ignore[arg-type]
+
+
 def claims(values: dict[str, object]) -> list[Claim]:
     """Check the paper's section-4 claims against :func:`summary` values.
 
     Every verdict is computed from ``values``; the criteria are stated in each note.
     """
     start = f"t >= {values['start_up_s']:g} s"
-    ex, ey = float(values["max_error_x_mm"]), float(values["max_error_y_mm"])
+    ex, ey = _number(values["max_error_x_mm"]), _number(values["max_error_y_mm"])
     deviation = max(ex, ey)
-    link2 = float(values["link2_x_peak_to_peak_mm"])
-    small = float(values["small_x_peak_to_peak_mm"])
-    outer = float(values["outer_share_of_y_at_50ms"])
-    inner = float(values["inner_share_of_y_at_end"])
+    link2 = _number(values["link2_x_peak_to_peak_mm"])
+    small = _number(values["small_x_peak_to_peak_mm"])
+    outer = _number(values["outer_share_of_y_at_50ms"])
+    inner = _number(values["inner_share_of_y_at_end"])
     peaks = np.asarray(values["peak_torque_Nm"], dtype=float)
     limits = np.asarray(values["effort_limit_Nm"], dtype=float)
     moderate = bool(np.all(peaks < limits) and np.all(peaks < MODERATE_TORQUE_NM))
     factor = f"within a factor {CLAIM_FACTOR:g}"
-    share_t = f"{float(values['share_time_s']) * 1e3:g} ms"
+    share_t = f"{_number(values['share_time_s']) * 1e3:g} ms"
     return [
         Claim(
             "control deviation below 0.2 mm",
@@ -438,7 +443,7 @@ def claims(values: dict[str, object]) -> list[Claim]:
             _about(link2, CLAIMED_LINK2_X_MM),
             f"peak-to-peak of the 5 Hz part of x(link2_end) over {start}, {factor} of "
             f"{CLAIMED_LINK2_X_MM:g} mm ('amplitude' read as peak-to-peak; raw max - min "
-            f"{float(values['link2_x_raw_peak_to_peak_mm']):.2f} mm)",
+            f"{_number(values['link2_x_raw_peak_to_peak_mm']):.2f} mm)",
         ),
         Claim(
             "the small manipulator moves about 20 mm in x",
@@ -446,8 +451,8 @@ def claims(values: dict[str, object]) -> list[Claim]:
             _about(small, CLAIMED_SMALL_X_MM),
             f"peak-to-peak of the 5 Hz part of x(hand) - x(link2_end) over {start}, "
             f"{factor} of {CLAIMED_SMALL_X_MM:g} mm (hand "
-            f"{float(values['hand_x_peak_to_peak_mm']):.1f} mm, reference "
-            f"{float(values['reference_x_peak_to_peak_mm']):.1f} mm)",
+            f"{_number(values['hand_x_peak_to_peak_mm']):.1f} mm, reference "
+            f"{_number(values['reference_x_peak_to_peak_mm']):.1f} mm)",
         ),
         Claim(
             "the outer joints take the initial y movement",
@@ -457,7 +462,7 @@ def claims(values: dict[str, object]) -> list[Claim]:
         ),
         Claim(
             "the inner joints take the slow, large y movement",
-            f"inner share {inner:.2f} at t = {float(values['duration']):g} s",
+            f"inner share {inner:.2f} at t = {_number(values['duration']):g} s",
             bool(np.isfinite(inner) and inner > 0.5),
             "(y(link2_end)(T) - y(link2_end)(0)) / (y(T) - y(0)) at the last sample > 0.5",
         ),
