@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -285,8 +286,8 @@ def default_extra(
     task = task_coordinates(arm, coordinates)
     q = np.asarray(arm.q_nominal) if q0 is None else arm.check_configuration(q0, "q0")
     blocks: tuple[ExtraCoordinate, ...]
-    specs = arm.metadata.get("extra") or ()
-    catalog_blocks = tuple(extra_from_spec(spec) for spec in specs)  # type: ignore[arg-type]
+    specs: Any = arm.metadata.get("extra") or ()
+    catalog_blocks = tuple(extra_from_spec(spec) for spec in specs)
     needed = arm.nv - task.size
     if catalog_blocks and sum(block.size for block in catalog_blocks) == needed:
         blocks = catalog_blocks
@@ -679,7 +680,7 @@ class _StrokeThereAndBack(Reference):
     def __init__(self, start: np.ndarray, offset: np.ndarray, period: float) -> None:
         self.start, self.offset, self.period = start, offset, period
 
-    def _evaluate(self, times: np.ndarray) -> tuple:
+    def evaluate(self, times: np.ndarray) -> tuple:
         half = 0.5 * self.period
         phase = np.mod(np.maximum(times, 0.0), self.period)
         back = phase >= half

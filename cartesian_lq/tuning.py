@@ -200,7 +200,9 @@ def start_margins(
     """
     probe = _like(controller, controller.weights)
     q0 = controller.arm.check_configuration(q0, "q0")
-    probe.step_reference(q0, np.zeros(controller.arm.nv), reference.sample(0.0))
+    horizon = getattr(probe, "horizon", None) if probe.needs_window else None
+    target = reference.window(0.0, probe.dt, horizon) if horizon else reference.sample(0.0)
+    probe.step_reference(q0, np.zeros(controller.arm.nv), target)
     diagnostics = probe.diagnostics
     if diagnostics is None:  # pragma: no cover - a step always leaves diagnostics
         return LoopMargins(math.nan, (math.nan, math.nan))

@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from cartesian_lq import menagerie
+from cartesian_lq.apps import menagerie
 from cartesian_lq.defaults import (
     GRAVITY_FRACTION,
     GRAVITY_PENALTY,

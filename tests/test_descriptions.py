@@ -95,15 +95,17 @@ def test_stiff_damping_fixture_has_the_asked_ratio(folder: str) -> None:
 
 @functools.cache
 def undamped_error_mm(folder: str) -> float:
-    return run_track(path_of("spatial_arm", folder), dt=DT).summary["max_position_error_mm"]
+    run = run_track(path_of("spatial_arm", folder), dt=DT, weights="bryson")
+    return run.summary["max_position_error_mm"]
 
 
 @pytest.mark.parametrize("ratio", [1.0, 15.0, 250.0, 1e3])
 def test_stiff_damping_tracks_as_the_undamped_arm(folder: str, ratio: float) -> None:
     """Friction acting up to 1000 times faster than the sample: the exponential plant is
-    stable and the controller's friction-exact model tracks as without the damping
-    (measured 0.0708 mm undamped; 0.0708, 0.0708, 0.0709, 0.0712 mm at these ratios)."""
-    run = run_track(fixtures.stiff_damping(Path(folder), ratio, dt=DT), dt=DT)
+    stable and the controller's friction-exact model tracks as without the damping, with
+    the same (Bryson) weights (measured 0.0708 mm undamped; 0.0708, 0.0708, 0.0709,
+    0.0712 mm at these ratios)."""
+    run = run_track(fixtures.stiff_damping(Path(folder), ratio, dt=DT), dt=DT, weights="bryson")
     s = run.summary
     assert s["all_finite"] and not s["diverged"], s
     assert s["saturated_fraction"] == 0.0, s["saturated_fraction"]

@@ -42,7 +42,7 @@ RESIDUAL_RTOL = 1e-6
 @functools.cache
 def tracked(name: str, coordinates: str | None = None, duration: float = 0.05):
     """A short default tracking run of a catalog arm (states and reference to replay)."""
-    run = run_track(name, coordinates=coordinates, duration=duration)
+    run = run_track(name, coordinates=coordinates, duration=duration, weights="bryson")
     assert run.summary["all_finite"]
     return run
 

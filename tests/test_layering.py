@@ -28,7 +28,7 @@ SHIMS = {
 }
 """Deprecated module paths and the layer they alias: importing one is importing that."""
 
-NOT_CORE = {"cartesian_lq.view", "cartesian_lq._moved", "cartesian_lq.menagerie", *SHIMS}
+NOT_CORE = {"cartesian_lq.view", "cartesian_lq._moved", *SHIMS}
 """Modules outside the core besides the two subpackages (menagerie: a study, to move)."""
 
 NAMED_CORE = (

@@ -1,6 +1,6 @@
-"""Every serial arm of example-robot-data (:mod:`cartesian_lq.menagerie`), run and compared.
+"""Every serial arm of example-robot-data (:mod:`cartesian_lq.apps.menagerie`), run and compared.
 
-For each arm of :data:`cartesian_lq.menagerie.ARMS`, loaded by URDF path with its own
+For each arm of :data:`cartesian_lq.apps.menagerie.ARMS`, loaded by URDF path with its own
 damping, the default ``run_track`` circle at dt = 1 ms for 2 s:
 
 * in the library's plant: finite, never saturated, max position error below 0.5 mm;
@@ -20,7 +20,7 @@ import json
 import numpy as np
 import pytest
 
-from cartesian_lq import menagerie
+from cartesian_lq.apps import menagerie
 from cartesian_lq.loading import example_robot_data_dir
 
 MAX_POSITION_ERROR_MM = 0.5

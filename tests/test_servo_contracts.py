@@ -34,7 +34,7 @@ DT = 1e-3
 
 @functools.cache
 def tracked(name: str = "panda"):
-    run = run_track(name, duration=0.05)
+    run = run_track(name, duration=0.05, weights="bryson")
     assert run.summary["all_finite"]
     return run
 

@@ -18,7 +18,8 @@ def _bernoulli_series(terms: int) -> tuple[float, ...]:
     """B_2k / (2k)! for k = 1..terms (exact rationals, then floats): 1/12, −1/720, ..."""
     numbers = [Fraction(1)]
     for n in range(1, 2 * terms + 1):
-        numbers.append(-sum(math.comb(n + 1, k) * numbers[k] for k in range(n)) / (n + 1))
+        total = sum((math.comb(n + 1, k) * numbers[k] for k in range(n)), Fraction(0))
+        numbers.append(-total / (n + 1))
     return tuple(float(numbers[2 * k] / math.factorial(2 * k)) for k in range(1, terms + 1))
 
 

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -273,12 +274,12 @@ class FastStep:
         return (
             type(q) is _NDARRAY
             and type(v) is _NDARRAY
-            and q.dtype is _FLOAT64  # type: ignore[attr-defined]
-            and v.dtype is _FLOAT64  # type: ignore[attr-defined]
-            and q.shape == self.q_shape  # type: ignore[attr-defined]
-            and v.shape == self.v_shape  # type: ignore[attr-defined]
-            and q.strides == _UNIT_STRIDE  # type: ignore[attr-defined]
-            and v.strides == _UNIT_STRIDE  # type: ignore[attr-defined]
+            and q.dtype is _FLOAT64
+            and v.dtype is _FLOAT64
+            and q.shape == self.q_shape
+            and v.shape == self.v_shape
+            and q.strides == _UNIT_STRIDE
+            and v.strides == _UNIT_STRIDE
         )
 
     def load(
@@ -322,8 +323,9 @@ class FastStep:
             return None
         if self.pose:
             if type(r1) is pin.SE3:
-                self.position[0] = r1.translation
-                self.rotation[0] = r1.rotation
+                pose: Any = r1
+                self.position[0] = pose.translation
+                self.rotation[0] = pose.rotation
             elif type(r1) is np.ndarray and r1.shape == (4, 4) and r1.dtype == np.float64:
                 self.position[0] = r1[:3, 3]
                 self.rotation[0] = r1[:3, :3]

@@ -15,8 +15,8 @@ at dt = 1 ms for 2 s, in the library's own plant or in MuJoCo
 (:class:`cartesian_lq.mujoco_plant.MujocoPlant`, the same controller and reference).
 :func:`table` prints the Markdown table of all of them::
 
-    python -m cartesian_lq.menagerie            # the table (a few minutes)
-    python -m cartesian_lq.menagerie --json out/menagerie.json
+    python -m cartesian_lq.apps.menagerie            # the table (a few minutes)
+    python -m cartesian_lq.apps.menagerie --json out/menagerie.json
 
 What is left out, and why (chains of at least 4 joints that are not arms, and
 duplicates): the legs of the quadrupeds (a1, anymal, go1, go2, hyq, laikago, solo, b1:
@@ -43,20 +43,17 @@ import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from ._checks import choice, positive_float
-from .arm import Arm
-from .catalog import load_arm
-from .controller import CartesianLQController
-from .loading import example_robot_data_dir
-from .simulation import simulate
-
-try:  # run_track's home after the package's reorganisation...
-    from .apps.track import TrackRun, run_track
-except ImportError:  # ...and before it (cartesian_lq.tracking is deprecated there)
-    from .tracking import TrackRun, run_track
+from .._checks import choice, positive_float
+from ..arm import Arm
+from ..catalog import load_arm
+from ..controller import CartesianLQController
+from ..loading import example_robot_data_dir
+from ..simulation import simulate
+from .track import TrackRun, run_track
 
 __all__ = [
     "ARMS",
@@ -373,7 +370,7 @@ class MenagerieRun:
     seconds: float
 
     @property
-    def summary(self) -> Mapping[str, object]:
+    def summary(self) -> Mapping[str, Any]:
         """The :func:`run_track` summary (for MuJoCo: re-measured on the MuJoCo run)."""
         return self.track.summary
 
@@ -386,10 +383,10 @@ def _controller_like(controller: CartesianLQController) -> CartesianLQController
         dt=controller.dt,
         weights=controller.weights,
         extra=controller.coordinates.extra,
-        riccati=controller.riccati,
-        iterations=controller.iterations,
+        riccati=controller.scheme,
         feedforward=controller.feedforward,
-        horizon=controller.horizon,
+        actuators=controller.actuators,
+        discretization=controller.discretization,
     )
 
 
@@ -428,7 +425,7 @@ def run(
     dt: float = 1e-3,
     duration: float = 2.0,
     own: MenagerieRun | None = None,
-    **options: object,
+    **options: Any,
 ) -> MenagerieRun:
     """The default :func:`run_track` circle of one arm, in the own plant or in MuJoCo.
 
@@ -455,7 +452,7 @@ def run(
         start = time.perf_counter()
         track = run_track(load(arm), dt=dt, duration=duration, **options)
         return MenagerieRun(arm, "own", track, time.perf_counter() - start)
-    from .mujoco_plant import MujocoPlant
+    from ..mujoco_plant import MujocoPlant
 
     if own is None:
         own = run(arm, "own", dt=dt, duration=duration, **options)
@@ -560,7 +557,7 @@ def _number(value: object, digits: int = 3) -> str:
     return f"{value:.{digits}f}" if abs(value) < 1e4 else f"{value:.2e}"
 
 
-def table(rows: Sequence[Mapping[str, object]]) -> str:
+def table(rows: Sequence[Mapping[str, Any]]) -> str:
     """The Markdown table of :func:`measure` rows."""
     lines = [
         "| arm | joints | max position error [mm] | max orientation error [mrad] "
@@ -572,7 +569,7 @@ def table(rows: Sequence[Mapping[str, object]]) -> str:
             message = str(row["error"]).splitlines()[0][:120]
             lines.append(f"| {row['robot']} | – | fails: {message} | | | | | |")
             continue
-        saturated = float(row["saturated_fraction"])  # type: ignore[arg-type]
+        saturated = float(row["saturated_fraction"])
         if row.get("mujoco_error"):
             mujoco = "fails: " + str(row["mujoco_error"]).splitlines()[0][:80]
         else:
@@ -596,10 +593,11 @@ def table(rows: Sequence[Mapping[str, object]]) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     """Measure every arm (or those named) and print the table; 1 if any row fails.
 
-    ``python -m cartesian_lq.menagerie [NAME ...] [--json FILE] [--dt S] [--duration S]``
+    ``python -m cartesian_lq.apps.menagerie [NAME ...] [--json FILE] [--dt S] [--duration S]``
     """
     parser = argparse.ArgumentParser(
-        prog="python -m cartesian_lq.menagerie", description=main.__doc__.splitlines()[0]
+        prog="python -m cartesian_lq.apps.menagerie",
+        description=(main.__doc__ or "").splitlines()[0],
     )
     parser.add_argument("names", nargs="*", help="arms to run (default: all)")
     parser.add_argument("--json", type=Path, help="write the rows to this JSON file")
@@ -607,7 +605,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--duration", type=float, default=2.0, help="simulated time [s]")
     args = parser.parse_args(argv)
     selected = [entry(name) for name in args.names] if args.names else list(ARMS)
-    rows = []
+    rows: list[dict[str, Any]] = []
     for arm in selected:
         row = measure(arm, dt=args.dt, duration=args.duration)
         rows.append(row)
