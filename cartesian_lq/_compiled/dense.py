@@ -8,15 +8,20 @@ the servo kernel (:mod:`cartesian_lq._compiled.servo`) import from here.
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
 import warnings
 from functools import partial
+from pathlib import Path
 
 import numba
 from numba import njit
 
 __all__ = [
+    "CACHE_KEYED_ON_ALL_SOURCES",
     "SlowKernelWarning",
+    "StaleCacheWarning",
     "all_finite",
     "backward",
     "backward_vector",
@@ -28,6 +33,8 @@ __all__ = [
     "forward_vector",
     "gemm",
     "gemm_t",
+    "kernel_source_stamp",
+    "kernel_sources",
     "lu_solve",
     "lu_solve_many",
     "product",
@@ -62,6 +69,91 @@ if not _WITHOUT_RUNTIME:  # checked once, at import: say so rather than run slow
         SlowKernelWarning,
         stacklevel=2,
     )
+
+
+class StaleCacheWarning(UserWarning):
+    """numba's cache locators are not where this numba was expected to keep them.
+
+    Without them a kernel cached before an edit of another kernel module (an inlined
+    stage, a dense helper, the chart policy) may be loaded unchanged: clear the
+    ``__pycache__`` folders (or ``NUMBA_CACHE_DIR``) after editing the compiled code.
+    """
+
+
+def kernel_sources() -> tuple[Path, ...]:
+    """The files whose code the compiled kernels contain: ``_compiled/``, ``_rk4``, ``charts``.
+
+    numba inlines the stages and links the helpers it calls into each cached kernel, but
+    keys the cache on the kernel's own file only; :func:`kernel_source_stamp` of these
+    files is added to every kernel's key (:func:`_install_cache_locators`).
+    """
+    package = Path(__file__).resolve().parent.parent
+    return (
+        *sorted((package / "_compiled").glob("*.py")),
+        package / "_rk4.py",
+        package / "charts.py",
+    )
+
+
+def kernel_source_stamp(paths: tuple[Path, ...] | None = None) -> str:
+    """SHA-256 of the names and contents of ``paths`` (default :func:`kernel_sources`)."""
+    digest = hashlib.sha256()
+    for path in kernel_sources() if paths is None else paths:
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def _install_cache_locators() -> bool:
+    """Key the numba cache of every kernel on all of :func:`kernel_sources`.
+
+    numba picks a cache locator per function from ``CacheImpl._locator_classes``; the two
+    that serve this package (``NUMBA_CACHE_DIR``, else the ``__pycache__`` beside the
+    source) get subclasses, placed first, that claim only the kernel files and add the
+    stamp to the source stamp numba compares: an edit of any kernel file invalidates
+    every kernel's cache. A private numba interface, so looked up; False (and a
+    :class:`StaleCacheWarning`) where it is missing.
+    """
+    try:
+        from numba.core import caching
+
+        registry = caching.CacheImpl._locator_classes
+        bases = (caching.UserProvidedCacheLocator, caching.InTreeCacheLocator)
+    except (ImportError, AttributeError):
+        warnings.warn(
+            f"numba {numba.__version__} keeps its cache locators elsewhere: a cached "
+            "cartesian_lq kernel is not recompiled when another kernel module changes",
+            StaleCacheWarning,
+            stacklevel=2,
+        )
+        return False
+    if any(getattr(cls, "_cartesian_lq", False) for cls in registry):
+        return True
+    files = {os.path.realpath(path) for path in kernel_sources()}
+    stamp = kernel_source_stamp()
+
+    def stamped(base: type) -> type:
+        class Locator(base):
+            _cartesian_lq = True
+
+            @classmethod
+            def from_function(cls, py_func, py_file):
+                if os.path.realpath(py_file) not in files:
+                    return None
+                return super().from_function(py_func, py_file)
+
+            def get_source_stamp(self):
+                return (super().get_source_stamp(), stamp)
+
+        Locator.__name__ = Locator.__qualname__ = f"Stamped{base.__name__}"
+        return Locator
+
+    registry[:0] = [stamped(base) for base in bases]
+    return True
+
+
+CACHE_KEYED_ON_ALL_SOURCES = _install_cache_locators()
+"""Whether every kernel's cache is keyed on all kernel files (numba's locators found)."""
 
 compiled = partial(njit, cache=True, **_WITHOUT_RUNTIME)
 """numba's ``njit`` as the kernels use it: cached machine code, and no runtime.
