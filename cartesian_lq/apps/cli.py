@@ -193,6 +193,7 @@ def _track(args: argparse.Namespace) -> int:
 
     from ..catalog import load_arm
     from ..studies import figures, paper
+    from ..tuning import TARGET_ERROR
     from . import track
 
     _check_times(args)
@@ -212,6 +213,8 @@ def _track(args: argparse.Namespace) -> int:
         feedforward=args.feedforward,
         horizon=_horizon(args.riccati, args.horizon),
         q0=args.q0,
+        weights=args.weights,
+        target_error=TARGET_ERROR if args.target_error is None else args.target_error * 1e-3,
         progress=not args.quiet,
     )
     if not run.summary["all_finite"]:
@@ -338,6 +341,18 @@ def build_parser() -> argparse.ArgumentParser:
     track.add_argument("--period", type=float, default=None, help="period [s] (default 2)")
     track.add_argument("--duration", type=float, default=2.0, help="simulated time [s] (default 2)")
     _add_solver_options(track, feedforward="moving")
+    track.add_argument(
+        "--weights",
+        choices=("tuned", "bryson"),
+        default="tuned",
+        help="torque weight tuned to the run (cartesian_lq.tuning), or the Bryson defaults",
+    )
+    track.add_argument(
+        "--target-error",
+        type=float,
+        default=None,
+        help="the tuning's target tip error [mm] (default cartesian_lq.tuning.TARGET_ERROR)",
+    )
     track.add_argument(
         "--q0", type=_q0, default=None, help="start configuration, comma-separated [rad]"
     )
