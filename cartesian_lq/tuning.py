@@ -198,7 +198,7 @@ def start_margins(
     Returns:
         The :class:`LoopMargins` (nan entries where no stationary solution exists).
     """
-    probe = _like(controller, controller.weights)
+    probe = controller.with_weights()
     q0 = controller.arm.check_configuration(q0, "q0")
     horizon = getattr(probe, "horizon", None) if probe.needs_window else None
     target = reference.window(0.0, probe.dt, horizon) if horizon else reference.sample(0.0)
@@ -214,23 +214,6 @@ def start_margins(
     K = lq.lq_gain(R, Phi, Gamma, P, validate=False)
     rho = lq.closed_loop_spectral_radius(Phi, Gamma, K, validate=False)
     return LoopMargins(rho, gain_margin(Phi, Gamma, K))
-
-
-def _like(controller: CartesianLQController, weights: Weights) -> CartesianLQController:
-    """A fresh controller with the settings of ``controller`` and other weights."""
-    return CartesianLQController(
-        controller.arm,
-        coordinates=controller.task,
-        dt=controller.dt,
-        weights=weights,
-        extra=controller.coordinates.extra,
-        riccati=controller.scheme,
-        feedforward=controller.feedforward,
-        actuators=controller.actuators,
-        discretization=controller.discretization,
-        chart_policy=controller.chart_policy,
-        implementation=controller.implementation,
-    )
 
 
 # --------------------------------------------------------------------------------------

@@ -10,6 +10,7 @@ Run with ``-s`` to see the numbers the measurement tests print.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import functools
 import math
 import re
@@ -885,3 +886,18 @@ def test_preview_terminal_option_is_checked_and_reported():
             horizon=10,
             preview_terminal="infinite",
         )
+
+
+def test_with_weights_is_a_fresh_controller_with_the_same_settings():
+    original = paper_controller(riccati=cl.controller.Warm(iterations=3), discretization="zoh")
+    q = np.radians([30.0, -60.0, 75.0, -90.0])
+    r1, r2 = paper_reference(0.0)
+    u = original.step(q, np.zeros(4), r1, r2)
+    copy = original.with_weights()
+    assert copy is not original and copy.state.R is None  # no warm start carried
+    for name in ("scheme", "feedforward", "discretization", "implementation", "dt"):
+        assert getattr(copy, name) == getattr(original, name), name
+    np.testing.assert_array_equal(copy.step(q, np.zeros(4), r1, r2), u)
+    paper = cl.Weights.paper()
+    softer = original.with_weights(dataclasses.replace(paper, torque=np.asarray(paper.torque) * 10))
+    assert softer.weights is not original.weights and softer.scheme == original.scheme

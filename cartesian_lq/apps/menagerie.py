@@ -375,21 +375,6 @@ class MenagerieRun:
         return self.track.summary
 
 
-def _controller_like(controller: CartesianLQController) -> CartesianLQController:
-    """A fresh controller with the settings of ``controller`` (no warm state)."""
-    return CartesianLQController(
-        controller.arm,
-        coordinates=controller.task,
-        dt=controller.dt,
-        weights=controller.weights,
-        extra=controller.coordinates.extra,
-        riccati=controller.scheme,
-        feedforward=controller.feedforward,
-        actuators=controller.actuators,
-        discretization=controller.discretization,
-    )
-
-
 def _resummarise(track: TrackRun, controller: CartesianLQController, result) -> TrackRun:
     axes = "xy" if controller.task.kind == "planar" else "xyz"
     metrics = result.metrics(axes=axes)
@@ -458,7 +443,7 @@ def run(
         own = run(arm, "own", dt=dt, duration=duration, **options)
     track = own.track
     start = time.perf_counter()
-    controller = _controller_like(track.controller)
+    controller = track.controller.with_weights()
     result = simulate(
         track.arm,
         controller,

@@ -222,6 +222,26 @@ class CartesianLQController:
                 self._fast = FastStep(self._config, fast, self._reference)
         self.reset()
 
+    def with_weights(self, weights: Weights | None = None) -> CartesianLQController:
+        """A fresh controller (no warm start) with this one's settings, and ``weights``.
+
+        Args:
+            weights: the new weights; default this controller's.
+        """
+        return CartesianLQController(
+            self.arm,
+            coordinates=self.task,
+            dt=self.dt,
+            weights=self.weights if weights is None else weights,
+            extra=self.coordinates.extra,
+            riccati=self.scheme,
+            feedforward=self.feedforward,
+            actuators=self.actuators,
+            discretization=self.discretization,
+            chart_policy=self.chart_policy,
+            implementation=self.implementation,
+        )
+
     # ------------------------------------------------------------------ state
     def reset(self) -> None:
         """Forget the warm start and the chart: the next step starts afresh."""
