@@ -510,6 +510,24 @@ class Arm:
             model.inertias[index] = pin.Inertia(
                 inertia.mass * factor, inertia.lever.copy(), inertia.inertia * factor
             )
+        return self.with_model(model, f"{self.name} (inertia x{factor:g})")
+
+    def with_model(self, model: pin.Model, name: str) -> Arm:
+        """A copy of this arm (chain, limits, nominal, metadata) on another Pinocchio model.
+
+        For plants that differ from the controller's model in their inertias or
+        friction (:mod:`cartesian_lq.perturbations`). ``model`` must be this chain's
+        model with other numbers (same joints and frames); it is not copied and must not
+        be modified afterwards.
+
+        Raises:
+            ParameterError: ``model`` has other joints than this arm's.
+        """
+        if model.nq != self.nq or model.nv != self.nv or model.njoints != self.model.njoints:
+            raise ParameterError(
+                f"the model has nq={model.nq}, nv={model.nv}, {model.njoints} joints; "
+                f"{self.name} has nq={self.nq}, nv={self.nv}, {self.model.njoints} joints"
+            )
         chain = ChainModel(
             model=model,
             urdf_xml=self._chain.urdf_xml,
@@ -520,12 +538,7 @@ class Arm:
             locked_joints=self.locked_joints,
             package_dirs=self._chain.package_dirs,
         )
-        return Arm(
-            chain,
-            name=f"{self.name} (inertia x{factor:g})",
-            q_nominal=self.q_nominal,
-            metadata=self.metadata,
-        )
+        return Arm(chain, name=name, q_nominal=self.q_nominal, metadata=self.metadata)
 
     def random_configuration(self, rng: np.random.Generator, margin: float = 0.0) -> np.ndarray:
         """A configuration drawn uniformly inside the limits shrunk by ``margin`` (a fraction).
