@@ -20,6 +20,11 @@ Sign convention: the paper writes ``u = +G x`` and prints ``G`` as the positive 
 ``u = -K z + feedforward``; :func:`control_paper_form` implements the paper's form of
 (11) with ``G = -K`` and the tests show it equals :func:`control`.
 
+The classical LQ preview keeps the stationary ``R`` and ``K`` and sweeps only (14) over
+a known window, ``h(j) = A_cl^T (h(j+1) + R c(j)) + s(j)`` with ``A_cl = Phi - Gamma K``
+fixed (:func:`preview_costate`): O(N nx^2) per sample against O(N nx^3) for the
+finite-horizon sweep of R (:func:`preview_sweep`).
+
 ``S`` is factorised by Cholesky and never inverted; ``R`` is symmetrised after each
 pass. Every public function has a keyword ``validate``: ``True`` (default) checks
 shapes, finiteness and weights; the per-step code of a servo loop passes ``False``.
@@ -45,6 +50,7 @@ __all__ = [
     "control_paper_form",
     "lq_gain",
     "lq_pass",
+    "preview_costate",
     "preview_sweep",
     "riccati_residual",
     "stationary_costate",
@@ -614,16 +620,7 @@ def preview_sweep(
         Phi, Gamma, P = _check_model(Phi, Gamma, P)
         nx = Phi.shape[0]
         Qbar = _check_psd("Qbar", Qbar, nx)
-        shape = np.shape(s_seq)
-        if len(shape) != 2 or shape[1] != nx:
-            raise ShapeError(f"s_seq must have shape (N + 1, {nx}), got shape {shape}")
-        if shape[0] < 2:
-            raise PreviewWindowError(
-                f"the preview window needs at least 2 samples (N >= 1), got {shape[0]}"
-            )
-        s_seq = as_array("s_seq", s_seq, shape)
-        if c_seq is not None:
-            c_seq = as_array("c_seq", c_seq, shape)
+        s_seq, c_seq = _check_window(s_seq, c_seq, nx)
     nx = Phi.shape[0]
     if terminal is None:
         R, h = np.zeros((nx, nx)), np.zeros(nx)
@@ -635,3 +632,88 @@ def preview_sweep(
     for j in range(s_seq.shape[0] - 1, 0, -1):
         R, h, _K = _pass(R, h, Phi, Gamma, Qbar, P, s_seq[j], None if c_seq is None else c_seq[j])
     return R, h
+
+
+def preview_costate(
+    R: np.ndarray,
+    Phi: np.ndarray,
+    Gamma: np.ndarray,
+    P: np.ndarray,
+    s_seq: np.ndarray,
+    c_seq: np.ndarray | None = None,
+    *,
+    terminal: np.ndarray | None = None,
+    validate: bool = True,
+) -> np.ndarray:
+    """Costate-only preview: eq. (14) swept over the window with R, K and A_cl fixed.
+
+    With the stationary ``R`` (eq. 13 at its fixed point) and ``K`` of (12) from it,
+    ``A_cl = Phi - Gamma K``; for ``j = N, ..., 1``::
+
+        h(j) = A_cl^T (h(j+1) + R c(j)) + s(j)                  (14), R' = R
+
+    from ``h(N+1) = terminal``. The result ``h(1)`` goes with ``R`` into :func:`control`
+    at sample k (with ``c = c_seq[0]``). If ``R`` solves (13) exactly this is the exact
+    finite-horizon optimum with terminal cost ``1/2 z^T R z + terminal^T z`` (the
+    Riccati sweep from ``R`` stays at ``R``), at O(N nx^2) instead of O(N nx^3).
+
+    The default terminal is the stationary costate of the window's last sample,
+    ``(I - A_cl^T) h = A_cl^T R c(N) + s(N)`` (the reference continuing as at its last
+    sample; with it a window whose s, c are constant returns exactly
+    :func:`stationary_costate`).
+
+    Args:
+        R: Stationary Riccati matrix, symmetric PSD, shape (nx, nx),
+            [cost]/[state unit]^2.
+        Phi: State transition matrix, shape (nx, nx).
+        Gamma: Input matrix, shape (nx, nu).
+        P: Input weight, symmetric positive definite, shape (nu, nu).
+        s_seq: Linear weights for samples k, ..., k+N, shape (N + 1, nx), N >= 1,
+            [cost]/[state unit]. Row 0 is not used.
+        c_seq: Affine drifts for samples k, ..., k+N, shape (N + 1, nx), or ``None``
+            for 0, [state unit]. Row 0 is not used here (it goes to :func:`control`).
+        terminal: ``h(N+1)``, shape (nx,), [cost]/[state unit]; ``None``: the
+            stationary costate of sample N.
+        validate: Check shapes, finiteness and weights.
+
+    Returns:
+        ``h(1)``, shape (nx,), [cost]/[state unit].
+
+    Raises:
+        ShapeError, NonFiniteError, WeightError: With ``validate``, on bad input.
+        PreviewWindowError: The window has fewer than 2 samples.
+        numpy.linalg.LinAlgError: ``S`` is not positive definite, or (default terminal)
+            ``A_cl`` has an eigenvalue 1.
+    """
+    if validate:
+        Phi, Gamma, P = _check_model(Phi, Gamma, P)
+        nx = Phi.shape[0]
+        R = _check_psd("R", R, nx)
+        s_seq, c_seq = _check_window(s_seq, c_seq, nx)
+        if terminal is not None:
+            terminal = as_vector("terminal", terminal, nx)
+    A_cl_T = (Phi - Gamma @ _gain(R, Phi, Gamma, P)).T  # eq. (12)
+    last = s_seq.shape[0] - 1
+    if terminal is None:
+        rhs = s_seq[last] if c_seq is None else A_cl_T @ (R @ c_seq[last]) + s_seq[last]
+        h = np.linalg.solve(np.eye(Phi.shape[0]) - A_cl_T, rhs)
+    else:
+        h = terminal
+    for j in range(last, 0, -1):
+        w = h if c_seq is None else h + R @ c_seq[j]
+        h = A_cl_T @ w + s_seq[j]  # eq. (14) with R' = R
+    return h
+
+
+def _check_window(s_seq: object, c_seq: object, nx: int) -> tuple[np.ndarray, np.ndarray | None]:
+    """``s_seq`` and ``c_seq`` of a preview window, shape (N + 1, nx) with N >= 1."""
+    shape = shape_of(s_seq)
+    if len(shape) != 2 or shape[1] != nx:
+        raise ShapeError(f"s_seq must have shape (N + 1, {nx}), got shape {shape}")
+    if shape[0] < 2:
+        raise PreviewWindowError(
+            f"the preview window needs at least 2 samples (N >= 1), got {shape[0]}"
+        )
+    s_arr = as_array("s_seq", s_seq, shape)
+    c_arr = None if c_seq is None else as_array("c_seq", c_seq, shape)
+    return s_arr, c_arr

@@ -697,6 +697,7 @@ def _settings(controller: object) -> dict[str, object]:
         "iterations",
         "horizon",
         "preview_terminal",
+        "preview_sweep",
         "costate",
         "discretization",
         "dt",

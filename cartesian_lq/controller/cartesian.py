@@ -95,7 +95,8 @@ class CartesianLQController:
         riccati: the Riccati scheme (:mod:`cartesian_lq.controller.schemes`):
             :class:`Warm` (the paper's passes from the previous sample, started from the
             exact solution), :class:`Exact` (stationary solution every sample) or
-            :class:`Preview` (finite horizon over a known reference window). The names
+            :class:`Preview` (over a known reference window: the costate sweep with
+            the stationary R, or the paper's finite-horizon Riccati sweep). The names
             ``"warm"`` and ``"exact"`` stand for ``Warm()`` and ``Exact()``.
         iterations: deprecated, use ``Warm(iterations=...)`` (``Exact(fallback_iterations
             =...)``, ``Preview(..., terminal=Warm(iterations=...))``).
@@ -314,6 +315,11 @@ class CartesianLQController:
         if not isinstance(self.scheme, Preview):
             return None
         return "zero" if self.scheme.terminal_passes is None else "stationary"
+
+    @property
+    def preview_sweep(self) -> str | None:
+        """``"costate"`` or ``"riccati"`` for a preview (:class:`Preview`), None without."""
+        return self.scheme.sweep if isinstance(self.scheme, Preview) else None
 
     # ------------------------------------------------------------------- step
     def step(self, q: object, v: object, r1: object, r2: object) -> np.ndarray:

@@ -101,6 +101,8 @@ def compile_config(config: ServoConfig) -> FastConfig | None:
     terminal = window and warm is not None
     if terminal and warm.costate == "stationary":  # type: ignore[union-attr]
         return None  # the stationary costate of the terminal sample: reference only
+    if window and scheme.costate_only:  # type: ignore[union-attr]
+        return None  # the costate-only preview: reference only (for now)
     rows = cmap.extra_rows()
     if rows is None:  # a user-defined extra coordinate: only the reference evaluates it
         return None

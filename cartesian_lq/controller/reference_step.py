@@ -179,6 +179,10 @@ class ReferenceStep:
                 )
                 new_state = ServoState(state.chart, R_T, h_T)
                 terminal = (R_T, h_T)
+            if scheme.costate_only:
+                assert terminal is not None, "the costate sweep has a stationary terminal"
+                h, failed = _costate_sweep(terminal, Phi, Gamma, P, s_all, c_all)
+                return R_T, h, passes + scheme.horizon, new_state, _join(fallback, failed)
             try:
                 R, h = lq.preview_sweep(
                     Phi, Gamma, Qbar, P, s_all, c_all, terminal=terminal, validate=False
@@ -311,6 +315,29 @@ class ReferenceStep:
             _model=(nan, np.full((config.nx, nv), np.nan), nan, config.P, nan),
         )
         return command, state, diagnostics
+
+
+def _costate_sweep(
+    terminal: tuple[np.ndarray, np.ndarray],
+    Phi: np.ndarray,
+    Gamma: np.ndarray,
+    P: np.ndarray,
+    s_all: np.ndarray,
+    c_all: np.ndarray | None,
+) -> tuple[np.ndarray, str | None]:
+    """h(1) of the costate-only preview from the warm (R, h(N)); the fallback reason.
+
+    If S is not positive definite or the sweep does not stay finite (a closed loop
+    that is not stable, e.g. after warm passes that failed), the terminal h instead.
+    """
+    R, h_T = terminal
+    try:
+        h = lq.preview_costate(R, Phi, Gamma, P, s_all, c_all, terminal=h_T, validate=False)
+    except _LinAlgError as failure:  # S = P + ΓᵀRΓ not positive definite
+        return h_T, f"costate sweep failed ({failure}): terminal h"
+    if not np.all(np.isfinite(h)):
+        return h_T, "costate sweep not finite: terminal h"
+    return h, None
 
 
 def _inverse_terms(config: ServoConfig, M: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:

@@ -9,10 +9,13 @@ ignore, or one that contradicts another, cannot be written:
 * :class:`Exact`: scipy's DARE every sample (the reference), h from (14)'s stationary
   equation; where the exact solve fails (an exactly singular J_A) the step falls back to
   ``fallback_iterations`` warm passes from the previous sample.
-* :class:`Preview`: the finite-horizon sweep over the next ``horizon`` samples, from
-  R(N) = 0 (``terminal="zero"``, the paper) or from the stationary solution at the
-  window's last sample kept up by warm passes (``terminal="stationary"``, or a
-  :class:`Warm` to choose its passes).
+* :class:`Preview`: a preview of the next ``horizon`` samples. ``sweep="costate"``
+  keeps the infinite-horizon R by warm passes and sweeps only the costate h back over
+  the window with the closed loop of that R (O(N nx²)); ``sweep="riccati"`` is the
+  paper's finite-horizon sweep of R and h (O(N nx³)), from R(N) = 0
+  (``terminal="zero"``, the paper) or from the stationary solution at the window's
+  last sample kept up by warm passes (``terminal="stationary"``, or a :class:`Warm`
+  to choose its passes; the costate sweep always has that terminal).
 
 :func:`scheme_from_options` reads the spelling of earlier releases (``riccati="preview",
 horizon=50, preview_terminal="stationary"``, the CLI's flags) into a scheme.
@@ -31,6 +34,10 @@ COSTATES = ("passes", "stationary")
 """How :class:`Warm` obtains h: by the passes of (14), or by its stationary equation."""
 TERMINALS = ("zero", "stationary")
 """The boundary of the preview sweep: R(N) = 0, h(N) = 0, or the stationary solution."""
+SWEEPS = ("costate", "riccati")
+"""What the preview sweeps over its window: the costate h alone, or R and h (the paper)."""
+DEFAULT_SWEEP: Literal["costate", "riccati"] = "riccati"
+"""The preview's sweep when none is given."""
 
 
 class SchemeError(ParameterError):
@@ -102,41 +109,69 @@ class Exact:
 
 @dataclass(frozen=True)
 class Preview:
-    """The finite-horizon sweep of (12)-(14) over the next ``horizon`` reference samples.
+    """A preview of the next ``horizon`` reference samples: the costate or the Riccati sweep.
 
     :meth:`~CartesianLQController.step` then takes a window of ``horizon + 1`` samples.
 
+    * ``sweep="costate"``: the classical LQ preview. R is the infinite-horizon one,
+      kept from sample to sample by the warm passes of ``terminal`` at the window's
+      last sample (which also give the terminal costate h(N)); only the costate (14)
+      is swept back over the window with the closed loop A_cl = Φ − ΓK of that R
+      (:func:`cartesian_lq.lq.preview_costate`): O(N nx²) per sample.
+    * ``sweep="riccati"``: the paper's finite-horizon sweep of (12)-(14), R and h,
+      O(N nx³) per sample (:func:`cartesian_lq.lq.preview_sweep`).
+
     Attributes:
         horizon: N [samples], >= 1.
-        terminal: R(N), h(N) of the sweep: ``"zero"`` (as the paper states) or the
-            stationary solution for the window's last sample, kept up from sample to
-            sample by warm passes: ``"stationary"`` (two passes, h by passes) or a
-            :class:`Warm` giving those passes (normalised to a :class:`Warm`). With
-            R(N) = 0 a short horizon need not stabilise a redundant arm (the small
-            manipulator's slow modes lie beyond it); the stationary terminal is the
-            usual receding-horizon remedy.
+        terminal: the boundary after the window. ``"stationary"`` (two warm passes, h
+            by passes) or a :class:`Warm` giving those passes: the stationary solution
+            for the window's last sample, kept up by warm passes (normalised to a
+            :class:`Warm`). ``"zero"``: R(N) = 0, h(N) = 0 as the paper states, for
+            the Riccati sweep only (the costate sweep keeps the stationary R, whose
+            consistent terminal costate is the stationary one). Default: ``Warm()``
+            for the costate sweep, ``"zero"`` for the Riccati sweep. With R(N) = 0 a
+            short horizon need not stabilise a redundant arm (the small manipulator's
+            slow modes lie beyond it); the stationary terminal is the usual
+            receding-horizon remedy.
+        sweep: ``"costate"`` or ``"riccati"`` (above).
     """
 
     horizon: int
-    terminal: Literal["zero", "stationary"] | Warm = "zero"
+    terminal: Literal["zero", "stationary"] | Warm | None = None
+    sweep: Literal["costate", "riccati"] = DEFAULT_SWEEP
 
     name = "preview"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "horizon", _count("horizon", self.horizon, "Preview"))
-        if isinstance(self.terminal, Warm):
-            return
-        if not isinstance(self.terminal, str) or self.terminal not in TERMINALS:
+        _option("sweep", self.sweep, SWEEPS, "Preview")
+        terminal = self.terminal
+        if terminal is None:
+            terminal = "stationary" if self.sweep == "costate" else "zero"
+        if not isinstance(terminal, Warm) and (
+            not isinstance(terminal, str) or terminal not in TERMINALS
+        ):
             raise ParameterError(
-                f"Preview: terminal must be 'zero', 'stationary' or a Warm, got {self.terminal!r}"
+                f"Preview: terminal must be 'zero', 'stationary' or a Warm, got {terminal!r}"
             )
-        if self.terminal == "stationary":
-            object.__setattr__(self, "terminal", Warm())
+        if terminal == "zero" and self.sweep == "costate":
+            raise SchemeError(
+                "Preview: terminal='zero' (R(N) = 0) belongs to the Riccati sweep; the "
+                "costate sweep keeps the stationary R and its stationary terminal costate: "
+                f"write Preview({self.horizon}, terminal='zero', sweep='riccati') or "
+                f"Preview({self.horizon})"
+            )
+        object.__setattr__(self, "terminal", Warm() if terminal == "stationary" else terminal)
 
     @property
     def terminal_passes(self) -> Warm | None:
-        """The warm passes that keep the stationary terminal, None for R(N) = 0."""
+        """The warm passes that keep R and the terminal h, None for R(N) = 0."""
         return self.terminal if isinstance(self.terminal, Warm) else None
+
+    @property
+    def costate_only(self) -> bool:
+        """Whether only the costate is swept (R, K fixed over the window)."""
+        return self.sweep == "costate"
 
 
 RiccatiScheme = Union[Warm, Exact, Preview]  # noqa: UP007 (a runtime alias on Python 3.10)
@@ -155,6 +190,7 @@ def scheme_from_options(
     costate: str | None = None,
     horizon: int | None = None,
     preview_terminal: str | None = None,
+    preview_sweep: str | None = None,
 ) -> RiccatiScheme:
     """The scheme of the earlier spelling ``riccati="warm"|"exact"|"preview"`` + keywords.
 
@@ -171,7 +207,10 @@ def scheme_from_options(
             stationary terminal's passes).
         costate: ``"passes"`` or ``"stationary"`` (warm, and the stationary terminal).
         horizon: preview horizon [samples] (preview only, required there).
-        preview_terminal: ``"zero"`` or ``"stationary"`` (preview only).
+        preview_terminal: ``"zero"`` or ``"stationary"`` (preview only; the costate
+            sweep always has the stationary terminal, ``"zero"`` there asks nothing).
+        preview_sweep: ``"costate"`` or ``"riccati"`` (preview only; None: the
+            default, :data:`DEFAULT_SWEEP`).
 
     Returns:
         :class:`Warm`, :class:`Exact` or :class:`Preview`.
@@ -189,6 +228,8 @@ def scheme_from_options(
         _option("costate", costate, COSTATES, "riccati")
     if preview_terminal is not None:
         _option("preview_terminal", preview_terminal, TERMINALS, "riccati")
+    if preview_sweep is not None:
+        _option("preview_sweep", preview_sweep, SWEEPS, "riccati")
     asked = {
         name: value
         for name, value in (
@@ -211,6 +252,11 @@ def scheme_from_options(
                 f"with riccati={riccati!r}); pass riccati=Preview(horizon={horizon!r})"
             )
         unused(("preview_terminal",), f"only used with riccati='preview', not {riccati!r}")
+        if preview_sweep is not None:
+            raise SchemeError(
+                f"preview_sweep={preview_sweep!r} is only used with riccati='preview', "
+                f"not {riccati!r}"
+            )
     if riccati == "warm":
         return Warm(2 if iterations is None else iterations, _costate(costate))
     if riccati == "exact":
@@ -218,13 +264,15 @@ def scheme_from_options(
         return Exact(2 if iterations is None else iterations)
     if horizon is None or isinstance(horizon, bool):
         raise SchemeError(f"riccati='preview' needs an integer horizon >= 1, got {horizon!r}")
-    if preview_terminal != "stationary":
+    sweep = preview_sweep or DEFAULT_SWEEP
+    if sweep == "riccati" and preview_terminal != "stationary":
         unused(
             ("iterations", "costate"),
             "only used by the preview's stationary terminal (preview_terminal='stationary')",
         )
-        return Preview(horizon)
-    return Preview(horizon, Warm(2 if iterations is None else iterations, _costate(costate)))
+        return Preview(horizon, "zero", "riccati")
+    warm = Warm(2 if iterations is None else iterations, _costate(costate))
+    return Preview(horizon, warm, sweep)  # type: ignore[arg-type]
 
 
 def _costate(costate: str | None) -> Literal["passes", "stationary"]:
@@ -235,9 +283,15 @@ def _costate(costate: str | None) -> Literal["passes", "stationary"]:
 def new_spelling(scheme: RiccatiScheme) -> str:
     """The scheme as it is written now, e.g. ``Preview(horizon=50, terminal=Warm())``."""
     if isinstance(scheme, Preview):
-        if scheme.terminal_passes is None:
-            return f"Preview(horizon={scheme.horizon})"
-        return f"Preview(horizon={scheme.horizon}, terminal={new_spelling(scheme.terminal_passes)})"
+        options = [f"horizon={scheme.horizon}"]
+        passes = scheme.terminal_passes
+        if passes is None:
+            options.append("terminal='zero'")
+        elif passes != Warm() or scheme.sweep == "riccati":
+            options.append(f"terminal={new_spelling(passes)}")
+        if scheme.sweep != DEFAULT_SWEEP:
+            options.append(f"sweep={scheme.sweep!r}")
+        return f"Preview({', '.join(options)})"
     if isinstance(scheme, Warm):
         options = []
         if scheme.iterations != 2:
