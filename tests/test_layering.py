@@ -102,9 +102,23 @@ def imports(name: str, path: Path) -> set[str]:
     return {SHIMS.get(module, module) for module in found if module in known}
 
 
+INTERFACES = ("cartesian_lq.sweep",)
+"""Interface packages, each behind its extra: they import the library; nothing imports them."""
+
+INTERFACE_ENTRY_POINTS = {"cartesian_lq.apps.cli"}
+"""Modules that may import an interface: the command line, whose subcommand runs it (lazily,
+inside the command's handler, so that the other commands work without the extra)."""
+
+
+def _in_package(name: str, package: str) -> bool:
+    return name == package or name.startswith(package + ".")
+
+
 def layer(name: str) -> int:
-    """0 core, 1 viewer, 2 studies, 3 applications."""
+    """0 core, 1 viewer, 2 studies, 3 applications, 4 interfaces."""
     name = SHIMS.get(name, name)
+    if any(_in_package(name, interface) for interface in INTERFACES):
+        return 4
     if name.startswith("cartesian_lq.apps"):
         return 3
     if name.startswith("cartesian_lq.studies"):
@@ -159,3 +173,24 @@ def test_the_viewer_and_the_studies_import_no_application(name):
         if layer(m) > own and (name, m) not in DEPRECATED_EDGES
     )
     assert not upward, f"{name} imports {upward}, a layer above its own"
+
+
+def test_the_interfaces_are_where_the_rules_say():
+    for interface in INTERFACES:
+        assert interface in modules(), f"interface package {interface} not found"
+
+
+@pytest.mark.parametrize("name", sorted(n for n in modules() if layer(n) < 4))
+def test_nothing_imports_an_interface_but_the_command_line(name):
+    found = sorted(m for m in imports(name, modules()[name]) if layer(m) == 4)
+    if name in INTERFACE_ENTRY_POINTS:
+        tree = ast.parse(modules()[name].read_text())
+        top_level = {
+            node.module
+            for node in tree.body
+            if isinstance(node, ast.ImportFrom) and node.module is not None
+        }
+        eager = sorted(m for m in found if any(m.endswith(t.lstrip(".")) for t in top_level))
+        assert not eager, f"{name} imports {eager} at import time: only inside a handler"
+        return
+    assert not found, f"{name} imports the interface(s) {found}: nothing may import them"

@@ -16,6 +16,7 @@ from .._checks import choice, positive_float
 from ..arm import Arm
 from ..catalog import load_arm
 from ..controller import CartesianLQController, scheme_from_options
+from ..coordinates import ExtraCoordinate, TaskCoordinates
 from ..defaults import (
     DEFAULT_PERIOD,
     RAMP_FRACTION,
@@ -32,8 +33,9 @@ from ..errors import ParameterError
 from ..references import Reference
 from ..simulation import SimulationResult, simulate
 from ..tuning import TARGET_ERROR, start_margins, tune_weights
+from ..weights import Weights
 
-__all__ = ["WEIGHT_CHOICES", "TrackRun", "run_track"]
+__all__ = ["WEIGHT_CHOICES", "TrackRun", "TrackSetup", "run_track", "setup_track"]
 
 WEIGHT_CHOICES = ("tuned", "bryson")
 """``run_track(weights=...)``: tuned by :func:`~cartesian_lq.tuning.tune_weights` or the
@@ -69,6 +71,84 @@ class TrackRun:
 # --------------------------------------------------------------------------------------
 # The run
 # --------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class TrackSetup:
+    """What a standard track run is made of before any weights are tuned or run.
+
+    Attributes:
+        arm: the arm.
+        task: its task coordinates.
+        q0: start configuration, shape (nq,) [rad].
+        extra: the extra coordinate blocks (eq. 16), referenced at q0.
+        weights: the tolerance (Bryson) weights of
+            :func:`~cartesian_lq.defaults.default_weights`.
+        trajectory: the trajectory's name (one of
+            :data:`~cartesian_lq.defaults.TRAJECTORIES`).
+        size: trajectory size [m].
+        period: trajectory period [s].
+        reference: the trajectory (base frame).
+    """
+
+    arm: Arm
+    task: TaskCoordinates
+    q0: np.ndarray
+    extra: tuple[ExtraCoordinate, ...]
+    weights: Weights
+    trajectory: str
+    size: float
+    period: float
+    reference: Reference
+
+
+def setup_track(
+    source: str | Path | Arm,
+    *,
+    tip: str | None = None,
+    base: str | None = None,
+    coordinates: str | None = None,
+    trajectory: str = "circle",
+    size: float | None = None,
+    period: float | None = None,
+    q0: object | None = None,
+) -> TrackSetup:
+    """The arm, coordinates, start, extra coordinates, weights and trajectory of a track run.
+
+    The part of :func:`run_track` that derives every setting from the arm (the
+    arguments mean the same); the sweeps build their runs on it too.
+
+    Raises:
+        As :func:`run_track`, but for the controller's options.
+    """
+    kind = choice("trajectory", trajectory, TRAJECTORIES)
+    if size is not None:
+        size = positive_float("size", size)
+    if period is not None:
+        period = positive_float("period", period)
+    if isinstance(source, Arm):
+        if tip is not None or base is not None:
+            raise ParameterError("tip and base select a chain when loading; the arm is loaded")
+        arm = source
+    else:
+        arm = load_arm(source, tip=tip, base=base)
+    arm.require_dynamics()  # before the start search: a kinematic-only arm fails here
+    task = task_coordinates(arm, coordinates)
+    if q0 is None:
+        start = start_configuration(arm, task)
+    else:
+        start = arm.check_configuration(q0, "q0")
+        outside = (start < arm.lower_limits) | (start > arm.upper_limits)
+        if np.any(outside):
+            names = [arm.joint_names[i] for i in np.flatnonzero(outside)]
+            raise ParameterError(
+                f"q0 is outside the joint limits at {', '.join(names)}: q0 = {start}, "
+                f"limits {arm.lower_limits} .. {arm.upper_limits}"
+            )
+    extra = tuple(default_extra(arm, task, q0=start))
+    bryson = default_weights(arm, task, extra)
+    size = SIZE_FRACTION * arm_reach(arm) if size is None else size
+    period = DEFAULT_PERIOD if period is None else period
+    reference = make_trajectory(kind, arm, start, task, size, period)
+    return TrackSetup(arm, task, start, extra, bryson, kind, size, period, reference)
 
 
 def run_track(
@@ -151,39 +231,22 @@ def run_track(
         MissingDynamicsError: the arm has no masses, or a joint moves none
             (:meth:`Arm.require_dynamics`).
     """
-    kind = choice("trajectory", trajectory, TRAJECTORIES)
     weights = choice("weights", weights, WEIGHT_CHOICES)
     duration = positive_float("duration", duration)
     dt = positive_float("dt", dt)
-    if size is not None:
-        size = positive_float("size", size)
-    if period is not None:
-        period = positive_float("period", period)
-    if isinstance(source, Arm):
-        if tip is not None or base is not None:
-            raise ParameterError("tip and base select a chain when loading; the arm is loaded")
-        arm = source
-    else:
-        arm = load_arm(source, tip=tip, base=base)
-    arm.require_dynamics()  # before the start search: a kinematic-only arm fails here
-    task = task_coordinates(arm, coordinates)
-    if q0 is None:
-        start = start_configuration(arm, task)
-    else:
-        start = arm.check_configuration(q0, "q0")
-        outside = (start < arm.lower_limits) | (start > arm.upper_limits)
-        if np.any(outside):
-            names = [arm.joint_names[i] for i in np.flatnonzero(outside)]
-            raise ParameterError(
-                f"q0 is outside the joint limits at {', '.join(names)}: q0 = {start}, "
-                f"limits {arm.lower_limits} .. {arm.upper_limits}"
-            )
-    extra = default_extra(arm, task, q0=start)
-    bryson = default_weights(arm, task, extra)
+    setup = setup_track(
+        source,
+        tip=tip,
+        base=base,
+        coordinates=coordinates,
+        trajectory=trajectory,
+        size=size,
+        period=period,
+        q0=q0,
+    )
+    arm, task, start, extra, bryson = setup.arm, setup.task, setup.q0, setup.extra, setup.weights
+    kind, size, period, reference = setup.trajectory, setup.size, setup.period, setup.reference
     scheme = scheme_from_options(riccati, iterations=iterations, horizon=horizon)
-    size = SIZE_FRACTION * arm_reach(arm) if size is None else size
-    period = DEFAULT_PERIOD if period is None else period
-    reference = make_trajectory(kind, arm, start, task, size, period)
     tuning = None
     if weights == "tuned":
         tuning = tune_weights(
