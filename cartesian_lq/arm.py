@@ -540,6 +540,17 @@ class Arm:
         )
         return Arm(chain, name=name, q_nominal=self.q_nominal, metadata=self.metadata)
 
+    def without_gravity(self) -> Arm:
+        """A copy whose model has no gravity: g(q) = 0 in eq. (1), all else the same.
+
+        For a robot that compensates gravity itself (Franka's torque interface): a
+        controller built on it commands eq. (5) without the g term, and a plant built
+        on it moves like the arm with its gravity compensated.
+        """
+        model = pin.Model(self.model)
+        model.gravity.setZero()
+        return self.with_model(model, f"{self.name} (gravity compensated)")
+
     def random_configuration(self, rng: np.random.Generator, margin: float = 0.0) -> np.ndarray:
         """A configuration drawn uniformly inside the limits shrunk by ``margin`` (a fraction).
 

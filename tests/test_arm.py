@@ -382,6 +382,30 @@ def test_with_inertia_scaled_doubles_the_mass_matrix_exactly(case: str) -> None:
         np.testing.assert_array_equal(getattr(scaled, attribute), getattr(arm, attribute))
 
 
+@pytest.mark.parametrize("case", ["panda", "ur5", "panda_from_link2"])
+def test_without_gravity_removes_g_and_keeps_every_other_term(case: str) -> None:
+    arm = arm_case(case)
+    free = arm.without_gravity()
+    rng = rng_for(case, 11)
+    for _ in range(3):
+        q, v = arm.random_configuration(rng), rng.normal(size=arm.nv)
+        assert np.linalg.norm(arm.gravity(q)) > 0.1  # the case has gravity to remove
+        np.testing.assert_array_equal(free.gravity(q), np.zeros(arm.nv))
+        np.testing.assert_array_equal(free.mass_matrix(q), arm.mass_matrix(q))
+        np.testing.assert_allclose(
+            free.nonlinear_effects(q, v), arm.nonlinear_effects(q, v), rtol=0, atol=1e-12
+        )
+        # rnea without gravity is M qdd + n: Pinocchio's own, independent of the model copy
+        a = rng.normal(size=arm.nv)
+        expected = pin.rnea(arm.model, arm.model.createData(), q, v, a) - arm.gravity(q)
+        np.testing.assert_allclose(
+            pin.rnea(free.model, free.model.createData(), q, v, a), expected, atol=1e-10
+        )
+        np.testing.assert_array_equal(free.pose(q), arm.pose(q))
+    np.testing.assert_array_equal(arm.model.gravity.linear, [0.0, 0.0, -9.81])  # unchanged
+    assert free.joint_names == arm.joint_names and free.tip == arm.tip
+
+
 @pytest.mark.parametrize("factor", [0.0, -1.0, np.nan, np.inf])
 def test_with_inertia_scaled_rejects_bad_factors(factor: float) -> None:
     with pytest.raises(errors.ParameterError, match="factor"):

@@ -102,7 +102,7 @@ def imports(name: str, path: Path) -> set[str]:
     return {SHIMS.get(module, module) for module in found if module in known}
 
 
-INTERFACES = ("cartesian_lq.sweep", "cartesian_lq.ros")
+INTERFACES = ("cartesian_lq.sweep", "cartesian_lq.ros", "cartesian_lq.franka")
 """Interface packages, each behind its extra: they import the library; nothing imports them."""
 
 INTERFACE_ENTRY_POINTS = {"cartesian_lq.apps.cli"}

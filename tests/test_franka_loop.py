@@ -1,0 +1,330 @@
+"""The 1 kHz loop on a robot double: the library's plant behind pylibfranka's interface.
+
+``PlantRobot`` answers ``readOnce`` with the state of :class:`~cartesian_lq.Plant`
+integrated over one cycle under the last torque written (zero-order hold, as the robot
+holds a command for its 1 ms cycle), so a loop run must reproduce
+:func:`~cartesian_lq.simulate` of the same controller on the same plant; errors,
+exceptions, Ctrl-C, missed cycles and non-finite commands are injected at given cycles.
+No pylibfranka, no server.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+from dataclasses import dataclass, field
+
+import numpy as np
+import pytest
+from conftest import assert_one_line, cached_arm
+
+from cartesian_lq import simulate
+from cartesian_lq.errors import ParameterError
+from cartesian_lq.franka import (
+    COMPLETED,
+    FRANKA_CYCLE,
+    INTERRUPTED,
+    RunLog,
+    TorqueShaper,
+    prepare,
+    run_on_robot,
+    run_torque_loop,
+)
+from cartesian_lq.simulation import Plant
+
+DURATION = 0.25
+"""Length of the runs [s]: 250 cycles (each integrates the plant once)."""
+
+
+@dataclass
+class Command:
+    values: list[float]
+    finished: bool
+
+
+def make_command(values: list[float], finished: bool) -> Command:
+    return Command(list(values), finished)
+
+
+class Clock:
+    def __init__(self, seconds: float) -> None:
+        self.seconds = seconds
+
+    def to_sec(self) -> float:
+        return self.seconds
+
+
+class Errors:
+    def __init__(self, names: tuple[str, ...] = ()) -> None:
+        self.names = names
+
+    def __bool__(self) -> bool:
+        return bool(self.names)
+
+    def __str__(self) -> str:
+        return "[" + ", ".join(self.names) + "]"
+
+
+@dataclass
+class State:
+    q: list[float]
+    dq: list[float]
+    time: Clock
+    current_errors: Errors
+    O_T_EE: list[float]
+    control_command_success_rate: float = 1.0
+
+
+@dataclass
+class PlantRobot:
+    """pylibfranka's Robot and ActiveControl over the library's plant, with faults on cue."""
+
+    plant: Plant
+    q: np.ndarray
+    v: np.ndarray = field(default_factory=lambda: np.zeros(7))
+    error_at: int | None = None
+    raise_at: int | None = None
+    interrupt_at: int | None = None
+    late_at: frozenset[int] = frozenset()
+    written: list[Command] = field(default_factory=list)
+    reads: int = 0
+    stopped: bool = False
+    torque: np.ndarray = field(default_factory=lambda: np.zeros(7))
+    cycles: int = 0
+
+    def start_torque_control(self) -> PlantRobot:
+        return self
+
+    def stop(self) -> None:
+        self.stopped = True
+
+    def readOnce(self) -> tuple[State, Clock]:
+        if self.reads:
+            advance = 2 if self.reads in self.late_at else 1  # a late read: one cycle lost
+            for _ in range(advance):
+                self.q, self.v = self.plant.integrate(self.q, self.v, self.torque, FRANKA_CYCLE, 2)
+                self.cycles += 1
+        if self.interrupt_at is not None and self.reads == self.interrupt_at:
+            os.kill(os.getpid(), signal.SIGINT)
+        errors = (
+            Errors(("joint_reflex",))
+            if self.error_at is not None and self.reads >= self.error_at
+            else Errors()
+        )
+        self.reads += 1
+        pose = np.eye(4)
+        pose[:3, 3] = [0.1, 0.2, 0.3 + self.cycles]
+        state = State(
+            self.q.tolist(), self.v.tolist(), Clock(10.0 + self.cycles * FRANKA_CYCLE), errors,
+            pose.T.ravel().tolist(),
+        )  # fmt: skip
+        return state, Clock(FRANKA_CYCLE)
+
+    def writeOnce(self, command: Command) -> None:
+        if self.raise_at is not None and self.reads > self.raise_at:
+            raise RuntimeError("libfranka: UDP receive: Timeout")
+        assert all(np.isfinite(command.values)), "a non-finite torque reached the robot"
+        self.written.append(command)
+        self.torque = np.array(command.values)
+
+
+@pytest.fixture(scope="module")
+def setup():
+    arm = cached_arm("panda")
+    q0 = np.array(arm.q_nominal)
+    return prepare(arm, q0, trajectory="circle", size=0.05, period=1.0, duration=DURATION)
+
+
+def robot_for(setup, **faults) -> PlantRobot:
+    plant = Plant(setup.arm, actuators=setup.actuators)
+    return PlantRobot(plant, setup.q0.copy(), **faults)
+
+
+def fresh_loop(setup, robot, controller=None, rate_limit=1000.0):
+    shaper = TorqueShaper(setup.arm.effort_limits, rate_limit)
+    log = RunLog(len(setup.samples) + shaper.longest_ramp + 2, 7, 7, 7, FRANKA_CYCLE)
+    controller = controller or setup.controller.with_weights()
+    outcome = run_torque_loop(robot, controller, setup.samples, shaper, log, make_command)
+    return outcome, log
+
+
+def rates(robot: PlantRobot) -> np.ndarray:
+    sent = np.array([[0.0] * 7] + [c.values for c in robot.written])
+    return np.abs(np.diff(sent, axis=0)) / FRANKA_CYCLE
+
+
+def test_the_loop_on_the_plant_is_the_simulation(setup):
+    robot = robot_for(setup)
+    outcome, log = fresh_loop(setup, robot)
+    assert outcome.reason == COMPLETED and outcome.ok and outcome.finished
+    tracking = log.tracking()
+    assert tracking.sum() == len(setup.samples)  # one cycle per sample, as simulate steps
+    expected = simulate(
+        setup.arm, setup.controller.with_weights(), setup.reference, setup.q0,
+        duration=DURATION, plant=Plant(setup.arm, actuators=setup.actuators),
+    )  # fmt: skip
+    rows = np.flatnonzero(tracking)
+    count = rows.size
+    # identical inputs, identical arithmetic: the same trajectory to round-off
+    np.testing.assert_allclose(log.q[rows], expected.q[:count], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(log.sent[rows], expected.command[:count], rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(log.sample[rows], np.arange(count))
+    assert not log.limited[rows].any(), "a 5 cm circle needs far less than 1000 N m/s"
+    assert float(np.max(rates(robot)[:count])) < 1000.0
+
+
+def test_the_run_on_the_plant_reports_the_simulations_errors(setup):
+    robot = robot_for(setup)
+    run = run_on_robot(robot, setup, make_command)
+    expected = simulate(
+        setup.arm, setup.controller.with_weights(), setup.reference, setup.q0,
+        duration=DURATION, plant=Plant(setup.arm, actuators=setup.actuators),
+    ).metrics()  # fmt: skip
+    assert run.ok and run.summary["ok"] and run.summary["stop_reason"] == COMPLETED
+    assert run.summary["max_position_error_mm"] == pytest.approx(
+        expected["max_position_error_mm"], rel=1e-6
+    )
+    assert run.result.t.size == len(setup.samples)
+    np.testing.assert_allclose(run.result.t, np.arange(run.result.t.size) * FRANKA_CYCLE, atol=1e-9)
+    np.testing.assert_allclose(run.result.reference_position, setup.samples.positions)
+    assert run.timing.cycles == run.result.t.size
+    assert run.timing.missed_cycles == 0 and run.timing.late_cycles == 0
+    # the double's O_T_EE is (0.1, 0.2, 0.3 + cycles): the logged tool position is read from it
+    np.testing.assert_allclose(run.log.tool_position[:3, :2], [[0.1, 0.2]] * 3)
+    np.testing.assert_allclose(run.log.tool_position[:3, 2], [0.3, 1.3, 2.3])
+    tip = setup.arm.frame_position(setup.q0, setup.controller.task.frame)
+    np.testing.assert_allclose(run.tool_offset, np.array([0.1, 0.2, 0.3]) - tip, atol=1e-12)
+
+
+def test_the_stop_ramps_to_zero_at_the_rate_limit_and_finishes_the_motion(setup):
+    class Constant:
+        dt, needs_window = FRANKA_CYCLE, False
+
+        def reset(self):
+            pass
+
+        def step_reference(self, q, v, reference):
+            return np.full(7, 30.0)
+
+    robot = robot_for(setup)
+    outcome, log = fresh_loop(setup, robot, Constant())
+    assert outcome.ok and outcome.finished
+    sent = np.array([c.values for c in robot.written])
+    assert np.max(rates(robot)) <= 1000.0 + 1e-9  # ramp up, hold, ramp down: all limited
+    np.testing.assert_allclose(sent[:30, 0], np.arange(1.0, 31.0), atol=1e-12)
+    ramp = sent[log.tracking().sum() :]
+    assert outcome.ramp_cycles == 30 and ramp.shape[0] == 31  # 30 steps, then the finish
+    np.testing.assert_array_equal(ramp[-1], np.zeros(7))
+    assert robot.written[-1].finished and not any(c.finished for c in robot.written[:-1])
+    assert not robot.stopped
+    assert log.ramping.sum() == 30
+
+
+def test_a_robot_error_stops_the_run_cleanly(setup):
+    robot = robot_for(setup, error_at=40)
+    outcome, log = fresh_loop(setup, robot)
+    assert outcome.reason == "robot error: joint_reflex"
+    assert outcome.robot_errors == ("joint_reflex",) and not outcome.ok
+    assert log.tracking().sum() == 40 and outcome.finished
+    assert robot.written[-1].finished and np.all(np.array(robot.written[-1].values) == 0.0)
+
+
+def test_a_failed_write_calls_stop(setup):
+    robot = robot_for(setup, raise_at=25)
+    outcome, log = fresh_loop(setup, robot)
+    assert outcome.reason == "RuntimeError: libfranka: UDP receive: Timeout"
+    assert robot.stopped and not outcome.finished and not outcome.ok
+    assert any("stop ramp" in error for error in outcome.robot_errors)
+    assert log.count == 25
+
+
+def test_ctrl_c_stops_at_the_next_cycle_and_restores_the_handler(setup):
+    before = signal.getsignal(signal.SIGINT)
+    robot = robot_for(setup, interrupt_at=60)
+    outcome, log = fresh_loop(setup, robot)
+    assert outcome.reason == INTERRUPTED and outcome.finished and not outcome.ok
+    assert log.tracking().sum() == 60
+    assert robot.written[-1].finished
+    assert signal.getsignal(signal.SIGINT) is before
+
+
+def test_a_non_finite_command_is_never_sent(setup):
+    class Failing:
+        dt, needs_window = FRANKA_CYCLE, False
+
+        def __init__(self):
+            self.k = 0
+
+        def reset(self):
+            pass
+
+        def step_reference(self, q, v, reference):
+            self.k += 1
+            return np.full(7, np.nan if self.k > 10 else 0.5)
+
+    robot = robot_for(setup)
+    outcome, log = fresh_loop(setup, robot, Failing())
+    assert "non-finite" in outcome.reason and not outcome.ok and outcome.finished
+    assert log.tracking().sum() == 11
+    np.testing.assert_array_equal(log.sent[10], np.full(7, 0.5))  # held
+    assert all(np.all(np.isfinite(c.values)) for c in robot.written)
+
+
+def test_a_late_read_skips_its_reference_sample_and_is_counted(setup):
+    robot = robot_for(setup, late_at=frozenset({10, 11, 50}))
+    outcome, log = fresh_loop(setup, robot)
+    assert outcome.ok
+    rows = np.flatnonzero(log.tracking())
+    samples = log.sample[rows]
+    # reads 10 and 11 each came two cycles after the one before: samples 10 and 12 skipped
+    np.testing.assert_array_equal(samples[8:13], [8, 9, 11, 13, 14])
+    timing = log.timing()
+    assert timing.missed_cycles == 3 and timing.late_cycles == 3
+    np.testing.assert_allclose(log.robot_time[rows], samples * FRANKA_CYCLE, atol=1e-9)
+
+
+def test_timing_statistics_of_a_known_log():
+    log = RunLog(6, 7, 7, 0, FRANKA_CYCLE)
+    log.count = 6
+    log.robot_time[:] = [0.0, 0.001, 0.002, 0.004, 0.005, np.nan]
+    log.period[:] = [np.nan, 0.001, 0.002, 0.001, 0.004, 0.001]
+    log.step_time[:] = [1e-5, 2e-5, 3e-5, 2e-3, 1e-5, 1e-5]
+    log.success_rate[:] = [1.0, 1.0, 0.99, 0.98, 1.0, 1.0]
+    log.ramping[5] = True
+    timing = log.timing()
+    assert timing.cycles == 5
+    assert timing.period_mean_ms == pytest.approx(2.0)
+    assert timing.period_median_ms == pytest.approx(1.5)
+    assert timing.period_max_ms == pytest.approx(4.0)
+    assert timing.step_max_us == pytest.approx(2000.0)
+    assert timing.overruns == 1
+    assert timing.missed_cycles == 1 and timing.late_cycles == 1
+    assert timing.robot_time_s == pytest.approx(0.005)
+    assert timing.command_success_rate_min == pytest.approx(0.98)
+
+
+def test_prepare_refuses_what_is_not_a_franka_or_not_where_the_robot_is(setup):
+    with pytest.raises(ParameterError) as info:
+        prepare(cached_arm("ur5"), np.zeros(6))
+    assert_one_line(info.value, "6 joints", "7")
+    q = np.array(setup.q0)
+    q[3] = 0.5  # the Panda's joint 4 lies in [-3.07, -0.07]
+    with pytest.raises(ParameterError) as info:
+        prepare(cached_arm("panda"), q)
+    assert_one_line(info.value, "panda_joint4", "joint limits")
+    with pytest.raises(ParameterError) as info:
+        prepare(cached_arm("panda"), setup.q0, joint_damping=-1.0)
+    assert_one_line(info.value, "joint_damping")
+
+
+def test_prepare_builds_the_model_without_gravity_and_the_shaper_from_the_limits(setup):
+    np.testing.assert_array_equal(setup.arm.gravity(setup.q0), np.zeros(7))
+    np.testing.assert_array_equal(setup.shaper.torque_limit, cached_arm("panda").effort_limits)
+    assert setup.controller.dt == FRANKA_CYCLE and len(setup.samples) == 250
+    # the reference starts at rest at the tool's pose at q0
+    tip = setup.arm.frame_position(setup.q0, setup.controller.task.frame)
+    np.testing.assert_allclose(setup.samples.positions[0], tip, atol=1e-12)
+    np.testing.assert_allclose(setup.samples.velocities[0], 0.0, atol=1e-12)
+    damped = prepare(cached_arm("panda"), setup.q0, rotor_inertia=0.1, joint_damping=1.0)
+    np.testing.assert_allclose(damped.actuators.rotor_inertia, 0.1)
+    np.testing.assert_allclose(damped.actuators.damping + damped.arm.damping, 1.0)
