@@ -45,6 +45,7 @@ from .errors import (
 )
 
 __all__ = [
+    "accelerating_passes",
     "closed_loop_spectral_radius",
     "control",
     "control_paper_form",
@@ -53,6 +54,7 @@ __all__ = [
     "preview_costate",
     "preview_sweep",
     "riccati_residual",
+    "stationary_accelerating_costate",
     "stationary_costate",
     "stationary_costate_paper_closed_form",
     "stationary_riccati",
@@ -532,6 +534,136 @@ def stationary_costate(
     A_cl = Phi - Gamma @ _gain(R, Phi, Gamma, P)
     rhs = s if c is None else A_cl.T @ (R @ c) + s
     return np.linalg.solve(np.eye(Phi.shape[0]) - A_cl.T, rhs)  # eq. (14), h = h'
+
+
+def _check_slope(nx: int, s, c, ds, dc):
+    return (
+        as_vector("s", s, nx),
+        as_vector("c", c, nx),
+        as_vector("ds", ds, nx),
+        as_vector("dc", dc, nx),
+    )
+
+
+def accelerating_passes(
+    R: np.ndarray,
+    h: np.ndarray,
+    g: np.ndarray,
+    Phi: np.ndarray,
+    Gamma: np.ndarray,
+    Qbar: np.ndarray,
+    P: np.ndarray,
+    s: np.ndarray,
+    c: np.ndarray,
+    ds: np.ndarray,
+    dc: np.ndarray,
+    iterations: int = 1,
+    *,
+    validate: bool = True,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Warm passes of (13)-(14) for linear terms that grow linearly along the horizon.
+
+    For a reference of constant acceleration over the model's horizon the linear terms
+    at j samples ahead are ``s(j) = s + j ds`` and ``c(j) = c + j dc``. With a frozen
+    ``R`` the costate of (14) is then affine in j, ``h(j) = alpha + j beta``; putting it
+    into (14) splits the recursion into two with the same closed loop
+    ``A_cl = Phi - Gamma K``::
+
+        beta  = A_cl^T (beta' + R' dc) + ds                  (slope, the acceleration)
+        alpha = A_cl^T (alpha' + beta' + R' c) + s           (value at j = 0)
+
+    Each pass applies (12), (13) and both lines once. Control (11) at sample k needs the
+    costate one sample ahead, ``h(1) = alpha + beta``; that is also where the next
+    sample's ``alpha`` starts (the costate moved one sample along the horizon).
+
+    Args:
+        R: Starting Riccati matrix, shape (nx, nx).
+        h: Starting ``alpha`` (the previous sample's ``h(1)``), shape (nx,).
+        g: Starting ``beta``, shape (nx,), [cost]/[state unit] per sample.
+        Phi: State transition matrix, shape (nx, nx).
+        Gamma: Input matrix, shape (nx, nu).
+        Qbar: State weight, symmetric PSD, shape (nx, nx).
+        P: Input weight, symmetric positive definite, shape (nu, nu).
+        s: Linear state weight at j = 0, shape (nx,).
+        c: Affine drift at j = 0, shape (nx,).
+        ds: Growth of ``s`` per sample along the horizon, shape (nx,).
+        dc: Growth of ``c`` per sample along the horizon, shape (nx,).
+        iterations: Number of passes, >= 1.
+        validate: Check shapes, finiteness, weights and ``iterations``.
+
+    Returns:
+        ``R`` (nx, nx), ``h(1) = alpha + beta`` (nx,) and ``beta`` (nx,).
+    """
+    if validate:
+        iterations = _check_iterations(iterations)
+        Phi, Gamma, P = _check_model(Phi, Gamma, P)
+        nx = Phi.shape[0]
+        R = _check_psd("R", R, nx)
+        h = as_vector("h", h, nx)
+        g = as_vector("g", g, nx)
+        Qbar = _check_psd("Qbar", Qbar, nx)
+        s, c, ds, dc = _check_slope(nx, s, c, ds, dc)
+    alpha, beta = h, g
+    for _ in range(iterations):
+        RGamma, S_cho = _factor_S(R, Gamma, P)
+        K = scipy.linalg.cho_solve(S_cho, RGamma.T @ Phi, check_finite=False)  # eq. (12)
+        A_cl = Phi - Gamma @ K
+        Rc, Rdc = R @ c, R @ dc
+        alpha = A_cl.T @ (alpha + beta + Rc) + s  # eq. (14) at j = 0
+        beta = A_cl.T @ (beta + Rdc) + ds  # eq. (14), the part growing with j
+        R = Qbar + Phi.T @ (R @ A_cl)  # eq. (13)
+        R = 0.5 * (R + R.T)
+    return R, alpha + beta, beta
+
+
+def stationary_accelerating_costate(
+    R: np.ndarray,
+    Phi: np.ndarray,
+    Gamma: np.ndarray,
+    P: np.ndarray,
+    s: np.ndarray,
+    c: np.ndarray,
+    ds: np.ndarray,
+    dc: np.ndarray,
+    *,
+    validate: bool = True,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Fixed point of :func:`accelerating_passes` for a stationary ``R``: (h(1), beta).
+
+    Solves ``(I - A_cl^T) beta = A_cl^T R dc + ds`` and
+    ``(I - A_cl^T) alpha = A_cl^T (beta + R c) + s`` (one LU factorisation) and returns
+    ``alpha + beta``, the costate one sample ahead that control (11) takes, and
+    ``beta``. With ``ds = dc = 0`` it is :func:`stationary_costate`.
+
+    Args:
+        R: Stationary Riccati matrix, shape (nx, nx).
+        Phi: State transition matrix, shape (nx, nx).
+        Gamma: Input matrix, shape (nx, nu).
+        P: Input weight, symmetric positive definite, shape (nu, nu).
+        s: Linear state weight at j = 0, shape (nx,).
+        c: Affine drift at j = 0, shape (nx,).
+        ds: Growth of ``s`` per sample, shape (nx,).
+        dc: Growth of ``c`` per sample, shape (nx,).
+        validate: Check shapes, finiteness and weights.
+
+    Returns:
+        ``h(1)`` and ``beta``, each of shape (nx,).
+
+    Raises:
+        numpy.linalg.LinAlgError: ``A_cl`` has an eigenvalue 1 (``R`` not stabilising).
+    """
+    if validate:
+        Phi, Gamma, P = _check_model(Phi, Gamma, P)
+        nx = Phi.shape[0]
+        R = _check_psd("R", R, nx)
+        s, c, ds, dc = _check_slope(nx, s, c, ds, dc)
+    A_cl = Phi - Gamma @ _gain(R, Phi, Gamma, P)
+    lu = scipy.linalg.lu_factor(np.eye(Phi.shape[0]) - A_cl.T, check_finite=False)
+    if not np.all(np.isfinite(lu[0])) or np.any(np.diag(lu[0]) == 0.0):
+        raise np.linalg.LinAlgError("I - A_cl is singular")
+    beta = scipy.linalg.lu_solve(lu, A_cl.T @ (R @ dc) + ds, check_finite=False)
+    alpha = scipy.linalg.lu_solve(lu, A_cl.T @ (beta + R @ c) + s, check_finite=False)
+    return alpha + beta, beta
 
 
 def stationary_costate_paper_closed_form(

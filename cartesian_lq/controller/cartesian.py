@@ -27,6 +27,16 @@ Two reference models (``feedforward``):
   Δx1(k+1) = Δx1(k) + dt (J q̇ − r2), i.e. an affine drift c = [−dt r2; 0] in
   z(k+1) = Φz + Γu + c. Its stationary solution holds Δx1 = 0, J q̇ = r2 at
   equilibrium: a true velocity feedforward.
+* ``"accelerating"`` adds what the moving model leaves out of the task's motion: the
+  reference's acceleration ṙ2 and the drift J̇q̇ of the task velocity at constant joint
+  velocity. Their difference a = ṙ2 − J̇q̇ is the task acceleration the joints must
+  produce; the model takes it constant over its horizon, so r2(j) = r2 + j dt a, and
+  s(j), c(j) grow linearly in j (:func:`cartesian_lq.lq.accelerating_passes`: the
+  costate is affine in j; no Jacobian is inverted). Both accelerations are backward
+  differences over one sample, (r2(k) − r2(k−1))/dt and (J(k) − J(k−1)) q̇(k)/dt, so
+  the controller takes the same (r1, r2) as the others; the first step and the step
+  after a chart switch use a = 0. With ``discretization="zoh"`` the drift of the
+  sample is also exact to second order, c = [−dt r2 − dt²/2 a; 0].
 
 The controller holds the configuration (:class:`~cartesian_lq.controller.state.ServoConfig`)
 and the state (:class:`~cartesian_lq.controller.state.ServoState`: R, h, the chart) and
@@ -75,7 +85,8 @@ from .schemes import (
 from .state import ServoConfig, ServoState
 
 RICCATI_MODES = ("warm", "exact", "preview")
-FEEDFORWARD_MODES = ("paper", "moving")
+FEEDFORWARD_MODES = ("paper", "moving", "accelerating")
+ACCELERATION_TERMS = ("reference", "drift")
 COSTATE_MODES = ("passes", "stationary")
 PREVIEW_TERMINALS = ("zero", "stationary")
 IMPLEMENTATIONS = ("fast", "reference")
@@ -100,8 +111,12 @@ class CartesianLQController:
             ``"warm"`` and ``"exact"`` stand for ``Warm()`` and ``Exact()``.
         iterations: deprecated, use ``Warm(iterations=...)`` (``Exact(fallback_iterations
             =...)``, ``Preview(..., terminal=Warm(iterations=...))``).
-        feedforward: reference model, ``"moving"`` (default, tracks best) or
-            ``"paper"`` (eq. 8-14 as printed); see the module docstring.
+        feedforward: reference model, ``"moving"`` (default), ``"accelerating"``
+            (the moving model with the task's acceleration) or ``"paper"`` (eq. 8-14 as
+            printed); see the module docstring.
+        acceleration: the accelerations the ``"accelerating"`` model includes, a
+            subset of ``("reference", "drift")`` (default both; one alone measures its
+            share of the error). Only with ``feedforward="accelerating"``.
         horizon: deprecated, use ``riccati=Preview(horizon)``.
         preview_terminal: deprecated, use ``Preview(horizon, terminal=...)``.
         actuators: actuator model (eq. 2); default ideal torque sources with the
@@ -154,6 +169,7 @@ class CartesianLQController:
         riccati: str | RiccatiScheme = "warm",
         iterations: int | None = None,
         feedforward: str = "moving",
+        acceleration: Sequence[str] | None = None,
         horizon: int | None = None,
         preview_terminal: str | None = None,
         actuators: Actuators | None = None,
@@ -173,6 +189,7 @@ class CartesianLQController:
             preview_terminal=preview_terminal,
         )
         self.feedforward = choice("feedforward", feedforward, FEEDFORWARD_MODES)
+        self.acceleration = _acceleration_terms(self.feedforward, acceleration, self.scheme)
         self.discretization = choice("discretization", discretization, DISCRETIZATION_METHODS)
         self.implementation = choice("implementation", implementation, IMPLEMENTATIONS)
         if isinstance(coordinates, str):
@@ -201,6 +218,7 @@ class CartesianLQController:
             dt=self.dt,
             scheme=self.scheme,
             feedforward=self.feedforward,
+            acceleration=self.acceleration,
             discretization=self.discretization,
             actuators=self.actuators,
             chart_policy=self.chart_policy,
@@ -237,6 +255,7 @@ class CartesianLQController:
             extra=self.coordinates.extra,
             riccati=self.scheme,
             feedforward=self.feedforward,
+            acceleration=self.acceleration if self.feedforward == "accelerating" else None,
             actuators=self.actuators,
             discretization=self.discretization,
             chart_policy=self.chart_policy,
@@ -428,6 +447,37 @@ def _scheme(
             stacklevel=3,
         )
     return scheme
+
+
+def _acceleration_terms(
+    feedforward: str, acceleration: Sequence[str] | None, scheme: RiccatiScheme
+) -> tuple[str, ...]:
+    """The accelerating model's terms (empty for the other models), checked."""
+    if feedforward != "accelerating":
+        if acceleration is not None:
+            raise ParameterError(
+                f"acceleration={tuple(acceleration)!r} needs feedforward='accelerating', "
+                f"got feedforward={feedforward!r}"
+            )
+        return ()
+    if isinstance(scheme, Preview):
+        raise SchemeError(
+            "feedforward='accelerating' with a Preview: the window already carries the "
+            "reference's acceleration; use feedforward='moving'"
+        )
+    if acceleration is None:
+        return ACCELERATION_TERMS
+    if isinstance(acceleration, str):
+        raise ParameterError(
+            f"acceleration must be a sequence of {ACCELERATION_TERMS}, got {acceleration!r}"
+        )
+    terms = tuple(acceleration)
+    unknown = [term for term in terms if term not in ACCELERATION_TERMS]
+    if unknown or len(set(terms)) != len(terms):
+        raise ParameterError(
+            f"acceleration must be distinct names of {ACCELERATION_TERMS}, got {terms!r}"
+        )
+    return tuple(term for term in ACCELERATION_TERMS if term in terms)
 
 
 def _check_well_posed(m: int, p: int, nv: int, joint_velocity_weight: np.ndarray) -> None:

@@ -86,16 +86,17 @@ class FastConfig:
 def compile_config(config: ServoConfig) -> FastConfig | None:
     """The kernel's configuration for ``config``, or None if it cannot be compiled.
 
-    Not compiled: the exact scheme, a user-defined extra coordinate, and the stationary
-    terminal cost with the stationary costate (both run the reference).
+    Not compiled: the exact scheme, the ``"accelerating"`` reference model, a
+    user-defined extra coordinate, and the stationary terminal cost with the stationary
+    costate (all run the reference).
 
     Raises:
         ParameterError: a task kind the kernel does not know (never compiled as another).
     """
     K = _kernels
     scheme, arm, cmap = config.scheme, config.arm, config.coordinates
-    if config.exact:
-        return None
+    if config.exact or config.feedforward == "accelerating":
+        return None  # the accelerating model: the reference only, for now
     window = config.window
     warm = config.warm
     terminal = window and warm is not None

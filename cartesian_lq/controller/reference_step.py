@@ -95,13 +95,21 @@ class ReferenceStep:
         s_all = np.zeros((r2_task.shape[0], config.nx))
         s_all[:, m:] = -(r2_task * config.Q22) @ J_task  # eq. (14): −[0; JᵀQ22 r2]
         c_all = None
-        if config.feedforward == "moving":
+        if config.feedforward != "paper":
             c_all = np.zeros_like(s_all)
             c_all[:, :p] = -dt * r2_task
+        slope = None
+        if config.feedforward == "accelerating":
+            a = _task_acceleration(config, state, switched, r2_task[0], J_task, v)
+            slope = _slope_terms(config, a, J_task)
+            if config.discretization == "zoh":  # the sample's drift to second order
+                c_all[0, :p] -= (0.5 * dt * dt) * a  # type: ignore[index]
         P = config.P
         R, h, passes, new_state, scheme_fallback = self._riccati(
-            state, Phi, Gamma, Qbar, s_all, c_all
+            state, Phi, Gamma, Qbar, s_all, c_all, slope
         )
+        if slope is not None:
+            new_state.previous = (r2_task[0].copy(), J_task.copy())
         fallback = _join(fallback, scheme_fallback)
         c0 = None if c_all is None else c_all[0]
         try:
@@ -166,15 +174,19 @@ class ReferenceStep:
         Qbar: np.ndarray,
         s_all: np.ndarray,
         c_all: np.ndarray | None,
+        slope: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> tuple[np.ndarray, np.ndarray, int, ServoState, str | None]:
-        """(R, h) for the control, passes, the state after the step, the fallback reason."""
+        """(R, h) for the control, passes, the state after the step, the fallback reason.
+
+        ``slope`` = (ds, dc), the growth per sample of s and c (the accelerating model).
+        """
         config, P = self.config, self.config.P
         scheme = config.scheme
         if isinstance(scheme, Preview):
             terminal, passes, fallback, new_state = None, 0, None, state
             if scheme.terminal_passes is not None:
                 c_last = None if c_all is None else c_all[-1]
-                R_T, h_T, passes, fallback = self._stationary(
+                R_T, h_T, _g, passes, fallback = self._stationary(
                     state, scheme.terminal_passes, Phi, Gamma, Qbar, s_all[-1], c_last
                 )
                 new_state = ServoState(state.chart, R_T, h_T)
@@ -195,8 +207,10 @@ class ReferenceStep:
             return R, h, passes + scheme.horizon, new_state, fallback
         c = None if c_all is None else c_all[0]
         warm = scheme if isinstance(scheme, Warm) else None
-        R, h, passes, fallback = self._stationary(state, warm, Phi, Gamma, Qbar, s_all[0], c)
-        return R, h, passes, ServoState(state.chart, R, h), fallback
+        R, h, g, passes, fallback = self._stationary(
+            state, warm, Phi, Gamma, Qbar, s_all[0], c, slope
+        )
+        return R, h, passes, ServoState(state.chart, R, h, slope=g), fallback
 
     def _stationary(
         self,
@@ -207,28 +221,53 @@ class ReferenceStep:
         Qbar: np.ndarray,
         s: np.ndarray,
         c: np.ndarray | None,
-    ) -> tuple[np.ndarray, np.ndarray, int, str | None]:
-        """R and h of the warm (``warm``) and exact (None) schemes: (R, h, passes, fallback)."""
+        slope: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, int, str | None]:
+        """R, h (and g) of the warm and exact (``warm`` None) schemes.
+
+        Returns:
+            (R, h, the costate's slope g (None without ``slope``), passes, fallback).
+        """
         P = self.config.P
         if not state.warm or warm is None:
             try:
                 R = lq.stationary_riccati(Phi, Gamma, Qbar, P)
-                h = lq.stationary_costate(R, Phi, Gamma, P, s, c, validate=False)
-                return R, h, 0, None
+                h, g = self._stationary_costate(R, Phi, Gamma, s, c, slope)
+                return R, h, g, 0, None
             except (NoStationarySolutionError, _LinAlgError) as error:
                 if state.warm:  # exact mode at a singular point: keep going
                     iterations = self.config.scheme.fallback_iterations  # type: ignore[union-attr]
                     reason = f"exact solve failed ({error}); warm passes"
-                    return self._passes(state, iterations, Phi, Gamma, Qbar, s, c, reason)
+                    return self._passes(state, iterations, Phi, Gamma, Qbar, s, c, slope, reason)
                 R, h = self._regularised_start(Phi, Gamma, Qbar, s, c, error)
-                return R, h, 0, "singular start: discounted stationary solution"
-        R, h, passes, fallback = self._passes(state, warm.iterations, Phi, Gamma, Qbar, s, c)
+                g = None if slope is None else np.zeros_like(h)
+                return R, h, g, 0, "singular start: discounted stationary solution"
+        R, h, g, passes, fallback = self._passes(
+            state, warm.iterations, Phi, Gamma, Qbar, s, c, slope
+        )
         if warm.costate == "stationary" and fallback is None:
             try:
-                h = lq.stationary_costate(R, Phi, Gamma, P, s, c, validate=False)
+                h, g = self._stationary_costate(R, Phi, Gamma, s, c, slope)
             except _LinAlgError:  # exactly singular J_A: keep the passes' h
-                return R, h, passes, "singular: costate from passes"
-        return R, h, passes, fallback
+                return R, h, g, passes, "singular: costate from passes"
+        return R, h, g, passes, fallback
+
+    def _stationary_costate(
+        self,
+        R: np.ndarray,
+        Phi: np.ndarray,
+        Gamma: np.ndarray,
+        s: np.ndarray,
+        c: np.ndarray | None,
+        slope: tuple[np.ndarray, np.ndarray] | None,
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """(h, g) of (14)'s stationary equation; g is None without ``slope``."""
+        P = self.config.P
+        if slope is None:
+            return lq.stationary_costate(R, Phi, Gamma, P, s, c, validate=False), None
+        assert c is not None, "the accelerating model has a drift"
+        ds, dc = slope
+        return lq.stationary_accelerating_costate(R, Phi, Gamma, P, s, c, ds, dc, validate=False)
 
     def _passes(
         self,
@@ -239,28 +278,44 @@ class ReferenceStep:
         Qbar: np.ndarray,
         s: np.ndarray,
         c: np.ndarray | None,
+        slope: tuple[np.ndarray, np.ndarray] | None = None,
         reason: str | None = None,
-    ) -> tuple[np.ndarray, np.ndarray, int, str | None]:
-        """Warm passes from the state; if they fail, the state's R, h unchanged."""
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, int, str | None]:
+        """Warm passes from the state; if they fail, the state's R, h (and g) unchanged."""
         R0, h0 = state.R, state.h
         assert R0 is not None and h0 is not None, "warm passes start from a warm state"
+        g0 = None
+        if slope is not None:
+            g0 = state.slope if state.slope is not None else np.zeros_like(h0)
         try:
-            R, h = lq.warm_passes(
-                R0,
-                h0,
-                Phi,
-                Gamma,
-                Qbar,
-                self.config.P,
-                s,
-                c,
-                iterations,
-                validate=False,
-            )
+            if slope is None:
+                R, h = lq.warm_passes(
+                    R0, h0, Phi, Gamma, Qbar, self.config.P, s, c, iterations, validate=False
+                )
+                g = None
+            else:
+                assert c is not None and g0 is not None, "the accelerating model has a drift"
+                ds, dc = slope
+                R, h, g = lq.accelerating_passes(
+                    R0,
+                    h0,
+                    g0,
+                    Phi,
+                    Gamma,
+                    Qbar,
+                    self.config.P,
+                    s,
+                    c,
+                    ds,
+                    dc,
+                    iterations,
+                    validate=False,
+                )
         except _LinAlgError as failure:  # S not positive definite in a pass
             kept = f"warm passes failed ({failure}): previous R, h kept"
-            return np.array(state.R), np.array(state.h), 0, _join(reason, kept)
-        return R, h, iterations, reason
+            g = None if g0 is None else np.array(g0)
+            return np.array(state.R), np.array(state.h), g, 0, _join(reason, kept)
+        return R, h, g, iterations, reason
 
     def _regularised_start(
         self,
@@ -396,6 +451,48 @@ def _reference_in_chart(
             "angle rates from the nearest regular sample (zero if none)"
         )
     return np.concatenate((positions[0], angles0)), r2, fallback
+
+
+def _task_acceleration(
+    config: ServoConfig,
+    state: ServoState,
+    switched: bool,
+    r2: np.ndarray,
+    J_task: np.ndarray,
+    v: np.ndarray,
+) -> np.ndarray:
+    """The task acceleration a = ṙ2 − J̇q̇ in the chart's coordinates, shape (p,).
+
+    By backward differences, ṙ2 ≈ (r2(k) − r2(k−1))/dt and J̇q̇ ≈ (J(k) − J(k−1))
+    q̇(k)/dt, each only if it is in ``config.acceleration``; zero at the first sample
+    and right after a chart switch (no previous sample in this chart).
+    """
+    a = np.zeros(config.p)
+    previous = state.previous
+    if previous is None or switched:
+        return a
+    r2_previous, J_previous = previous
+    if "reference" in config.acceleration:
+        a += (r2 - r2_previous) / config.dt
+    if "drift" in config.acceleration:
+        a -= ((J_task - J_previous) @ v) / config.dt
+    return a
+
+
+def _slope_terms(
+    config: ServoConfig, a: np.ndarray, J_task: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """(ds, dc): growth per sample of s and c for r2(j) = r2 + j dt a, shapes (nx,).
+
+    s(j) = −[0; J_taskᵀ Q22 r2(j)] (eq. 14) grows by ds = −[0; dt J_taskᵀ Q22 a];
+    c(j) = −[dt r2(j); 0] grows by dc = −[dt² a; 0].
+    """
+    dt, m, p = config.dt, config.m, config.p
+    ds = np.zeros(config.nx)
+    ds[m:] = -(dt * a * config.Q22) @ J_task
+    dc = np.zeros(config.nx)
+    dc[:p] = -(dt * dt) * a
+    return ds, dc
 
 
 def _join(first: str | None, second: str | None) -> str | None:

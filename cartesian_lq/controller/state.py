@@ -32,7 +32,9 @@ class ServoConfig:
         coordinates: task and extra coordinates bound to the arm.
         dt: sample time [s].
         scheme: the Riccati scheme.
-        feedforward: ``"moving"`` or ``"paper"``.
+        feedforward: ``"moving"``, ``"accelerating"`` or ``"paper"``.
+        acceleration: the task accelerations the ``"accelerating"`` model includes,
+            a subset of ``("reference", "drift")`` (empty for the other models).
         discretization: ``"euler"`` or ``"zoh"``.
         actuators: the actuator model (eq. 2).
         chart_policy: when to switch between Z-Y-Z and roll-pitch-yaw.
@@ -54,6 +56,7 @@ class ServoConfig:
     dt: float
     scheme: RiccatiScheme
     feedforward: str
+    acceleration: tuple[str, ...]
     discretization: str
     actuators: Actuators
     chart_policy: charts.ChartPolicy
@@ -112,6 +115,11 @@ class ServoConfig:
 class ServoState:
     """The warm start (R, h) and the orientation chart carried from one step to the next.
 
+    With the ``"accelerating"`` reference model it also carries the costate's slope
+    ``g`` (:func:`cartesian_lq.lq.accelerating_passes`) and the previous sample's task
+    reference velocity and task Jacobian, from which the step takes the reference's
+    acceleration and the J̇q̇ drift by backward differences.
+
     Immutable by rule: an implementation returns a new state and never writes into the
     one it was given, so a state read from :attr:`CartesianLQController.state` stays
     what it was. R and h are None before the first step (and after a reset); a state
@@ -126,9 +134,12 @@ class ServoState:
         block: a compiled step's output block holding R and h, instead of R and h.
         at: where R starts in ``block``.
         nx: the state size (with ``block``).
+        slope: the costate's slope g along the horizon, shape (nx,), or None.
+        previous: (r2 in the chart's coordinates, shape (p,), task Jacobian J_A of the
+            task rows, shape (p, nv)) of the previous sample in this chart, or None.
     """
 
-    __slots__ = ("_R", "_h", "at", "block", "chart", "nx")
+    __slots__ = ("_R", "_h", "at", "block", "chart", "nx", "previous", "slope")
 
     def __init__(
         self,
@@ -139,8 +150,12 @@ class ServoState:
         block: np.ndarray | None = None,
         at: int = 0,
         nx: int = 0,
+        slope: np.ndarray | None = None,
+        previous: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> None:
         self.chart = chart
+        self.slope = slope
+        self.previous = previous
         self._R = R
         self._h = h
         self.block = block
@@ -200,7 +215,8 @@ def carry_warm_start(
     T[3:6, 3:6] = block
     R = T.T @ state.R @ T
     R = 0.5 * (R + R.T)
-    return ServoState(new, R, T.T @ state.h)
+    slope = None if state.slope is None else T.T @ state.slope
+    return ServoState(new, R, T.T @ state.h, slope=slope)  # previous: of the old chart
 
 
 def select_chart(
