@@ -1,11 +1,12 @@
-"""The ``cartesian-lq`` command: ``robots``, ``paper``, ``track`` and ``compare``.
+"""The ``cartesian-lq`` command: ``robots``, ``paper``, ``track``, ``compare``, ``sweep``, ``tune``.
 
 Exit codes: 0 on success, 2 on a user mistake (bad argument, unknown arm or frame, any
 :class:`~cartesian_lq.errors.CartesianLQError`) with a one-line message on stderr and no
 traceback, 3 when a simulated run diverged or became non-finite (one line on stderr, no
 summary printed: it would show errors of a run that did not happen; ``--json`` still
 writes it, with those errors null), 1 when a part of the library the command needs is
-missing, 130 on Ctrl-C.
+missing (or a library of the optional extra it needs: ``sweep`` and ``tune`` need the
+``sweep`` extra), 4 when ``tune`` did not meet its target, 130 on Ctrl-C.
 A progress bar (tqdm) appears for runs that take more than a couple of seconds;
 ``--quiet`` turns it, and everything but errors, off. ``paper``, ``track`` and
 ``compare`` compile the numba kernels before their work starts
@@ -35,6 +36,10 @@ DEFAULT_PREVIEW_HORIZON = 100
 """Preview horizon [samples] used with ``--riccati preview`` when --horizon is not given."""
 EXIT_DIVERGED = 3
 """Exit code of a command one of whose simulated runs diverged or became non-finite."""
+EXIT_NOT_MET = 4
+"""Exit code of ``tune`` when no trial met the accuracy target."""
+EXTRA_MODULES = {"pyarrow": "sweep", "distributed": "sweep", "optuna": "sweep", "yaml": "sweep"}
+"""Third-party modules of the optional extras, by the extra that installs them."""
 
 
 # ------------------------------------------------------------------- helpers
@@ -253,6 +258,134 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    import contextlib
+
+    from ..sweep import dask_executor, sweep
+    from ..sweep.config import load_config
+    from ..sweep.engine import TABLE
+    from ..sweep.plots import write_sweep_figures
+    from ..sweep.statistics import format_robustness, robustness
+
+    config = load_config(args.config)
+    runs = config.grid.runs()  # a bad grid fails before any worker starts
+    out = Path(args.out)
+    _say(args.quiet, f"{len(runs)} runs from {args.config}")
+    connect = dask_executor(args.scheduler) if args.scheduler else contextlib.nullcontext(None)
+    with connect as executor:
+        table = sweep(
+            runs,
+            executor=executor,
+            workers=args.workers,
+            out=out,
+            table_format=config.table_format,
+            progress=not args.quiet,
+        )
+    rows = table.to_pylist()
+    summary = robustness(rows)
+    paths = write_sweep_figures(rows, out)
+    (out / "robustness.json").write_text(json.dumps(_jsonable(summary), indent=2) + "\n")
+    statuses = [row["status"] for row in rows]
+    _say(args.quiet, format_robustness(summary))
+    _say(args.quiet)
+    _say(
+        args.quiet,
+        f"{statuses.count('ok')} ok, {statuses.count('diverged')} diverged, "
+        f"{statuses.count('error')} raised; table {out / f'{TABLE}.{config.table_format}'}, "
+        f"{len(paths)} figures and robustness.json in {out}",
+    )
+    failed = len(rows) - statuses.count("ok")
+    if failed:
+        first = next(row for row in rows if row["status"] != "ok")
+        raise DivergedError(
+            f"{failed} of {len(rows)} runs failed (diverged or raised; first: run "
+            f"{first['run']}, {first['error'] or 'diverged'}); their rows say why"
+        )
+    return 0
+
+
+def _tune(args: argparse.Namespace) -> int:
+    import contextlib
+
+    from ..errors import ParameterError
+    from ..sweep import dask_executor
+    from ..sweep.config import load_config
+    from ..sweep.tune import tune
+
+    config = load_config(args.config)
+    options = dict(config.tune)
+    runs = config.grid.runs()
+    if config.grid.axes or len(config.grid.cases) > 1:
+        raise ParameterError(
+            f"{args.config}: tune takes one base run ([base], at most one case), not axes"
+        )
+    if "target_error_mm" not in options:
+        raise ParameterError(f"{args.config}: [tune] needs target_error_mm (the accuracy asked)")
+    allowed = {"target_error_mm", "quantile", "seeds", "trials", "search", "sampler_seed"}
+    unknown = sorted(set(options) - allowed)
+    if unknown:
+        raise ParameterError(
+            f"{args.config}: unknown [tune] key(s) {', '.join(unknown)}; "
+            f"the keys are {', '.join(sorted(allowed))}"
+        )
+    trials = args.trials if args.trials is not None else int(options.get("trials", 40))
+    connect = dask_executor(args.scheduler) if args.scheduler else contextlib.nullcontext(None)
+    with connect as executor:
+        result = tune(
+            runs[0],
+            target_error=1e-3 * positive_float("target_error_mm", options["target_error_mm"]),
+            quantile_level=float(options.get("quantile", 0.9)),
+            seeds=int(options.get("seeds", config.grid.seeds or 8)),
+            trials=trials,
+            search=options.get("search"),
+            executor=executor,
+            workers=args.workers,
+            sampler_seed=int(options.get("sampler_seed", 0)),
+            progress=not args.quiet,
+        )
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    record = {
+        "met": result.met,
+        "message": result.message,
+        "target_error_m": result.target_error,
+        "quantile": result.quantile,
+        "error_m": result.error,
+        "torque": result.torque,
+        "settings": result.settings.as_dict(),
+        "code": result.code(),
+        "trials": list(result.trials),
+    }
+    (out / "tuned.json").write_text(json.dumps(_jsonable(record), indent=2) + "\n")
+    _say(args.quiet, result.code())
+    _say(args.quiet)
+    _say(args.quiet, f"{len(result.trials)} trials written to {out / 'tuned.json'}")
+    if not result.met:
+        print(f"{PROG}: error: {result.message}", file=sys.stderr)
+        return EXIT_NOT_MET
+    return 0
+
+
+def _add_cluster_options(parser: argparse.ArgumentParser, out: str) -> None:
+    parser.add_argument("config", help="the sweep's TOML or YAML file (cartesian_lq.sweep.config)")
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="local worker processes (default: every core); without --scheduler",
+    )
+    parser.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="a Dask scheduler (e.g. tcp://host:8786): run there instead of locally",
+    )
+    parser.add_argument("--out", default=out, help=f"output folder (default {out})")
+    parser.add_argument(
+        "--quiet", action="store_true", help="no progress bar and no printed output"
+    )
+
+
 # -------------------------------------------------------------------- parser
 def _add_solver_options(parser: argparse.ArgumentParser, feedforward: str) -> None:
     parser.add_argument("--dt", type=float, default=1e-3, help="sample time [s] (default 1e-3)")
@@ -365,6 +498,28 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("--quick", action="store_true", help="short runs (smoke test)")
     _add_output_options(compare, "out/compare")
     compare.set_defaults(handler=_compare)
+
+    sweep = commands.add_parser(
+        "sweep",
+        help="run a grid of closed-loop runs on all cores or a Dask cluster (sweep extra)",
+        description="Run every run of the grid a TOML or YAML file describes; write the "
+        "table (runs.parquet or runs.csv), error-against-torque, Pareto and error "
+        "distribution figures and the quantiles per variant (robustness.json). A "
+        "restarted sweep skips the runs already in OUT/runs.jsonl.",
+    )
+    _add_cluster_options(sweep, "out/sweep")
+    sweep.set_defaults(handler=_sweep)
+
+    tune = commands.add_parser(
+        "tune",
+        help="search the least-torque weights meeting an accuracy under perturbations",
+        description="Optuna search of the weight scales of the file's [base] run that "
+        "meet [tune] target_error_mm at the quantile over the seeds' plants; prints "
+        "weights to paste, writes OUT/tuned.json.",
+    )
+    _add_cluster_options(tune, "out/tune")
+    tune.add_argument("--trials", type=int, default=None, help="Optuna trials (default [tune])")
+    tune.set_defaults(handler=_tune)
     return parser
 
 
@@ -385,7 +540,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{PROG}: error: {message}", file=sys.stderr)
         return 2
     except ModuleNotFoundError as error:
-        if not (error.name or "").startswith("cartesian_lq."):
+        name = error.name or ""
+        extra = EXTRA_MODULES.get(name.partition(".")[0])
+        if extra is not None:
+            print(
+                f"{PROG}: error: '{args.command}' needs {name}, not installed "
+                f"(pip install 'cartesian-lq[{extra}]')",
+                file=sys.stderr,
+            )
+            return 1
+        if not name.startswith("cartesian_lq."):
             raise
         print(f"{PROG}: error: '{args.command}' needs {error.name}, not installed", file=sys.stderr)
         return 1

@@ -137,26 +137,21 @@ def sweep(
     if journal is not None:
         written = journal.read()
         rows = {key: written[key] for key in keys if key in written}
-    pending = [
-        (index, s) for index, (s, key) in enumerate(zip(runs, keys, strict=True)) if key not in rows
-    ]
-    bar = _progress(progress, len(runs), len(runs) - len(pending))
-    try:
-        if pending:
-            with _executor(executor, workers) as pool:
-                window = in_flight or (
-                    2 * (workers or local_workers()) if executor is None else 256
-                )
-                for row in _rows(pool, pending, window):
-                    if journal is not None and not row.pop("_executor_failed", False):
+    pending = [(index, runs[index]) for index, key in enumerate(keys) if key not in rows]
+    if pending:
+        with _executor(executor, workers) as pool:  # before the bar's thread (fork)
+            default = 2 * (workers or local_workers()) if executor is None else 256
+            bar = _progress(progress, len(runs), len(runs) - len(pending))
+            try:
+                for row in _rows(pool, pending, in_flight or default):
+                    if not row.pop("_executor_failed", False) and journal is not None:
                         journal.append(row)
-                    row.pop("_executor_failed", None)
                     rows[row["key"]] = row
                     if bar is not None:
                         bar.update(1)
-    finally:
-        if bar is not None:
-            bar.close()
+            finally:
+                if bar is not None:
+                    bar.close()
     ordered = [{**rows[key], "run": index} for index, key in enumerate(keys)]
     table = rows_to_table(ordered)
     if out is not None:

@@ -2,9 +2,9 @@
 
 * :func:`local_executor`: a process pool on the local cores (the default of
   :func:`~cartesian_lq.sweep.sweep`); each worker process loads the compiled kernels
-  once when it starts (:func:`~cartesian_lq.sweep.runner.warm_worker`) and keeps the
-  arms it has loaded for the runs that follow. Workers are started with ``spawn``
-  (no state inherited from the parent), with one BLAS thread each.
+  once (:func:`~cartesian_lq.sweep.runner.warm_worker`: inherited from the parent with
+  ``fork``, the default on Linux, loaded at start with ``spawn``) and keeps the arms
+  it has loaded for the runs that follow; one BLAS thread each.
 * :func:`dask_executor`: a Dask cluster's executor,
   ``distributed.Client(address).get_executor()``; Dask's own launchers
   (``dask_jobqueue.SLURMCluster``, ``PBSCluster``, ``dask_kubernetes``...) start
@@ -48,21 +48,39 @@ def _initialise_worker() -> None:
     warm_worker()
 
 
-def local_executor(workers: int | None = None) -> ProcessPoolExecutor:
+def local_executor(
+    workers: int | None = None, start_method: str | None = None
+) -> ProcessPoolExecutor:
     """A process pool of ``workers`` processes (default :func:`local_workers`).
 
+    With ``fork`` (the default where the platform has it) the kernels are loaded in
+    this process first and the workers inherit them, loaded arms included: a worker
+    starts in milliseconds. With ``spawn`` (elsewhere, or asked) each worker imports
+    the library and loads the kernels from numba's cache when it starts (seconds).
+    Every worker runs with one BLAS thread.
+
     Raises:
-        ParameterError: ``workers`` is not an integer >= 1.
+        ParameterError: ``workers`` is not an integer >= 1, or an unknown start method.
     """
     if workers is None:
         workers = local_workers()
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ParameterError(f"workers must be an integer >= 1, got {workers!r}")
-    return ProcessPoolExecutor(
+    methods = multiprocessing.get_all_start_methods()
+    if start_method is None:
+        start_method = "fork" if "fork" in methods else "spawn"
+    if start_method not in methods:
+        raise ParameterError(f"start_method must be one of {methods}, got {start_method!r}")
+    if start_method == "fork":
+        warm_worker()  # once here; the forked workers inherit the loaded kernels
+    pool = ProcessPoolExecutor(
         max_workers=workers,
-        mp_context=multiprocessing.get_context("spawn"),
+        mp_context=multiprocessing.get_context(start_method),
         initializer=_initialise_worker,
     )
+    for started in [pool.submit(os.getpid) for _ in range(workers)]:
+        started.result()  # every worker started now, before the caller starts threads
+    return pool
 
 
 @contextlib.contextmanager
