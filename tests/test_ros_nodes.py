@@ -10,6 +10,7 @@ with generous bounds only (its timing is the machine's).
 
 from __future__ import annotations
 
+import json
 import os
 import time
 
@@ -175,9 +176,69 @@ def test_in_real_time_the_messages_flow_and_a_silent_controller_times_out_to_zer
         assert session.close()
     assert not session.errors, session.errors
     assert simulated.failure is None, simulated.failure
-    # generous bounds: the rates are the machine's; a quarter of the nominal must flow
+    # generous bounds: the rates are the machine's (measured under a load of 8 on 2
+    # cores: 53 % of the nominal periods, a command for 20 % of the states)
     nominal = run / period
-    assert steps >= 0.25 * nominal, f"{steps} physics periods in {run} s of {nominal:.0f}"
-    assert commands >= 0.25 * steps, f"{commands} commands for {steps} states"
+    assert steps >= 0.1 * nominal, f"{steps} physics periods in {run} s of {nominal:.0f}"
+    assert commands >= 10, f"{commands} commands for {steps} states"
+    # at most one command per state, and every command received was sent
+    assert commands <= controller.statistics.steps <= steps + 1
     assert controller.statistics.steps_failed == 0
     assert controller.reference is not None and controller.reference.source == "hold"
+
+
+# ------------------------------------------------------------------- the command line
+def test_cartesian_lq_ros_runs_both_nodes_in_lock_step_and_passes_ros_args(tmp_path):
+    from cartesian_lq.apps.cli import main
+
+    summary_file = tmp_path / "ros.json"
+    options = ["--mode", "lockstep", "--duration", "1.5", "--quiet", "--domain-id", str(domain(2))]
+    ros_args = ["--ros-args", "-p", "dt:=0.004", "-p", "period:=0.004"]
+    code = main(["ros", "both", "ur5", *options, "--json", str(summary_file), *ros_args])
+    assert code == 0
+    summary = json.loads(summary_file.read_text())
+    controller, simulated = summary["controller"], summary["sim"]
+    assert controller["dt"] == 0.004 and simulated["period"] == 0.004  # from --ros-args
+    assert controller["delay_periods"] == 0  # lock-step: no delay to predict over
+    assert simulated["mode"] == "lockstep" and simulated["failure"] is None
+    assert simulated["steps"] > 0 and controller["steps"] >= simulated["steps"]
+    assert simulated["commands_received"] >= simulated["steps"]
+    assert controller["steps_failed"] == controller["states_rejected"] == 0
+
+
+def test_cartesian_lq_ros_without_an_arm_says_what_to_give(capsys):
+    from cartesian_lq.apps.cli import main
+
+    code = main(["ros", "controller", "--domain-id", str(domain(3)), "--duration", "0.5"])
+    assert code == 2
+    error = capsys.readouterr().err.strip()
+    assert error.startswith("cartesian-lq: error:") and "\n" not in error
+    assert "robot_description" in error and "arm" in error
+
+
+def test_the_launch_file_uses_only_options_the_command_line_knows():
+    import ast
+    from importlib.resources import files
+
+    from cartesian_lq.apps.cli import build_parser
+
+    source = (files("cartesian_lq.ros") / "launch" / "cartesian_lq.launch.py").read_text()
+    tree = ast.parse(source)
+    functions = {node.name for node in tree.body if isinstance(node, ast.FunctionDef)}
+    assert "generate_launch_description" in functions
+    options = {
+        node.value
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Constant) and isinstance(node.value, str)
+        if node.value.startswith("--") and node.value != "--ros-args"
+    }
+    roles = {
+        node.value
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Constant) and node.value in ("controller", "sim", "both")
+    }
+    parser = build_parser()
+    ros = parser._subparsers._group_actions[0].choices["ros"]  # type: ignore[union-attr]
+    known = {option for action in ros._actions for option in action.option_strings}
+    assert options and options <= known | {"--params-file"}, options - known
+    assert roles == {"controller", "sim"}

@@ -1,4 +1,4 @@
-"""The ``cartesian-lq`` command: ``robots``, ``paper``, ``track``, ``compare``, ``sweep``, ``tune``.
+"""The ``cartesian-lq`` command: robots, paper, track, compare, sweep, tune and ros.
 
 Exit codes: 0 on success, 2 on a user mistake (bad argument, unknown arm or frame, any
 :class:`~cartesian_lq.errors.CartesianLQError`) with a one-line message on stderr and no
@@ -6,7 +6,8 @@ traceback, 3 when a simulated run diverged or became non-finite (one line on std
 summary printed: it would show errors of a run that did not happen; ``--json`` still
 writes it, with those errors null), 1 when a part of the library the command needs is
 missing (or a library of the optional extra it needs: ``sweep`` and ``tune`` need the
-``sweep`` extra), 4 when ``tune`` did not meet its target, 130 on Ctrl-C.
+``sweep`` extra, ``ros`` the ``ros2`` extra), 4 when ``tune`` did not meet its target,
+130 on Ctrl-C.
 A progress bar (tqdm) appears for runs that take more than a couple of seconds;
 ``--quiet`` turns it, and everything but errors, off. ``paper``, ``track`` and
 ``compare`` compile the numba kernels before their work starts
@@ -386,6 +387,70 @@ def _add_cluster_options(parser: argparse.ArgumentParser, out: str) -> None:
     )
 
 
+def _ros(args: argparse.Namespace) -> int:
+    try:
+        from ..ros.run import run_nodes
+    except ImportError as error:  # rclpy or a message package (the ros2 extra)
+        print(
+            f"{PROG}: error: 'ros' needs the ros2 extra (pip install 'cartesian-lq[ros2]'): "
+            f"{error}",
+            file=sys.stderr,
+        )
+        return 1
+    if args.role == "launch-file":
+        from importlib.resources import files
+
+        print(files("cartesian_lq.ros") / "launch" / "cartesian_lq.launch.py")
+        return 0
+    if args.duration is not None:
+        positive_float("duration", args.duration)
+    common = {"arm": args.source, "tip": args.tip, "base": args.base}
+    common["controller_name"] = args.controller_name
+    controller = {
+        **common,
+        "dt": args.dt,
+        "riccati": args.riccati,
+        "iterations": args.iterations,
+        "horizon": args.horizon,
+        "weights": args.weights,
+        "delay_periods": args.delay_periods,
+    }
+    if args.mode == "lockstep" and args.delay_periods is None:
+        controller["delay_periods"] = 0  # the lock-step arm applies each command at once
+    simulation = {**common, "period": args.period or args.dt, "mode": args.mode}
+    summary = run_nodes(
+        args.role,
+        controller={k: v for k, v in controller.items() if v is not None},
+        simulation={k: v for k, v in simulation.items() if v is not None},
+        duration=args.duration,
+        domain_id=args.domain_id,
+        ros_args=args.ros_args,
+    )
+    for name in ("controller", "sim"):
+        part = summary.get(name)
+        if part:
+            shown = ", ".join(f"{k} {_short(v)}" for k, v in part.items())
+            _say(args.quiet, f"{name}: {shown}")
+    _write_json(args.json, summary, args.quiet)
+    failure = summary.get("sim", {}).get("failure")
+    if failure:
+        raise DivergedError(f"the simulated arm stopped: {failure}")
+    return 0
+
+
+def _short(value: object) -> str:
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def _split_ros_args(argv: Sequence[str]) -> tuple[list[str], list[str]]:
+    """``argv`` before ``--ros-args``, and ``--ros-args ...`` (for rclpy) itself."""
+    argv = list(argv)
+    if "--ros-args" not in argv:
+        return argv, []
+    index = argv.index("--ros-args")
+    return argv[:index], argv[index:]
+
+
 # -------------------------------------------------------------------- parser
 def _add_solver_options(parser: argparse.ArgumentParser, feedforward: str) -> None:
     parser.add_argument("--dt", type=float, default=1e-3, help="sample time [s] (default 1e-3)")
@@ -520,16 +585,63 @@ def build_parser() -> argparse.ArgumentParser:
     _add_cluster_options(tune, "out/tune")
     tune.add_argument("--trials", type=int, default=None, help="Optuna trials (default [tune])")
     tune.set_defaults(handler=_tune)
+
+    ros = commands.add_parser(
+        "ros",
+        help="run the controller as a ROS 2 node, a simulated arm, or both (extra ros2)",
+        description="Start the Cartesian LQ controller node (JointState in, efforts out on "
+        "/<controller>/commands), the simulated arm behind the same topics, or both in one "
+        "process. Options set the nodes' parameters; anything after --ros-args goes to ROS "
+        "(-p name:=value, --params-file FILE, remappings). 'launch-file' prints the path "
+        "of the launch description for ros2 launch.",
+    )
+    ros.add_argument("role", choices=("controller", "sim", "both", "launch-file"))
+    ros.add_argument(
+        "source",
+        nargs="?",
+        default=None,
+        help="catalog name or URDF path (else the robot_description parameter)",
+    )
+    ros.add_argument("--tip", default=None, help="tip link")
+    ros.add_argument("--base", default=None, help="base link")
+    ros.add_argument(
+        "--controller-name",
+        default=None,
+        help="the forward command controller's name: efforts on /NAME/commands "
+        "(default effort_controller)",
+    )
+    ros.add_argument("--dt", type=float, default=None, help="control period [s] (default 0.002)")
+    ros.add_argument(
+        "--period", type=float, default=None, help="simulated arm's period [s] (default dt)"
+    )
+    ros.add_argument("--riccati", choices=("warm", "exact", "preview"), default=None)
+    ros.add_argument("--iterations", type=int, default=None, help="warm passes per sample")
+    ros.add_argument("--horizon", type=int, default=None, help="preview horizon [samples]")
+    ros.add_argument("--weights", choices=("bryson", "tuned"), default=None)
+    ros.add_argument(
+        "--delay-periods",
+        type=int,
+        default=None,
+        help="periods a command takes to act, predicted over (default 1; 0 in lock-step)",
+    )
+    ros.add_argument("--mode", choices=("realtime", "lockstep"), default=None)
+    ros.add_argument("--duration", type=float, default=None, help="run time [s] (default: Ctrl-C)")
+    ros.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID of the nodes")
+    ros.add_argument("--json", default=None, metavar="FILE", help="write the summary here")
+    ros.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    ros.set_defaults(handler=_ros)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``cartesian-lq`` with ``argv`` (default ``sys.argv[1:]``); return the exit code."""
     parser = build_parser()
+    argv, ros_args = _split_ros_args(sys.argv[1:] if argv is None else argv)
     try:
         args = parser.parse_args(argv)
     except SystemExit as exit_:  # argparse has printed its usage line and error
         return int(exit_.code or 0)
+    args.ros_args = ros_args
     try:
         return int(args.handler(args))
     except DivergedError as error:

@@ -135,6 +135,7 @@ class CartesianLQNode(Node):
         self.create_subscription(
             MultiDOFJointTrajectory, "~/reference_trajectory", self._on_trajectory, 10
         )
+        self._warm_up()
         self._window_start = time.perf_counter()
         self.create_timer(s.diagnostics_period, self._publish_diagnostics)
         self.get_logger().info(
@@ -143,6 +144,22 @@ class CartesianLQNode(Node):
             f"weights {s.weights}, predicting {s.delay_periods} period(s): states from "
             f"{s.joint_states_topic}, efforts to {s.command_topic}"
         )
+
+    def _warm_up(self) -> None:
+        """One step and one prediction at the nominal pose, then forgotten.
+
+        The first call of each compiled kernel loads (or compiles) it: seconds that must
+        not fall on the first state, while the arm waits for its first command.
+        """
+        q = self.arm.q_nominal
+        placement = self.arm.frame_placement(q)
+        hold = TimedReference(ConstantPose(placement.translation, placement.rotation), 0, "hold")
+        reference, self.reference = self.reference, hold
+        self._step(q, np.zeros(self.arm.nv), 0)
+        StatePredictor(self.arm, self.settings.dt, 1).predict(q, np.zeros(self.arm.nv))
+        self.controller.reset()
+        self.reference = reference
+        self.statistics.references = 0
 
     # -------------------------------------------------------------- references
     def set_reference(self, reference: TimedReference) -> None:

@@ -16,10 +16,12 @@ Two clocks (parameter ``mode``):
   ``command_timeout``), integrate over the period. A command computed from the state
   of t_k arrives during period k and acts over period k+1: one period of delay when the
   round trip is shorter than the period.
-* ``lockstep``: the same loop, but each period waits for the command answering the
-  state just published, and the stamps are a simulated clock k · period from 0. The
-  run is then the closed loop of :func:`~cartesian_lq.simulation.simulate` (same plant,
-  same zero-order hold, no delay), whatever the machine's speed: what the tests assert.
+* ``lockstep``: a period per command: once the controller is connected the state of
+  t_0 is published, and each command received (in the executor's callback: no thread
+  hand-over) is held over one period, integrated, and answered with the next state.
+  The stamps are a simulated clock k · period from 0. The run is then the closed loop
+  of :func:`~cartesian_lq.simulation.simulate` (same plant, same zero-order hold, no
+  delay), whatever the machine's speed: what the tests assert.
 """
 
 from __future__ import annotations
@@ -74,7 +76,6 @@ class SimulatedArmNode(Node):
         self._v = np.zeros(self.arm.nv)
         self._command = np.zeros(self.arm.nv)
         self._command_time = -np.inf  # perf_counter of the last command
-        self._fresh = threading.Event()
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self.steps = 0
@@ -90,7 +91,12 @@ class SimulatedArmNode(Node):
         self._subscription = self.create_subscription(
             Float64MultiArray, s.command_topic, self._on_command, qos
         )
+        self.plant.integrate(self._q, self._v, self._command, s.period, s.substeps)  # warm up
         self._thread = threading.Thread(target=self._loop, name=f"{name}-physics", daemon=True)
+        self._started = False
+        self._done = threading.Event()
+        self._waiting_since = 0.0
+        self._timers: list = []
         self.get_logger().info(
             f"simulating {self.arm.name} ({self.arm.nv} joints), {s.mode} at "
             f"{1.0 / s.period:g} Hz: state on {s.joint_states_topic}, efforts on "
@@ -99,20 +105,29 @@ class SimulatedArmNode(Node):
 
     # ------------------------------------------------------------------ control
     def start(self) -> None:
-        """Start the physics loop (the node's executor must spin for commands)."""
-        if not self._thread.is_alive() and not self._stop.is_set():
+        """Start the physics (the node's executor must spin for commands)."""
+        if self._started or self._stop.is_set():
+            return
+        self._started = True
+        if self.settings.mode == "lockstep":
+            self._timers.append(self.create_timer(MATCH_POLL, self._lockstep_begin))
+        else:
             self._thread.start()
 
     def stop(self, timeout: float = 5.0) -> None:
-        """Stop the physics loop and wait for it (called by ``Session.close``)."""
+        """Stop the physics and wait for it (called by ``Session.close``)."""
         self._stop.set()
-        self._fresh.set()
+        self._done.set()
+        for timer in self._timers:
+            timer.cancel()
         if self._thread.is_alive():
             self._thread.join(timeout)
 
     @property
     def running(self) -> bool:
-        """Whether the physics loop runs."""
+        """Whether the physics runs (started, not stopped, not finished)."""
+        if self.settings.mode == "lockstep":
+            return self._started and not self._done.is_set()
         return self._thread.is_alive()
 
     @property
@@ -151,16 +166,16 @@ class SimulatedArmNode(Node):
             self._command = command
             self._command_time = time.perf_counter()
             self.commands_received += 1
-        self._fresh.set()
+        if self.settings.mode == "lockstep" and self.running:
+            self._lockstep_step(command)
 
     # -------------------------------------------------------------------- loop
     def _loop(self) -> None:
         try:
-            if self.settings.mode == "lockstep":
-                self._lockstep()
-            else:
-                self._realtime()
+            self._realtime()
         except Exception as error:  # the loop must end cleanly, and say why
+            if self._stop.is_set() or not self.context.ok():
+                return  # shut down while publishing (Ctrl-C, the context closed): no failure
             self.failure = f"{type(error).__name__}: {error}"
 
     def _publish(self, stamp: float, effort: np.ndarray) -> None:
@@ -202,26 +217,39 @@ class SimulatedArmNode(Node):
             else:  # late: do not try to catch up with a burst of periods
                 deadline = time.perf_counter()
 
-    def _lockstep(self) -> None:
-        s = self.settings
-        while not self._stop.is_set() and not (
+    def _lockstep_begin(self) -> None:
+        """Timer: once the controller is connected both ways, publish the state of t_0."""
+        if not (
             self._publisher.get_subscription_count() and self._subscription.get_publisher_count()
         ):
-            self._stop.wait(MATCH_POLL)  # the controller is not connected yet
-        effort = np.zeros(self.arm.nv)
-        while not self._stop.is_set():
-            stamp = self.steps * s.period
-            self._fresh.clear()
-            self._publish(stamp, effort)
-            if not self._fresh.wait(s.lockstep_timeout):
-                self.failure = (
-                    f"lockstep: no command within {s.lockstep_timeout:g} s of the state at "
-                    f"t = {stamp:.4f} s"
-                )
-                return
-            if self._stop.is_set():
-                return
-            with self._lock:
-                effort = self._command.copy()
-            if not self._advance(stamp, effort):
-                return
+            return
+        self._timers[0].cancel()
+        self._waiting_since = time.perf_counter()
+        self._publish(0.0, np.zeros(self.arm.nv))
+        self._timers.append(self.create_timer(0.1, self._lockstep_watchdog))
+
+    def _lockstep_step(self, command: np.ndarray) -> None:
+        """A command: hold it over one period, integrate, publish the next state."""
+        stamp = self.steps * self.settings.period
+        try:
+            going = self._advance(stamp, command)
+        except Exception as error:  # a callback never raises: the run ends, saying why
+            self.failure, going = f"{type(error).__name__}: {error}", False
+        if not going:
+            self._done.set()
+            return
+        self._waiting_since = time.perf_counter()
+        applied, _ = self.plant.actuators.saturate(command)
+        self._publish(self.steps * self.settings.period, applied)
+
+    def _lockstep_watchdog(self) -> None:
+        """Timer: a lock-step run whose controller stopped answering ends, saying so."""
+        if self._done.is_set():
+            return
+        waited = time.perf_counter() - self._waiting_since
+        if waited > self.settings.lockstep_timeout:
+            self.failure = (
+                f"lockstep: no command within {self.settings.lockstep_timeout:g} s of the "
+                f"state at t = {self.steps * self.settings.period:.4f} s"
+            )
+            self._done.set()
