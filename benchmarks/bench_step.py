@@ -1,6 +1,9 @@
 """Per-step cost of the LQ controller: warm (1, 2, 3 passes), exact, preview (25, 50, 100).
 
-Preview with horizon 50 is also timed with the stationary terminal cost.
+Preview at each horizon twice: the costate sweep (the default: warm passes for R, only
+h swept) and the paper's Riccati sweep from R(N) = 0; the Riccati sweep with horizon 50
+also from the stationary terminal cost. ``vs_warm`` divides the row's median by the
+arm's compiled warm step with 2 passes (same run).
 
 Each arm first tracks its default trajectory with :func:`cartesian_lq.apps.track.run_track` (a short
 closed-loop run); the recorded states and reference samples are then replayed through
@@ -106,7 +109,7 @@ def trajectory(arm: cl.Arm, coordinates: str, duration: float):
 
 def controller_for(run, **options) -> cl.CartesianLQController:
     """The run's controller with other options; ``riccati="warm"`` + keywords made typed."""
-    keywords = ("iterations", "horizon", "preview_terminal")
+    keywords = ("iterations", "horizon", "preview_terminal", "preview_sweep")
     legacy = {k: options.pop(k) for k in keywords if k in options}
     if legacy:
         options["riccati"] = scheme_from_options(options.get("riccati", "warm"), **legacy)
@@ -177,7 +180,8 @@ def bench_arm(name: str, folder: str, quick: bool, rounds: int) -> list[dict[str
             else options.get("implementation", "fast"),
             "passes": options.get("iterations") if mode == "warm" else None,
             "horizon": options.get("horizon"),
-            "terminal": options.get("preview_terminal", "zero") if mode == "preview" else None,
+            "terminal": controller.preview_terminal,
+            "sweep": controller.preview_sweep,
         }
         variants.append((row, Variant(controller, states, references, steps, 50)))
 
@@ -188,14 +192,17 @@ def bench_arm(name: str, folder: str, quick: bool, rounds: int) -> list[dict[str
     for horizon in (25, 50, 100):
         windows = [run.reference.window(t, DT, horizon) for t in result.t]
         steps = 1000 if horizon < 100 else 500
-        add("preview", windows, max(20, int(steps * scale)), horizon=horizon)
+        count = max(20, int(steps * scale))
+        add("preview", windows, count, horizon=horizon, preview_sweep="costate")
+        add("preview", windows, count, horizon=horizon, preview_sweep="riccati")
         if horizon == 50:  # the stationary terminal cost (warm passes, then the sweep)
             add(
                 "preview",
                 windows,
-                max(20, int(steps * scale)),
+                count,
                 horizon=horizon,
                 preview_terminal="stationary",
+                preview_sweep="riccati",
             )
     for r in range(rounds):
         for _, variant in variants:
@@ -213,13 +220,16 @@ def bench_arm(name: str, folder: str, quick: bool, rounds: int) -> list[dict[str
         print(
             f"{name:20s} {row['mode']:8s} {row['implementation']:9s} "
             f"passes={row['passes']!s:4s} horizon={row['horizon']!s:4s} "
+            f"sweep={row['sweep']!s:8s} "
             f"median {row['median_us']:9.1f} us  p99 {row['p99_us']:9.1f} us",
             flush=True,
         )
         rows.append(row)
     exact = rows[0]
+    warm = next(r for r in rows if r["mode"] == "warm" and r["passes"] == 2)
     for row in rows:
         row["speedup_vs_exact"] = exact["median_us"] / row["median_us"]
+        row["vs_warm"] = row["median_us"] / warm["median_us"]
     return rows
 
 
@@ -279,19 +289,23 @@ def compile_markdown(report: dict) -> str:
 def markdown(report: dict) -> str:
     """The rows as a markdown table, one line per arm and variant."""
     lines = [
-        "| arm | nv | mode | passes / N | median [us] | p99 [us] | speedup vs exact |",
-        "|---|---|---|---|---|---|---|",
+        "| arm | nv | mode | passes / N | median [us] | p99 [us] | speedup vs exact "
+        "| time / warm 2 |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for row in report["rows"]:
         mode = row["mode"] if row["implementation"] == "fast" else f"{row['mode']} (reference)"
-        if row.get("terminal") == "stationary":
-            mode += " + terminal"
+        if row.get("sweep"):
+            mode += f" {row['sweep']}"
+        if row.get("terminal") == "stationary" and row.get("sweep") != "costate":
+            mode += " + terminal"  # (the costate sweep always has it)
         if row["mode"] == "exact":
             mode = "exact (scipy DARE)"
         size = row["passes"] if row["mode"] == "warm" else row["horizon"]
         lines.append(
             f"| {row['arm']} | {row['nv']} | {mode} | {size if size is not None else ''} | "
-            f"{row['median_us']:.1f} | {row['p99_us']:.1f} | {row['speedup_vs_exact']:.1f} |"
+            f"{row['median_us']:.1f} | {row['p99_us']:.1f} | {row['speedup_vs_exact']:.1f} | "
+            + (f"{row['vs_warm']:.2f} |" if "vs_warm" in row else "|")
         )
     return "\n".join(lines)
 

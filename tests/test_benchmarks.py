@@ -37,26 +37,29 @@ def test_step_benchmark_writes_every_variant_with_its_ratio(scripts, tmp_path):
     assert report["machine"]["blas"] and report["machine"]["cores"]
     rows = report["rows"]
     variants = {
-        (r["mode"], r["implementation"], r["passes"], r["horizon"], r["terminal"]) for r in rows
+        (r["mode"], r["implementation"], r["passes"], r["horizon"], r["terminal"], r["sweep"])
+        for r in rows
     }
     assert variants == {
-        ("exact", "reference", None, None, None),
-        ("warm", "fast", 1, None, None),
-        ("warm", "fast", 2, None, None),
-        ("warm", "fast", 3, None, None),
-        ("warm", "reference", 2, None, None),
-        ("preview", "fast", None, 25, "zero"),
-        ("preview", "fast", None, 50, "zero"),
-        ("preview", "fast", None, 50, "stationary"),
-        ("preview", "fast", None, 100, "zero"),
+        ("exact", "reference", None, None, None, None),
+        ("warm", "fast", 1, None, None, None),
+        ("warm", "fast", 2, None, None, None),
+        ("warm", "fast", 3, None, None, None),
+        ("warm", "reference", 2, None, None, None),
+        *(("preview", "fast", None, n, "stationary", "costate") for n in (25, 50, 100)),
+        *(("preview", "fast", None, n, "zero", "riccati") for n in (25, 50, 100)),
+        ("preview", "fast", None, 50, "stationary", "riccati"),
     }
     exact = next(r for r in rows if r["mode"] == "exact")
+    warm = next(r for r in rows if r["mode"] == "warm" and r["passes"] == 2)
     for row in rows:
         assert row["arm"] == "four_link_planar" and row["steps"] >= 20
         assert 0.0 < row["median_us"] <= row["p99_us"]
         assert row["speedup_vs_exact"] == pytest.approx(exact["median_us"] / row["median_us"])
+        assert row["vs_warm"] == pytest.approx(row["median_us"] / warm["median_us"])
     table = bench_step.markdown(report)
-    assert len(table.splitlines()) == 2 + len(rows) and "preview + terminal" in table
+    assert len(table.splitlines()) == 2 + len(rows)
+    assert "preview riccati + terminal" in table and "preview costate" in table
 
 
 def test_simulation_benchmark_splits_the_wall_time(scripts, tmp_path):

@@ -108,7 +108,7 @@ def test_lq_preview_with_a_stationary_terminal_cost_stays_bounded(name):
         dt=DT,
         weights=scenario.weights,
         extra=scenario.extra,
-        riccati=Preview(PREVIEW_HORIZON, terminal="stationary"),
+        riccati=Preview(PREVIEW_HORIZON, terminal="stationary", sweep="riccati"),
         feedforward="moving",
     )
     result = simulate(

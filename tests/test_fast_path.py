@@ -145,9 +145,9 @@ def test_warm_variants(name, options):
 @pytest.mark.parametrize(
     "options",
     [
-        dict(riccati=Preview(5)),
-        dict(riccati=Preview(12), feedforward="paper"),
-        dict(riccati=Preview(8), discretization="zoh"),
+        dict(riccati=Preview(5, sweep="riccati")),
+        dict(riccati=Preview(12, sweep="riccati"), feedforward="paper"),
+        dict(riccati=Preview(8, sweep="riccati"), discretization="zoh"),
     ],
     ids=str,
 )
@@ -156,9 +156,9 @@ def test_preview(name, options):
 
 
 TERMINAL_VARIANTS = [
-    dict(riccati=Preview(6, terminal="stationary")),
-    dict(riccati=Preview(9, terminal=Warm(iterations=1)), feedforward="paper"),
-    dict(riccati=Preview(5, terminal=Warm(iterations=3)), discretization="zoh"),
+    dict(riccati=Preview(6, "stationary", "riccati")),
+    dict(riccati=Preview(9, Warm(iterations=1), "riccati"), feedforward="paper"),
+    dict(riccati=Preview(5, Warm(iterations=3), "riccati"), discretization="zoh"),
 ]
 
 
@@ -174,8 +174,9 @@ def test_preview_with_the_stationary_terminal_cost(name, options):
 def test_terminal_cost_with_the_stationary_costate_runs_the_reference():
     run = tracked("four_link_planar")
     assert controller(run, "fast", riccati=Preview(5, terminal="stationary")).compiled
-    stationary = Preview(5, terminal=Warm(costate="stationary"))
-    assert not controller(run, "fast", riccati=stationary).compiled
+    for sweep in ("costate", "riccati"):
+        stationary = Preview(5, terminal=Warm(costate="stationary"), sweep=sweep)
+        assert not controller(run, "fast", riccati=stationary).compiled
 
 
 @pytest.mark.parametrize("name", ["four_link_planar", "panda"])
@@ -366,3 +367,19 @@ def test_kept_commands_and_diagnostics_are_never_overwritten_by_later_steps():
         for a, b in zip(held, copy, strict=True):
             if a is not None:
                 np.testing.assert_array_equal(a, b)
+
+
+COSTATE_VARIANTS = [
+    dict(riccati=Preview(6)),
+    dict(riccati=Preview(9, Warm(iterations=1), "costate"), feedforward="paper"),
+    dict(riccati=Preview(5, Warm(iterations=3), "costate"), discretization="zoh"),
+]
+
+
+@pytest.mark.parametrize("options", COSTATE_VARIANTS, ids=str)
+@pytest.mark.parametrize("name", ["four_link_planar", "panda", "macro_mini_spatial"])
+def test_costate_preview(name, options):
+    """Warm passes at the window's last sample (carried), then only h swept back."""
+    seen = replay(tracked(name), steps=15, residual_every=5, **options)
+    scheme = options["riccati"]
+    assert seen[-1].passes == scheme.horizon + scheme.terminal.iterations

@@ -140,6 +140,9 @@ def test_preview_scheme_options():
     )
     with pytest.raises(SchemeError, match="preview_sweep"):
         scheme_from_options("warm", preview_sweep="costate")
+    with pytest.raises(SchemeError, match="iterations"):  # R(N) = 0 has no warm passes
+        scheme_from_options("preview", horizon=5, iterations=3, preview_sweep="riccati")
+    assert Preview(10) == costate  # the default preview
 
 
 # --------------------------------------------------------------- in the controller
@@ -180,3 +183,15 @@ def test_first_step_equals_the_riccati_preview_from_the_stationary_terminal():
     np.testing.assert_allclose(u_costate, u_riccati, rtol=0, atol=1e-8 * np.abs(u_riccati).max())
     assert costate.diagnostics.passes == riccati.diagnostics.passes == horizon
     assert costate.diagnostics.fallback is None
+
+
+def test_the_paper_study_keeps_the_paper_sweep_and_track_the_costate_default():
+    from cartesian_lq.controller import Preview
+    from cartesian_lq.studies import paper
+
+    arm = paper.paper_arm()
+    printed = paper.paper_controller(arm, riccati="preview", horizon=5)
+    assert printed.scheme == Preview(5, "zero", "riccati")
+    costate = paper.paper_controller(arm, riccati="preview", horizon=5, preview_sweep="costate")
+    assert costate.scheme == Preview(5) and costate.preview_sweep == "costate"
+    assert paper.paper_controller(arm).preview_sweep is None

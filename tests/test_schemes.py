@@ -55,7 +55,8 @@ def quiet(**options) -> cl.CartesianLQController:
 def test_schemes_are_frozen_and_validated():
     assert Warm() == Warm(iterations=2, costate="passes")
     assert Preview(50, terminal="stationary") == Preview(50, terminal=Warm())
-    assert Preview(50).terminal_passes is None
+    assert Preview(50).terminal_passes == Warm() and Preview(50).sweep == "costate"
+    assert Preview(50, sweep="riccati").terminal_passes is None
     assert Preview(50, terminal=Warm(1)).terminal_passes == Warm(1)
     with pytest.raises(AttributeError):
         Warm().iterations = 3  # type: ignore[misc]
@@ -114,8 +115,6 @@ def test_a_scheme_with_the_old_keywords_is_contradictory(options):
         (dict(riccati="warm", preview_terminal="stationary"), "preview_terminal"),
         (dict(riccati="exact", preview_terminal="stationary"), "preview_terminal"),
         (dict(riccati="preview"), "horizon"),
-        (dict(riccati="preview", horizon=10, iterations=3), "iterations"),
-        (dict(riccati="preview", horizon=10, costate="stationary"), "costate"),
     ],
     ids=repr,
 )
@@ -147,6 +146,7 @@ def test_unknown_scheme_names_and_types_raise():
         (dict(riccati="warm", costate="stationary"), Warm(costate="stationary")),
         (dict(riccati="exact", iterations=4), Exact(fallback_iterations=4)),
         (dict(riccati="preview", horizon=10), Preview(10)),
+        (dict(riccati="preview", horizon=10, iterations=3), Preview(10, Warm(3))),
         (
             dict(riccati="preview", horizon=10, preview_terminal="stationary", iterations=1),
             Preview(10, terminal=Warm(1)),

@@ -68,7 +68,8 @@ I_SAMPLES = 13  # reference samples per step (1, or N + 1 for preview)
 I_PREFERRED = 14  # the chart policy's preferred chart (0 Z-Y-Z, 1 roll-pitch-yaw)
 I_TERMINAL = 15  # preview with the stationary terminal cost (warm passes at the window's end)
 I_FRICTION = 16  # joint friction V + C_a: the velocity response of the sample is exact
-I_EXTRA = 17  # 4 ints per extra row: kind (0 relative position, 1 joint), a, b, axis
+I_SWEEP_COSTATE = 17  # the costate-only preview (warm passes at the window's end, h swept)
+I_EXTRA = 18  # 4 ints per extra row: kind (0 relative position, 1 joint), a, b, axis
 KIND_POSE, KIND_POSITION, KIND_PLANAR = 0, 1, 2
 EXTRA_RELATIVE, EXTRA_JOINT = 0, 1
 

@@ -44,6 +44,7 @@ from .layout import (
     I_PREVIEW,
     I_SAMPLES,
     I_STATIONARY,
+    I_SWEEP_COSTATE,
     I_TERMINAL,
     I_ZOH,
     KIND_POSE,
@@ -57,6 +58,7 @@ from .layout import (
     size_vector,
 )
 from .orientation import switch_chart
+from .preview import costate_sweep
 from .stages import control, coordinates, linear_terms, model, riccati
 
 NON_FINITE = 1
@@ -95,7 +97,9 @@ def _configuration_fits(cfg_i):
         return False
     if cfg_i.shape[0] < I_EXTRA + 4 * (m - p):
         return False
-    if cfg_i[I_TERMINAL] != 0 and (samples < 2 or cfg_i[I_ITERATIONS] < 1):
+    if (cfg_i[I_TERMINAL] != 0 or cfg_i[I_SWEEP_COSTATE] != 0) and (
+        samples < 2 or cfg_i[I_ITERATIONS] < 1
+    ):
         return False
     for r in range(m - p):
         base = I_EXTRA + 4 * r
@@ -297,8 +301,10 @@ def servo_step(H, J_frame, q, v, M, nle, prev, out, chart, cfg_i, ws):
 
     # ---- 4. Riccati: warm passes and/or the preview sweep, S' factored
     terminal = preview and cfg_i[I_TERMINAL] != 0
-    warm_count = cfg_i[I_ITERATIONS] if (terminal or not preview) else 0
-    sweep_count = sizes[6] - 1 if preview else 0
+    # the costate-only preview: warm passes at the window's end, then only h is swept
+    costate_only = preview and cfg_i[I_SWEEP_COSTATE] != 0
+    warm_count = cfg_i[I_ITERATIONS] if (terminal or costate_only or not preview) else 0
+    sweep_count = sizes[6] - 1 if preview and not costate_only else 0
     # the stationary costate is a warm-mode option (the fast path is not built for a
     # terminal cost with it; the plain preview has no stationary problem)
     stationary = not preview and cfg_i[I_STATIONARY] != 0
@@ -326,6 +332,28 @@ def servo_step(H, J_frame, q, v, M, nle, prev, out, chart, cfg_i, ws):
     )
     if status == NOT_POSITIVE_DEFINITE:
         return status
+    if costate_only:
+        h_a, h_b = Xv[L.X_h_b], Xv[L.X_h_c]
+        finite, which = costate_sweep(
+            R_cur,
+            Jd,
+            G1,
+            zoh,
+            work[3],
+            s_all,
+            c_all,
+            moving,
+            h_cur,
+            Xv[L.X_L],
+            Xv[L.X_K],
+            A,
+            h_a,
+            h_b,
+            vectors[0],
+        )
+        if not finite:  # the reference redoes the step (and falls back to h(N+1))
+            return NOT_POSITIVE_DEFINITE
+        h_cur = h_a if which == 0 else h_b
 
     # ---- 5. control (11), feedback linearisation (5), saturation
     control(

@@ -169,6 +169,7 @@ def _paper(args: argparse.Namespace) -> int:
         feedforward=args.feedforward,
         horizon=_horizon(args.riccati, args.horizon),
         costate=args.costate,
+        preview_sweep=args.preview_sweep,
         progress=_progress(args.quiet) or False,
     )
     values = paper.summary(run)
@@ -218,6 +219,7 @@ def _track(args: argparse.Namespace) -> int:
         iterations=args.iterations,
         feedforward=args.feedforward,
         horizon=_horizon(args.riccati, args.horizon),
+        preview_sweep=args.preview_sweep,
         q0=args.q0,
         weights=args.weights,
         target_error=TARGET_ERROR if args.target_error is None else args.target_error * 1e-3,
@@ -459,7 +461,7 @@ def _add_solver_options(parser: argparse.ArgumentParser, feedforward: str) -> No
         choices=("warm", "exact", "preview"),
         default="warm",
         help="warm passes from the previous sample (the paper), the exact stationary "
-        "solution, or a finite-horizon preview (default warm)",
+        "solution, or a preview of the reference window (default warm)",
     )
     parser.add_argument(
         "--iterations", type=int, default=2, help="warm Riccati passes per sample (default 2)"
@@ -475,6 +477,14 @@ def _add_solver_options(parser: argparse.ArgumentParser, feedforward: str) -> No
         type=int,
         default=None,
         help=f"preview horizon [samples] (riccati preview only; default {DEFAULT_PREVIEW_HORIZON})",
+    )
+    parser.add_argument(
+        "--preview-sweep",
+        choices=("costate", "riccati"),
+        default=None,
+        help="riccati preview only: sweep the costate h alone with the stationary R "
+        "(track's default) or the paper's finite-horizon Riccati sweep from R(N) = 0 "
+        "(paper's default)",
     )
 
 

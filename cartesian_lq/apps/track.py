@@ -166,6 +166,7 @@ def run_track(
     iterations: int = 2,
     feedforward: str = "moving",
     horizon: int | None = None,
+    preview_sweep: str | None = None,
     q0: object | None = None,
     weights: str = "tuned",
     target_error: float = TARGET_ERROR,
@@ -198,6 +199,8 @@ def run_track(
         iterations: warm Riccati passes per sample, >= 1.
         feedforward: ``"moving"`` or ``"paper"`` (:class:`CartesianLQController`).
         horizon: preview horizon [samples], with ``riccati="preview"`` only.
+        preview_sweep: ``"costate"`` (the default preview) or ``"riccati"`` (the
+            paper's finite-horizon sweep from R(N) = 0), with ``riccati="preview"`` only.
         q0: start configuration, shape (nq,) [rad], inside the joint limits.
         weights: ``"tuned"`` (default) or ``"bryson"`` (the tolerances of
             :func:`~cartesian_lq.defaults.default_weights`, no rehearsal).
@@ -246,7 +249,9 @@ def run_track(
     )
     arm, task, start, extra, bryson = setup.arm, setup.task, setup.q0, setup.extra, setup.weights
     kind, size, period, reference = setup.trajectory, setup.size, setup.period, setup.reference
-    scheme = scheme_from_options(riccati, iterations=iterations, horizon=horizon)
+    scheme = scheme_from_options(
+        riccati, iterations=iterations, horizon=horizon, preview_sweep=preview_sweep
+    )
     tuning = None
     if weights == "tuned":
         tuning = tune_weights(

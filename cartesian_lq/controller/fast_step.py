@@ -60,8 +60,9 @@ class FastConfig:
         sizes: the layout's sizes (1, *layout.SIZES) of this configuration.
         extra_frames: frames whose placements and Jacobians the extra coordinates need.
         samples: reference samples per step (1, or N + 1 for preview).
-        keeps_warm_start: whether R, h are carried from step to step (warm, terminal).
-        terminal: preview with the stationary terminal cost.
+        keeps_warm_start: whether R, h are carried from step to step (warm, terminal,
+            the costate-only preview).
+        terminal: the Riccati sweep from the stationary terminal cost.
         passes: Riccati passes of a step (the diagnostics').
         block_size: floats of a step's output block.
         at: where the new R starts in the block (then h).
@@ -99,11 +100,10 @@ def compile_config(config: ServoConfig) -> FastConfig | None:
         return None  # the accelerating model: the reference only, for now
     window = config.window
     warm = config.warm
-    terminal = window and warm is not None
-    if terminal and warm.costate == "stationary":  # type: ignore[union-attr]
+    costate_only = window and scheme.costate_only  # type: ignore[union-attr]
+    if window and warm is not None and warm.costate == "stationary":
         return None  # the stationary costate of the terminal sample: reference only
-    if window and scheme.costate_only:  # type: ignore[union-attr]
-        return None  # the costate-only preview: reference only (for now)
+    terminal = window and warm is not None and not costate_only  # the Riccati sweep's
     rows = cmap.extra_rows()
     if rows is None:  # a user-defined extra coordinate: only the reference evaluates it
         return None
@@ -124,6 +124,7 @@ def compile_config(config: ServoConfig) -> FastConfig | None:
     cfg_i[K.I_ITERATIONS] = warm.iterations if warm is not None else 2
     cfg_i[K.I_PREVIEW] = window
     cfg_i[K.I_TERMINAL] = terminal
+    cfg_i[K.I_SWEEP_COSTATE] = costate_only
     cfg_i[K.I_FRICTION] = config.has_friction
     frames: list[int] = []
 
@@ -168,7 +169,7 @@ def compile_config(config: ServoConfig) -> FastConfig | None:
         view[...] = values[name]
     cfg_f.flags.writeable = False
     output = layout.blocks(layout.OUTPUT, sizes)
-    keeps_warm_start = terminal or not window
+    keeps_warm_start = terminal or costate_only or not window
     horizon = samples - 1 if window else 0
     return FastConfig(
         cfg_i=cfg_i,

@@ -36,7 +36,7 @@ TERMINALS = ("zero", "stationary")
 """The boundary of the preview sweep: R(N) = 0, h(N) = 0, or the stationary solution."""
 SWEEPS = ("costate", "riccati")
 """What the preview sweeps over its window: the costate h alone, or R and h (the paper)."""
-DEFAULT_SWEEP: Literal["costate", "riccati"] = "riccati"
+DEFAULT_SWEEP: Literal["costate", "riccati"] = "costate"
 """The preview's sweep when none is given."""
 
 

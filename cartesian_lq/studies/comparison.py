@@ -297,8 +297,8 @@ def make_controller(
     lq_settings: dict[str, tuple[Warm | Preview, str]] = {
         "LQ warm/paper": (Warm(), "paper"),
         "LQ moving": (Warm(), "moving"),
-        "LQ preview": (Preview(horizon=PREVIEW_HORIZON), "moving"),
-        "LQ preview+terminal": (Preview(horizon=PREVIEW_HORIZON, terminal="stationary"), "moving"),
+        "LQ preview": (Preview(PREVIEW_HORIZON, "zero", "riccati"), "moving"),
+        "LQ preview+terminal": (Preview(PREVIEW_HORIZON, "stationary", "riccati"), "moving"),
     }
     if name in lq_settings:
         scheme, feedforward = lq_settings[name]

@@ -143,8 +143,15 @@ def paper_controller(
     feedforward: str = "paper",
     horizon: int | None = None,
     costate: str = "passes",
+    preview_sweep: str | None = None,
 ) -> CartesianLQController:
-    """The controller of section 4 with the given solver settings (defaults: as printed)."""
+    """The controller of section 4 with the given solver settings (defaults: as printed).
+
+    A preview is the paper's finite-horizon Riccati sweep unless ``preview_sweep`` says
+    ``"costate"``.
+    """
+    if riccati == "preview" and preview_sweep is None:
+        preview_sweep = "riccati"  # the method as printed
     return CartesianLQController(
         arm,
         coordinates="planar",
@@ -152,7 +159,11 @@ def paper_controller(
         weights=Weights.paper(),
         extra=paper_extra(),
         riccati=scheme_from_options(
-            riccati, iterations=iterations, costate=costate, horizon=horizon
+            riccati,
+            iterations=iterations,
+            costate=costate,
+            horizon=horizon,
+            preview_sweep=preview_sweep,
         ),
         feedforward=feedforward,
     )
@@ -217,6 +228,7 @@ def run_paper_experiment(
     feedforward: str = "paper",
     horizon: int | None = None,
     costate: str = "passes",
+    preview_sweep: str | None = None,
     substeps: int = 2,
     progress: bool | Callable[[int, int], None] = False,
 ) -> PaperRun:
@@ -230,6 +242,8 @@ def run_paper_experiment(
         feedforward: ``"paper"`` (eq. 8-14 as printed) or ``"moving"``.
         horizon: preview horizon [samples] (``riccati="preview"`` only).
         costate: ``"passes"`` (the paper) or ``"stationary"`` (warm only).
+        preview_sweep: ``"riccati"`` (the paper's finite-horizon sweep, the default of
+            a preview here) or ``"costate"`` (preview only).
         substeps: RK4 steps of the plant per sample (:func:`simulate`), >= 1.
         progress: show a progress bar, or a callback ``(k, K)``.
 
@@ -249,6 +263,7 @@ def run_paper_experiment(
         feedforward=feedforward,
         horizon=horizon,
         costate=costate,
+        preview_sweep=preview_sweep,
     )
     result = simulate(
         arm,
