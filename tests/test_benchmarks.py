@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import require_optional
 
 BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
 
@@ -83,3 +84,24 @@ def test_step_benchmark_tabulates_the_compile_times(scripts):
     report = {"compile": {"cold_cache": row, "warm_cache": dict(row, kernels_compiled=0)}}
     lines = bench_step.compile_markdown(report).splitlines()
     assert len(lines) == 4 and lines[2].startswith("| cold") and lines[3].endswith("| 0 |")
+
+
+def test_sweep_benchmark_measures_every_pool_size(tmp_path):
+    require_optional("pyarrow")
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        import bench_sweep
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    target = tmp_path / "sweep.json"
+    args = ["--arm", "four_link_planar", "--runs", "2", "--duration", "0.05"]
+    assert bench_sweep.main([*args, "--json", str(target)]) == 0
+    report = json.loads(target.read_text())
+    from cartesian_lq.sweep.executors import local_workers
+
+    assert [row["workers"] for row in report["rows"]] == sorted({1, local_workers()})
+    for row in report["rows"]:
+        assert row["runs"] == 2 and row["failed"] == 0
+        assert 0.0 < row["simulation_s"] < row["workers"] * row["wall_s"]
+        assert row["overhead_in_worker"] > 0.0 and row["overhead_total"] > row["overhead_in_worker"]
+    assert len(bench_sweep.table(report).splitlines()) == 4 + len(report["rows"])

@@ -212,3 +212,43 @@ def test_the_commands_refuse_a_bad_file_before_starting_workers(tmp_path, capsys
     config.write_text("[base]\narm = 'four_link_planar'\n")
     assert main(["tune", str(config), "--quiet"]) == 2
     assert "target_error_mm" in capsys.readouterr().err
+
+
+def test_the_report_pivots_a_measure_of_two_settings(tmp_path, capsys):
+    from cartesian_lq.sweep.report import main as report
+    from cartesian_lq.sweep.table import rows_to_table, write_table
+
+    rows = []
+    for index, (scale, payload, seed) in enumerate(
+        (s, p, k) for s in (1.0, 0.1) for p in (0.0, 2.0) for k in (0, 1)
+    ):
+        row = {**_defaults(), "torque_scale": scale, "payload": payload, "seed": seed}
+        row.update(
+            run=index,
+            key=str(index),
+            status="ok",
+            max_position_error_mm=scale + payload + seed,
+            peak_torque_fraction=0.5,
+        )
+        rows.append(row)
+    path = write_table(rows_to_table(rows), tmp_path / "runs.parquet")
+    args = [str(path), "--rows", "torque_scale", "--columns", "payload", "--quantile", "1.0"]
+    assert report([*args, "--measure", "error_mm_q100"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[2] == "| torque_scale \\ payload | 0 | 2 |"
+    assert lines[4:6] == ["| 1 | 2 | 4 |", "| 0.1 | 1.1 | 3.1 |"]
+    assert report([*args, "--measure", "no_such"]) == 2
+    assert "no_such" in capsys.readouterr().err
+
+
+def test_the_documented_configurations_load():
+    from pathlib import Path
+
+    folder = Path(__file__).resolve().parent.parent / "docs" / "sweeps"
+    configs = sorted(folder.glob("*.toml"))
+    assert configs, f"no configuration in {folder}"
+    for path in configs:
+        config = load_config(path)
+        assert config.grid.runs(), path.name
+    assert len(load_config(folder / "panda_payload.toml").grid.runs()) == 7 * 4 * 8
+    assert load_config(folder / "panda_tune.toml").tune["target_error_mm"] == 0.1

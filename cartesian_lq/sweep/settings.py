@@ -19,6 +19,7 @@ from typing import Any
 
 from .._checks import choice, positive_float
 from ..apps.track import WEIGHT_CHOICES
+from ..controller import FEEDFORWARD_MODES, RICCATI_MODES
 from ..defaults import TRAJECTORIES
 from ..errors import ParameterError
 from ..perturbations import PerturbationModel
@@ -26,9 +27,9 @@ from ..tuning import TARGET_ERROR
 
 __all__ = ["COORDINATES", "FEEDFORWARDS", "RICCATI", "Grid", "RunSettings", "run_key"]
 
-RICCATI = ("warm", "exact", "preview")
+RICCATI = RICCATI_MODES
 """The Riccati schemes of :class:`~cartesian_lq.controller.CartesianLQController`."""
-FEEDFORWARDS = ("moving", "paper")
+FEEDFORWARDS = FEEDFORWARD_MODES
 """The reference models of :class:`~cartesian_lq.controller.CartesianLQController`."""
 COORDINATES = ("pose", "position", "planar")
 """Task coordinates by name (None: the arm's default)."""
