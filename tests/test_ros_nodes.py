@@ -31,16 +31,16 @@ from cartesian_lq.ros import CartesianLQNode, Session, SimulatedArmNode  # noqa:
 from cartesian_lq.ros.messages import path_message, path_reference  # noqa: E402
 from cartesian_lq.ros.parameters import parameter_overrides  # noqa: E402
 
-DT = 0.002
-"""The control and physics period of these runs [s] (500 Hz, the node's default)."""
+DT = 0.004
+"""The control and physics period of these runs [s] (250 Hz, the node's default)."""
 
 DURATION = 2.0
 """The circle's run [s]."""
 
 TRACKING_TOLERANCE = 0.2e-3
-"""Largest tip error over the lock-step circle [m]: twice the 0.10 mm the same loop
+"""Largest tip error over the lock-step circle [m]: twice the 0.11 mm the same loop
 tracks in :func:`cartesian_lq.simulate` (the moving reference model's residual lag at
-dt = 2 ms with the default weights), so that only a broken loop fails it."""
+dt = 4 ms with the default weights), so that only a broken loop fails it."""
 
 SAME_RUN = 1e-9
 """Lock-step against simulate(): largest difference of q [rad] and u [N m], i.e. the
@@ -130,7 +130,10 @@ def test_the_node_tracks_a_5_cm_circle_against_the_simulated_arm_in_lock_step():
     # the same closed loop in-process, on the path the node received
     reference = path_reference(path, arm.base).reference
     model = controller.controller.with_weights()
-    offline = cl.simulate(arm, model, reference, arm.q_nominal, duration=DURATION, substeps=4)
+    substeps = simulated.settings.integration_steps  # 8: 0.5 ms steps, as simulate at 1 kHz
+    offline = cl.simulate(
+        arm, model, reference, arm.q_nominal, duration=DURATION, substeps=substeps
+    )
     np.testing.assert_allclose(record["t"], offline.t, atol=1e-12)
     assert np.abs(record["q"] - offline.q).max() <= SAME_RUN
     assert np.abs(record["command"] - offline.command).max() <= SAME_RUN
@@ -193,12 +196,12 @@ def test_cartesian_lq_ros_runs_both_nodes_in_lock_step_and_passes_ros_args(tmp_p
 
     summary_file = tmp_path / "ros.json"
     options = ["--mode", "lockstep", "--duration", "1.5", "--quiet", "--domain-id", str(domain(2))]
-    ros_args = ["--ros-args", "-p", "dt:=0.004", "-p", "period:=0.004"]
+    ros_args = ["--ros-args", "-p", "dt:=0.005", "-p", "period:=0.005"]
     code = main(["ros", "both", "ur5", *options, "--json", str(summary_file), *ros_args])
     assert code == 0
     summary = json.loads(summary_file.read_text())
     controller, simulated = summary["controller"], summary["sim"]
-    assert controller["dt"] == 0.004 and simulated["period"] == 0.004  # from --ros-args
+    assert controller["dt"] == 0.005 and simulated["period"] == 0.005  # from --ros-args
     assert controller["delay_periods"] == 0  # lock-step: no delay to predict over
     assert simulated["mode"] == "lockstep" and simulated["failure"] is None
     assert simulated["steps"] > 0 and controller["steps"] >= simulated["steps"]

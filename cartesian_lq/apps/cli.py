@@ -427,6 +427,7 @@ def _ros(args: argparse.Namespace) -> int:
         duration=args.duration,
         domain_id=args.domain_id,
         ros_args=args.ros_args,
+        record=args.record,
     )
     for name in ("controller", "sim"):
         part = summary.get(name)
@@ -620,7 +621,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="the forward command controller's name: efforts on /NAME/commands "
         "(default effort_controller)",
     )
-    ros.add_argument("--dt", type=float, default=None, help="control period [s] (default 0.002)")
+    ros.add_argument("--dt", type=float, default=None, help="control period [s] (default 0.004)")
     ros.add_argument(
         "--period", type=float, default=None, help="simulated arm's period [s] (default dt)"
     )
@@ -638,6 +639,12 @@ def build_parser() -> argparse.ArgumentParser:
     ros.add_argument("--duration", type=float, default=None, help="run time [s] (default: Ctrl-C)")
     ros.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID of the nodes")
     ros.add_argument("--json", default=None, metavar="FILE", help="write the summary here")
+    ros.add_argument(
+        "--record",
+        default=None,
+        metavar="FILE",
+        help="sim: write every period (t, q, v, command) to this .npz file",
+    )
     ros.add_argument("--quiet", action="store_true", help="print nothing but errors")
     ros.set_defaults(handler=_ros)
     return parser

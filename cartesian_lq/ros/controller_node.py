@@ -29,6 +29,7 @@ ros2_control's forward command controller holds its last command).
 
 from __future__ import annotations
 
+import importlib
 import time
 from collections import deque
 from dataclasses import dataclass
@@ -79,6 +80,8 @@ class ServoStatistics:
         step_time: wall time of the recent steps, prediction included [s].
         max_error: largest |x − r| of the task position since the last diagnostics [m].
         saturated_steps: steps since the last diagnostics with any joint clipped.
+        limited_steps: steps since the last diagnostics with a speed or position limit
+            active (the controller's ``limits="all"``, where the library has it).
     """
 
     steps: int = 0
@@ -88,6 +91,7 @@ class ServoStatistics:
     references_rejected: int = 0
     max_error: float = 0.0
     saturated_steps: int = 0
+    limited_steps: int = 0
     window_steps: int = 0
 
     def __post_init__(self) -> None:
@@ -124,6 +128,8 @@ class CartesianLQNode(Node):
         self.reference: TimedReference | None = None
         self._last_stamp: int | None = None
         self._saturated = np.zeros(self.arm.nv, dtype=bool)
+        self._limited = np.zeros(self.arm.nv, dtype=bool)
+        self._limit_bits = _speed_and_position_bits()
         self._error = np.zeros(3)
         qos = QoSProfile(depth=1)
         self._commands = self.create_publisher(Float64MultiArray, s.command_topic, qos)
@@ -262,6 +268,10 @@ class CartesianLQNode(Node):
         stats.max_error = max(stats.max_error, float(np.linalg.norm(self._error)))
         self._saturated = np.asarray(diagnostics.saturated, dtype=bool)
         stats.saturated_steps += bool(np.any(self._saturated))
+        limited = getattr(diagnostics, "limited", None)
+        if limited is not None and self._limit_bits:
+            self._limited = (np.asarray(limited, dtype=np.uint8) & self._limit_bits) != 0
+            stats.limited_steps += bool(np.any(self._limited))
         message = Vector3Stamped()
         message.header.stamp.sec, message.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
         message.header.frame_id = self.arm.base
@@ -274,8 +284,9 @@ class CartesianLQNode(Node):
         stats = self.statistics
         now = time.perf_counter()
         span = max(now - self._window_start, 1e-9)
-        limits = getattr(self.controller.diagnostics, "limits_active", None)
-        limits_active = bool(np.any(limits)) if limits is not None else False
+        limited = [
+            name for name, flag in zip(self.arm.joint_names, self._limited, strict=True) if flag
+        ]
         saturated = [
             name for name, flag in zip(self.arm.joint_names, self._saturated, strict=True) if flag
         ]
@@ -286,7 +297,7 @@ class CartesianLQNode(Node):
         status.hardware_id = self.arm.name
         if stats.window_steps == 0:
             status.level, status.message = DiagnosticStatus.WARN, "no joint state"
-        elif stats.saturated_steps or limits_active:
+        elif stats.saturated_steps or stats.limited_steps:
             status.level, status.message = DiagnosticStatus.WARN, "saturated or limited"
         else:
             status.level, status.message = DiagnosticStatus.OK, "tracking"
@@ -296,7 +307,8 @@ class CartesianLQNode(Node):
             "position error [mm]": f"{1e3 * float(np.linalg.norm(self._error)):.4f}",
             "saturated steps": str(stats.saturated_steps),
             "saturated joints": ", ".join(saturated),
-            "limits active": str(limits_active),
+            "limited steps": str(stats.limited_steps),
+            "limited joints": ", ".join(limited),
             "control rate [Hz]": f"{stats.window_steps / span:.1f}",
             "steps": str(stats.steps),
             "states rejected": str(stats.states_rejected),
@@ -317,4 +329,17 @@ class CartesianLQNode(Node):
         self._diagnostics.publish(array)
         stats = self.statistics
         stats.max_error, stats.saturated_steps, stats.window_steps = 0.0, 0, 0
+        stats.limited_steps = 0
         self._window_start = time.perf_counter()
+
+
+def _speed_and_position_bits() -> int:
+    """The speed and position bits of ``StepDiagnostics.limited`` (0 without limits).
+
+    Read from :mod:`cartesian_lq.limits` where this version of the library has it.
+    """
+    try:
+        limits = importlib.import_module("cartesian_lq.limits")
+    except ImportError:
+        return 0
+    return int(getattr(limits, "SPEED", 0)) | int(getattr(limits, "POSITION", 0))

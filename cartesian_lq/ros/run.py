@@ -11,6 +11,7 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -36,6 +37,7 @@ def run_nodes(
     duration: float | None = None,
     domain_id: int | None = None,
     ros_args: Sequence[str] = (),
+    record: str | Path | None = None,
 ) -> dict[str, Any]:
     """Run the nodes of ``role`` until Ctrl-C or ``duration`` [s]; return a summary.
 
@@ -47,6 +49,8 @@ def run_nodes(
         duration: wall time to run [s]; None: until Ctrl-C.
         domain_id: the DDS domain (default ``ROS_DOMAIN_ID``).
         ros_args: ROS arguments (``--ros-args ...``) for the context.
+        record: write the simulated arm's every period to this ``.npz`` file (``t``
+            [s, the stamps' clock], ``q``, ``v``, ``command``).
 
     Returns:
         ``role``, ``seconds`` (wall time spun), and per node started: ``controller``
@@ -71,6 +75,7 @@ def run_nodes(
             nodes["sim"] = session.add(
                 SimulatedArmNode(
                     context=session.context,
+                    record=record is not None,
                     parameter_overrides=parameter_overrides(simulation or {}),
                 )
             )
@@ -90,6 +95,9 @@ def run_nodes(
         summary["controller"] = _controller_summary(nodes["controller"], seconds)
     if "sim" in nodes:
         summary["sim"] = _simulation_summary(nodes["sim"], seconds)
+        if record is not None:
+            np.savez_compressed(Path(record), **nodes["sim"].record())
+            summary["sim"]["record"] = str(record)
     return summary
 
 
@@ -129,5 +137,11 @@ def _simulation_summary(node: SimulatedArmNode, seconds: float) -> dict[str, Any
         "commands_received": node.commands_received,
         "commands_rejected": node.commands_rejected,
         "timeouts": node.timeouts,
+        "round_trip_ms_p50": _percentile_ms(node.round_trips, 50),
+        "round_trip_ms_p99": _percentile_ms(node.round_trips, 99),
         "failure": node.failure,
     }
+
+
+def _percentile_ms(values: Sequence[float], percent: float) -> float | None:
+    return 1e3 * float(np.percentile(np.array(values), percent)) if len(values) else None

@@ -31,6 +31,9 @@ task_weight, ...       double array      explicit Q11, Q22, P (``task_weight``,
                                          ``velocity_weight``, ``torque_weight``):
                                          replace the rule's where given
 target_error           double [m]        the tuning's target
+limits                 string            the controller's ``limits=`` (``off``,
+                                         ``torque``, ``all``; default the
+                                         controller's), where the library has it
 delay_periods          integer           control periods a command takes to act
                                          (predicted over, see :mod:`.prediction`)
 extrapolation          double [s]        a pose stream's extrapolation
@@ -40,6 +43,8 @@ diagnostics_period     double [s]        period of ``/diagnostics``
 
 from __future__ import annotations
 
+import inspect
+import math
 import tempfile
 import warnings
 from dataclasses import dataclass, replace
@@ -67,6 +72,8 @@ from .messages import JointOrder
 from .stream import DEFAULT_EXTRAPOLATION
 
 __all__ = [
+    "DEFAULT_PERIOD_TOPICS",
+    "SIMULATION_STEP",
     "WEIGHT_RULES",
     "Built",
     "ControllerSettings",
@@ -75,6 +82,13 @@ __all__ = [
     "load_robot",
     "weights_summary",
 ]
+
+DEFAULT_PERIOD_TOPICS = 0.004
+"""The default control period over topics [s] (250 Hz): the rate this machine's topic loop
+sustained (``benchmarks/bench_ros.py``, README "ROS 2"); 1 kHz is the libfranka runner's."""
+
+SIMULATION_STEP = 5e-4
+"""Largest integration step of the simulated arm [s] (``simulate``'s at 1 kHz, 2 substeps)."""
 
 WEIGHT_RULES = ("bryson", "tuned")
 """The ``weights`` parameter: ``default_weights`` as they are, or tuned to a rehearsal."""
@@ -152,7 +166,7 @@ class ControllerSettings:
     joints: tuple[str, ...] = ()
     controller_name: str = "effort_controller"
     joint_states_topic: str = "/joint_states"
-    dt: float = 0.002
+    dt: float = DEFAULT_PERIOD_TOPICS
     riccati: str = "warm"
     iterations: int = 2
     horizon: int = 0
@@ -163,6 +177,7 @@ class ControllerSettings:
     velocity_weight: tuple[float, ...] = ()
     torque_weight: tuple[float, ...] = ()
     target_error: float = TARGET_ERROR
+    limits: str = ""
     delay_periods: int = 1
     extrapolation: float = DEFAULT_EXTRAPOLATION
     diagnostics_period: float = 0.1
@@ -245,6 +260,13 @@ class ControllerSettings:
         }
         if explicit:
             weights = replace(weights, **explicit)
+        options: dict[str, object] = {}
+        if self.limits:
+            if "limits" not in inspect.signature(CartesianLQController).parameters:
+                raise ParameterError(
+                    f"limits={self.limits!r}: this cartesian_lq's controller has no limits option"
+                )
+            options["limits"] = self.limits
         controller = CartesianLQController(
             arm,
             coordinates=task,
@@ -253,6 +275,7 @@ class ControllerSettings:
             extra=extra,
             riccati=scheme,
             feedforward=self.feedforward,
+            **options,  # type: ignore[arg-type]
         )
         return Built(arm, controller, joints, tuning)
 
@@ -279,7 +302,8 @@ class SimulatedArmSettings:
         controller_name: subscribes ``/<controller_name>/commands``.
         joint_states_topic: publishes the ``JointState`` there.
         period: physics and publication period [s] (the hardware loop's).
-        substeps: RK4 (or exponential RK4) steps per period.
+        substeps: RK4 (or exponential RK4) steps per period; 0: the fewest that make
+            each step at most :data:`SIMULATION_STEP` (that of ``simulate`` at 1 kHz).
         mode: ``realtime`` (a period per ``period`` of wall time) or ``lockstep``
             (a period per command received, stamps on a simulated clock from 0).
         command_timeout: realtime: a command older than this [s] is replaced by zero
@@ -297,8 +321,8 @@ class SimulatedArmSettings:
     joints: tuple[str, ...] = ()
     controller_name: str = "effort_controller"
     joint_states_topic: str = "/joint_states"
-    period: float = 0.002
-    substeps: int = 4
+    period: float = DEFAULT_PERIOD_TOPICS
+    substeps: int = 0
     mode: str = "realtime"
     command_timeout: float = 0.05
     q0: tuple[float, ...] = ()
@@ -310,7 +334,7 @@ class SimulatedArmSettings:
         positive_float("command_timeout", self.command_timeout)
         positive_float("lockstep_timeout", self.lockstep_timeout)
         choice("mode", self.mode, SIMULATION_MODES)
-        for name, least in (("substeps", 1), ("max_steps", 0)):
+        for name, least in (("substeps", 0), ("max_steps", 0)):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < least:
                 raise ParameterError(f"{name} must be an integer >= {least}, got {value!r}")
@@ -319,3 +343,8 @@ class SimulatedArmSettings:
     def command_topic(self) -> str:
         """``/<controller_name>/commands``."""
         return f"/{self.controller_name.strip('/')}/commands"
+
+    @property
+    def integration_steps(self) -> int:
+        """The substeps per period (``substeps``, or the default's choice for 0)."""
+        return self.substeps or max(1, math.ceil(self.period / SIMULATION_STEP - 1e-9))

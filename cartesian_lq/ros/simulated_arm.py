@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import threading
 import time
+from collections import deque
 
 import numpy as np
 from rclpy.node import Node
@@ -62,6 +63,9 @@ class SimulatedArmNode(Node):
         commands_received: command messages accepted.
         commands_rejected: command messages of the wrong size or not finite.
         timeouts: periods integrated with zero effort because the command was too old.
+        round_trips: real time: for each command, the wall time since the latest state
+            was published [s] (the round trip when it is shorter than the period, else
+            a lower bound of it: a command carries no stamp to match it to its state).
         failure: why the loop stopped early (lockstep timeout, divergence), else None.
     """
 
@@ -82,6 +86,8 @@ class SimulatedArmNode(Node):
         self.commands_received = 0
         self.commands_rejected = 0
         self.timeouts = 0
+        self.round_trips: deque[float] = deque(maxlen=100_000)
+        self._published_at = 0.0
         self.failure: str | None = None
         self._record: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] | None = (
             [] if record else None
@@ -91,7 +97,7 @@ class SimulatedArmNode(Node):
         self._subscription = self.create_subscription(
             Float64MultiArray, s.command_topic, self._on_command, qos
         )
-        self.plant.integrate(self._q, self._v, self._command, s.period, s.substeps)  # warm up
+        self.plant.integrate(self._q, self._v, self._command, s.period, 1)  # warm up
         self._thread = threading.Thread(target=self._loop, name=f"{name}-physics", daemon=True)
         self._started = False
         self._done = threading.Event()
@@ -166,6 +172,8 @@ class SimulatedArmNode(Node):
             self._command = command
             self._command_time = time.perf_counter()
             self.commands_received += 1
+            if self.settings.mode == "realtime":
+                self.round_trips.append(self._command_time - self._published_at)
         if self.settings.mode == "lockstep" and self.running:
             self._lockstep_step(command)
 
@@ -180,12 +188,14 @@ class SimulatedArmNode(Node):
 
     def _publish(self, stamp: float, effort: np.ndarray) -> None:
         q, v = self.state
-        self._publisher.publish(self.joints.state_message(q, v, effort, stamp))
+        message = self.joints.state_message(q, v, effort, stamp)
+        self._published_at = time.perf_counter()
+        self._publisher.publish(message)
 
     def _advance(self, stamp: float, command: np.ndarray) -> bool:
         s = self.settings
         applied, _ = self.plant.actuators.saturate(command)
-        q, v = self.plant.integrate(self._q, self._v, applied, s.period, s.substeps)
+        q, v = self.plant.integrate(self._q, self._v, applied, s.period, s.integration_steps)
         if self._record is not None:
             self._record.append((stamp, self._q.copy(), self._v.copy(), applied.copy()))
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
@@ -202,13 +212,14 @@ class SimulatedArmNode(Node):
         deadline = time.perf_counter()
         effort = np.zeros(self.arm.nv)
         while not self._stop.is_set():
-            self._publish(clock.now().nanoseconds * 1e-9, effort)  # read
+            stamp = clock.now().nanoseconds * 1e-9
+            self._publish(stamp, effort)  # read
             with self._lock:  # write: the latest command, or zero if it is too old
                 fresh = time.perf_counter() - self._command_time <= s.command_timeout
                 effort = self._command.copy() if fresh else np.zeros(self.arm.nv)
             if not fresh and self.commands_received:
                 self.timeouts += 1
-            if not self._advance(clock.now().nanoseconds * 1e-9, effort):
+            if not self._advance(stamp, effort):
                 return
             deadline += s.period
             pause = deadline - time.perf_counter()

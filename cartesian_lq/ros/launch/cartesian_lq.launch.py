@@ -22,7 +22,7 @@ ARGUMENTS = {
     "arm": ("", "catalog name or URDF path (else robot_description from params_file)"),
     "sim": ("false", "also start the simulated arm (true/false)"),
     "controller_name": ("effort_controller", "efforts go to /<controller_name>/commands"),
-    "dt": ("0.002", "control period [s] (= the period of the arm's joint states)"),
+    "dt": ("0.004", "control period [s] (= the period of the arm's joint states)"),
     "delay_periods": ("1", "periods a command takes to act on the arm (predicted over)"),
     "params_file": ("", "a ROS parameter file for the nodes"),
 }
