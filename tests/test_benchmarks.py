@@ -105,3 +105,22 @@ def test_sweep_benchmark_measures_every_pool_size(tmp_path):
         assert 0.0 < row["simulation_s"] < row["workers"] * row["wall_s"]
         assert row["overhead_in_worker"] > 0.0 and row["overhead_total"] > row["overhead_in_worker"]
     assert len(bench_sweep.table(report).splitlines()) == 4 + len(report["rows"])
+
+
+def test_preview_accuracy_compares_the_three_schemes(tmp_path):
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        import preview_accuracy
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    target = tmp_path / "accuracy.json"
+    args = ["--quick", "--no-comparison", "--arms", "four_link_planar", "--horizon", "5"]
+    args += ["--weights", "bryson"]
+    assert preview_accuracy.main([*args, "--json", str(target)]) == 0
+    report = json.loads(target.read_text())
+    rows = report["rows"]
+    assert [r["variant"] for r in rows] == list(preview_accuracy.variants(5))
+    for row in rows:
+        assert row["all_finite"] and row["max_error_mm"] > 0.0 and row["peak_torque_Nm"] > 0.0
+    table = preview_accuracy.markdown(report)
+    assert len(table.splitlines()) == 3 and "track circle four_link_planar | 5 |" in table
