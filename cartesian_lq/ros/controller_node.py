@@ -152,15 +152,18 @@ class CartesianLQNode(Node):
         )
 
     def _warm_up(self) -> None:
-        """One step and one prediction at the nominal pose, then forgotten.
+        """Two steps and one prediction at the nominal pose, then forgotten.
 
-        The first call of each compiled kernel loads (or compiles) it: seconds that must
-        not fall on the first state, while the arm waits for its first command.
+        The first call of each compiled kernel loads it (0.4 s measured) or, with a cold
+        cache, compiles it (minutes under load): time that must not fall on the first
+        states, while the arm waits for its commands. The first step of a warm scheme
+        is the stationary start (the reference code); the second runs the kernel.
         """
         q = self.arm.q_nominal
         placement = self.arm.frame_placement(q)
         hold = TimedReference(ConstantPose(placement.translation, placement.rotation), 0, "hold")
         reference, self.reference = self.reference, hold
+        self._step(q, np.zeros(self.arm.nv), 0)
         self._step(q, np.zeros(self.arm.nv), 0)
         StatePredictor(self.arm, self.settings.dt, 1).predict(q, np.zeros(self.arm.nv))
         self.controller.reset()
