@@ -310,6 +310,37 @@ def markdown(report: dict) -> str:
     return "\n".join(lines)
 
 
+def preview_markdown(report: dict) -> str:
+    """One line per arm: warm 2, both preview sweeps at N = 25, 50, 100, their ratios."""
+    lines = [
+        "| arm | warm 2 [us] | costate N = 25 / 50 / 100 [us] | costate 100 / warm 2 "
+        "| riccati N = 25 / 50 / 100 [us] | riccati 100 / warm 2 | riccati 50 + terminal [us] |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    arms: dict[str, list[dict]] = {}
+    for row in report["rows"]:
+        arms.setdefault(row["arm"], []).append(row)
+    for arm, rows in arms.items():
+        warm = next(r for r in rows if r["mode"] == "warm" and r["passes"] == 2)
+        costate = {r["horizon"]: r for r in rows if r.get("sweep") == "costate"}
+        riccati = {
+            r["horizon"]: r for r in rows if r.get("sweep") == "riccati" and r["terminal"] == "zero"
+        }
+        terminal = next(
+            r for r in rows if r.get("sweep") == "riccati" and r["terminal"] == "stationary"
+        )
+
+        def times(by_horizon: dict) -> str:
+            return " / ".join(f"{by_horizon[n]['median_us']:.0f}" for n in (25, 50, 100))
+
+        lines.append(
+            f"| {arm} | {warm['median_us']:.1f} | {times(costate)} | "
+            f"{costate[100]['vs_warm']:.2f} | {times(riccati)} | {riccati[100]['vs_warm']:.1f} | "
+            f"{terminal['median_us']:.0f} |"
+        )
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", type=Path, help="write the numbers to this file")
@@ -326,7 +357,13 @@ def main(argv: list[str] | None = None) -> int:
         "--compile-only", action="store_true", help="only the compile timing (no step timing)"
     )
     parser.add_argument("--table", type=Path, help="print the table of a JSON file and exit")
+    parser.add_argument(
+        "--preview-table", type=Path, help="print the previews' table of a JSON file and exit"
+    )
     args = parser.parse_args(argv)
+    if args.preview_table:
+        print(preview_markdown(json.loads(args.preview_table.read_text())))
+        return 0
     if args.table:
         saved = json.loads(args.table.read_text())
         if saved.get("rows"):

@@ -61,6 +61,8 @@ def test_step_benchmark_writes_every_variant_with_its_ratio(scripts, tmp_path):
     table = bench_step.markdown(report)
     assert len(table.splitlines()) == 2 + len(rows)
     assert "preview riccati + terminal" in table and "preview costate" in table
+    previews = bench_step.preview_markdown(report).splitlines()
+    assert len(previews) == 3 and previews[2].startswith("| four_link_planar |")
 
 
 def test_simulation_benchmark_splits_the_wall_time(scripts, tmp_path):
