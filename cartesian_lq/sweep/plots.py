@@ -3,8 +3,10 @@
 * ``error_vs_torque.png``: every finished run, its largest tip error [mm] against its
   peak torque (a fraction of the effort limit), one colour per variant, the runs'
   Pareto front drawn through;
-* ``pareto.png``: per variant, the q-quantiles (default 0.9) of both, and the front of
-  the variants, each point labelled with its varying settings;
+* ``pareto.png``: per variant, the q-quantiles (default 0.9) of both; the front of the
+  design choices (the settings that vary but the plant's) drawn for each plant
+  condition (the plant's settings that vary: payload, masses, friction, noise,
+  jitter), each point of a front labelled with its design;
 * ``error_distributions.png`` (when some variant has several seeds): the distribution
   of the largest tip error per variant under its perturbations (box: quartiles,
   whiskers: 5 % and 95 %).
@@ -14,10 +16,12 @@ Written with matplotlib's Agg backend (headless).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from .settings import PLANT_SETTINGS
 from .statistics import pareto_front, quantile, variant_columns
 
 __all__ = ["write_sweep_figures"]
@@ -83,26 +87,43 @@ def write_sweep_figures(
     axes.legend(fontsize=7)
     paths.append(_save(figure, folder / "error_vs_torque.png"))
 
-    points, labels = [], []
-    for label, members in groups.items():
-        points.append(
-            (
-                quantile([row[TORQUE] if row["status"] == "ok" else None for row in members], q),
-                quantile([row[ERROR] if row["status"] == "ok" else None for row in members], q),
-            )
+    # the front of the design choices under each plant condition (payload, masses...)
+    conditions = [name for name in names if name in PLANT_SETTINGS]
+    designs = [name for name in names if name not in PLANT_SETTINGS]
+    by_condition: dict[str, list[tuple[str, tuple[float, float]]]] = {}
+    for members in groups.values():
+        point = (
+            quantile([row[TORQUE] if row["status"] == "ok" else None for row in members], q),
+            quantile([row[ERROR] if row["status"] == "ok" else None for row in members], q),
         )
-        labels.append(label)
+        condition = _label(members[0], conditions) if conditions else ""
+        by_condition.setdefault(condition, []).append((_label(members[0], designs), point))
     figure, axes = plt.subplots(figsize=(7, 5))
-    finite = [i for i, (x, y) in enumerate(points) if x < float("inf") and y < float("inf")]
-    axes.scatter([points[i][0] for i in finite], [points[i][1] for i in finite], s=14, c="0.6")
-    best = pareto_front(points)
-    axes.plot([points[i][0] for i in best], [points[i][1] for i in best], "ko-", ms=4)
-    for i in best:
-        axes.annotate(labels[i], points[i], fontsize=6, xytext=(3, 3), textcoords="offset points")
+    on_front = 0
+    for condition, entries in by_condition.items():
+        points = [point for _, point in entries]
+        finite = [p for p in points if math.isfinite(p[0]) and math.isfinite(p[1])]
+        (line,) = axes.plot([], [], "o-", ms=4, label=condition or None)
+        axes.scatter([p[0] for p in finite], [p[1] for p in finite], s=10, c="0.7", zorder=1)
+        best = pareto_front(points)
+        on_front += len(best)
+        line.set_data([points[i][0] for i in best], [points[i][1] for i in best])
+        for i in best:
+            axes.annotate(
+                entries[i][0], points[i], fontsize=6, xytext=(3, 3), textcoords="offset points"
+            )
     axes.set_xlabel(f"peak torque / effort limit, {100 * q:g} % quantile")
     axes.set_ylabel(f"largest tip error [mm], {100 * q:g} % quantile")
     axes.set_yscale("log")
-    axes.set_title(f"{len(points)} variants, {len(best)} on the front")
+    variants = sum(len(entries) for entries in by_condition.values())
+    axes.set_title(
+        f"{variants} variants; the front of "
+        + (", ".join(designs) or "the variants")
+        + (f" per {', '.join(conditions)}" if conditions else "")
+        + f" ({on_front} points)"
+    )
+    if conditions:
+        axes.legend(fontsize=7)
     paths.append(_save(figure, folder / "pareto.png"))
 
     if any(len(members) > 1 for members in groups.values()):

@@ -35,6 +35,8 @@ COORDINATES = ("pose", "position", "planar")
 """Task coordinates by name (None: the arm's default)."""
 
 _PERTURBATION_FIELDS = tuple(f.name for f in fields(PerturbationModel))
+PLANT_SETTINGS = frozenset(_PERTURBATION_FIELDS)
+"""The settings that describe the plant (a :class:`PerturbationModel`), not the controller."""
 
 
 @dataclass(frozen=True)
