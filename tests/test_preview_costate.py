@@ -195,3 +195,39 @@ def test_the_paper_study_keeps_the_paper_sweep_and_track_the_costate_default():
     costate = paper.paper_controller(arm, riccati="preview", horizon=5, preview_sweep="costate")
     assert costate.scheme == Preview(5) and costate.preview_sweep == "costate"
     assert paper.paper_controller(arm).preview_sweep is None
+
+
+def test_a_failed_or_diverging_costate_sweep_falls_back_to_the_terminal_costate(monkeypatch):
+    """The servo path never raises: S not positive definite, or an h that is not finite,
+    gives h(N+1) (the warm passes' costate) and says so."""
+    import cartesian_lq as cl
+    from cartesian_lq import lq
+    from cartesian_lq.apps.track import run_track
+    from cartesian_lq.controller import Preview
+
+    run = run_track("four_link_planar", duration=0.01, weights="bryson")
+    c = run.controller
+    controller = cl.CartesianLQController(
+        run.arm,
+        coordinates=c.task,
+        dt=c.dt,
+        weights=c.weights,
+        extra=c.coordinates.extra,
+        implementation="reference",
+        riccati=Preview(5),
+    )
+    q, v = run.result.q, run.result.v
+    controller.step_reference(q[0], v[0], run.reference.window(0.0, c.dt, 5))
+    assert controller.diagnostics.fallback is None
+
+    def singular(*args, **kwargs):
+        raise np.linalg.LinAlgError("not positive definite")
+
+    for fake, message in (
+        (singular, "costate sweep failed"),
+        (lambda *a, **k: np.full(a[0].shape[0], np.nan), "costate sweep not finite"),
+    ):
+        monkeypatch.setattr(lq, "preview_costate", fake)
+        command = controller.step_reference(q[1], v[1], run.reference.window(c.dt, c.dt, 5))
+        assert np.all(np.isfinite(command))
+        assert message in controller.diagnostics.fallback
