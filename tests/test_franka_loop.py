@@ -229,13 +229,21 @@ def test_a_robot_error_stops_the_run_cleanly(setup):
     assert robot.written[-1].finished and np.all(np.array(robot.written[-1].values) == 0.0)
 
 
-def test_a_failed_write_calls_stop(setup):
+def test_a_failed_write_ends_the_run_without_another_command(setup):
     robot = robot_for(setup, raise_at=25)
     outcome, log = fresh_loop(setup, robot)
-    assert outcome.reason == "RuntimeError: libfranka: UDP receive: Timeout"
-    assert robot.stopped and not outcome.finished and not outcome.ok
-    assert any("stop ramp" in error for error in outcome.robot_errors)
-    assert log.count == 25
+    reason = "RuntimeError: libfranka: UDP receive: Timeout"
+    assert outcome.reason == reason and outcome.robot_errors == (reason,)
+    assert not robot.stopped and not outcome.finished and not outcome.ok
+    assert log.count == 25 and len(robot.written) == 25 and robot.reads == 26  # no more reads
+
+
+def test_a_failed_write_during_the_ramp_calls_stop(setup):
+    robot = robot_for(setup, error_at=40, raise_at=42)
+    outcome, _log = fresh_loop(setup, robot)
+    assert outcome.reason == "robot error: joint_reflex"
+    assert robot.stopped and not outcome.finished
+    assert any(error.startswith("stop ramp: RuntimeError") for error in outcome.robot_errors)
 
 
 def test_ctrl_c_stops_at_the_next_cycle_and_restores_the_handler(setup):

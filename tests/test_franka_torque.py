@@ -25,7 +25,9 @@ def reference_shape(desired, last, limit, rate, dt):
 
 
 def test_franka_constants_are_the_documented_ones():
-    assert FRANKA_MAX_TORQUE_RATE == 1000.0  # franka::kMaxTorqueRate [N m/s]
+    # franka::kMaxTorqueRate: the documented 1000 N m/s, one kLimitEps inside [N m/s]
+    assert FRANKA_MAX_TORQUE_RATE == 1000.0 - 1e-3
+    assert TorqueShaper(LIMITS).rate_limit.tolist() == [1000.0 - 1e-3] * 7
     assert FRANKA_CYCLE == 1e-3
 
 
@@ -57,7 +59,7 @@ def test_a_command_within_the_limits_passes_bit_for_bit():
 
 
 def test_a_small_change_passes_unchanged():
-    shaper = TorqueShaper(LIMITS)
+    shaper = TorqueShaper(LIMITS, 1000.0)
     desired = np.array([0.9, -0.9, 0.5, 0.0, 0.1, -0.2, 0.999])
     np.testing.assert_array_equal(shaper.shape(desired), desired)
     assert not shaper.limited.any()
@@ -70,7 +72,7 @@ def test_a_small_change_passes_unchanged():
 
 
 def test_a_step_to_the_limit_is_a_ramp_and_the_ramp_to_zero_is_exact():
-    shaper = TorqueShaper(LIMITS)
+    shaper = TorqueShaper(LIMITS, 1000.0)
     target = np.array([200.0, -87.0, 10.0, 0.0, -30.0, 12.0, 0.5])
     sent = [shaper.shape(target).copy() for _ in range(100)]
     np.testing.assert_allclose(sent[0], [1.0, -1.0, 1.0, 0.0, -1.0, 1.0, 0.5], atol=1e-12)

@@ -1,4 +1,4 @@
-"""The ``cartesian-lq`` command: robots, paper, track, compare, sweep, tune and ros.
+"""The ``cartesian-lq`` command: robots, paper, track, compare, sweep, tune, ros and franka.
 
 Exit codes: 0 on success, 2 on a user mistake (bad argument, unknown arm or frame, any
 :class:`~cartesian_lq.errors.CartesianLQError`) with a one-line message on stderr and no
@@ -6,8 +6,10 @@ traceback, 3 when a simulated run diverged or became non-finite (one line on std
 summary printed: it would show errors of a run that did not happen; ``--json`` still
 writes it, with those errors null), 1 when a part of the library the command needs is
 missing (or a library of the optional extra it needs: ``sweep`` and ``tune`` need the
-``sweep`` extra, ``ros`` the ``ros2`` extra), 4 when ``tune`` did not meet its target,
-130 on Ctrl-C.
+``sweep`` extra, ``ros`` the ``ros2`` extra, ``franka`` the ``franka`` extra), 4 when
+``tune`` did not meet its target, 130 on Ctrl-C. ``franka`` (a run on a real arm) exits
+3 when the run did not complete (a robot error, a lost connection: the arm was stopped)
+and 130 when Ctrl-C stopped it (the arm was stopped cleanly first).
 A progress bar (tqdm) appears for runs that take more than a couple of seconds;
 ``--quiet`` turns it, and everything but errors, off. ``paper``, ``track`` and
 ``compare`` compile the numba kernels before their work starts
@@ -454,6 +456,74 @@ def _split_ros_args(argv: Sequence[str]) -> tuple[list[str], list[str]]:
     return argv[:index], argv[index:]
 
 
+def _franka(args: argparse.Namespace) -> int:
+    try:
+        from ..franka import runner
+    except ImportError as error:  # pragma: no cover - the package ships with the library
+        raise ModuleNotFoundError(str(error), name="cartesian_lq.franka") from error
+    from ..studies import paper
+
+    try:
+        robot = runner.connect(args.host, realtime=args.realtime)
+    except runner.FrankaUnavailableError as error:
+        print(f"{PROG}: error: {error}", file=sys.stderr)
+        return 1
+    state = robot.read_once()
+    setup = runner.prepare(
+        args.arm,
+        list(state.q),
+        tip=args.tip,
+        trajectory=args.trajectory,
+        size=args.size,
+        period=args.period,
+        duration=args.duration,
+        rotor_inertia=args.rotor_inertia,
+        joint_damping=args.joint_damping,
+        torque_scale=args.torque_scale,
+    )
+    meta = {"host": args.host, "torque_scale": args.torque_scale}
+    if args.dry_run:
+        rehearsal = runner.rehearse(setup)
+        metrics = rehearsal.metrics()
+        values: dict[str, object] = {
+            **meta,
+            "dry_run": True,
+            "arm": setup.arm.name,
+            "q0": setup.q0.tolist(),
+            "trajectory": setup.trajectory,
+            "size": setup.size,
+            "duration": setup.duration,
+            "predicted_max_position_error_mm": metrics["max_position_error_mm"],
+            "predicted_peak_torque_Nm": metrics["peak_torque_Nm"],
+            "predicted_saturated_fraction": metrics["saturated_fraction"],
+            "all_finite": metrics["all_finite"],
+        }
+        _say(args.quiet, "dry run: nothing was sent to the robot; the run simulated on the model:")
+        _say(args.quiet, paper.format_summary(values))
+        _write_json(args.json, values, args.quiet)
+        return 0 if metrics["all_finite"] else EXIT_DIVERGED
+    _say(
+        args.quiet,
+        f"tracking a {args.size * 1e3:g} mm {args.trajectory} for {args.duration:g} s on "
+        f"{args.host} (Ctrl-C stops the arm)...",
+    )
+    run = runner.run_on_robot(robot, setup, meta=meta)
+    _say(args.quiet, paper.format_summary(run.summary))
+    _write_json(args.json, run.summary, args.quiet)
+    if run.outcome.reason == "interrupted":
+        print(f"{PROG}: interrupted: the arm was stopped", file=sys.stderr)
+        return 130
+    if not run.ok:
+        errors = ", ".join(run.outcome.robot_errors)
+        print(
+            f"{PROG}: error: the run did not complete: {run.outcome.reason}"
+            + (f" ({errors})" if errors else ""),
+            file=sys.stderr,
+        )
+        return EXIT_DIVERGED
+    return 0
+
+
 # -------------------------------------------------------------------- parser
 def _add_solver_options(parser: argparse.ArgumentParser, feedforward: str) -> None:
     parser.add_argument("--dt", type=float, default=1e-3, help="sample time [s] (default 1e-3)")
@@ -647,6 +717,63 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ros.add_argument("--quiet", action="store_true", help="print nothing but errors")
     ros.set_defaults(handler=_ros)
+
+    franka = commands.add_parser(
+        "franka",
+        help="track a trajectory with a Franka arm (Panda, FR3) through libfranka, at 1 kHz",
+        description="Connect to the arm, start at its current pose, track a trajectory "
+        "with joint torques (gravity left to the robot), stop cleanly. Needs the [franka] "
+        "extra; a real arm needs a real-time kernel and FCI enabled (see the README).",
+    )
+    franka.add_argument("host", help="the robot's (or a simulator's) address")
+    franka.add_argument(
+        "--arm",
+        default="panda",
+        help="catalog name or URDF of the robot (default panda; an FR3: its URDF)",
+    )
+    franka.add_argument("--tip", default=None, help="tracked link (default the description's)")
+    franka.add_argument(
+        "--trajectory",
+        choices=("circle", "line", "figure8", "sine", "point"),
+        default="circle",
+        help="trajectory around the tool's current pose (default circle)",
+    )
+    franka.add_argument("--size", type=float, default=0.05, help="size [m] (default 0.05)")
+    franka.add_argument("--period", type=float, default=2.0, help="period [s] (default 2)")
+    franka.add_argument("--duration", type=float, default=4.0, help="run time [s] (default 4)")
+    franka.add_argument(
+        "--rotor-inertia",
+        type=float,
+        default=None,
+        help="reflected rotor inertia the model adds per joint [kg m^2] (default 0)",
+    )
+    franka.add_argument(
+        "--joint-damping",
+        type=float,
+        default=None,
+        help="viscous joint friction the model assumes [N m s/rad] (default the URDF's)",
+    )
+    franka.add_argument(
+        "--torque-scale",
+        type=float,
+        default=100.0,
+        help="factor on the default torque weight; larger is softer (default 100, the "
+        "setting tested on the protocol simulator)",
+    )
+    franka.add_argument(
+        "--realtime",
+        choices=("enforce", "ignore"),
+        default="enforce",
+        help="libfranka's real-time check: enforce (a real arm) or ignore (a simulator)",
+    )
+    franka.add_argument(
+        "--dry-run",
+        action="store_true",
+        help="read the arm's state, simulate the run on the model, send nothing",
+    )
+    franka.add_argument("--json", default=None, metavar="FILE", help="write the summary here")
+    franka.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    franka.set_defaults(handler=_franka)
     return parser
 
 

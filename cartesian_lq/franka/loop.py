@@ -6,8 +6,10 @@
 in a clean stop whatever ends the run (the reference's last sample, Ctrl-C, a robot
 error, an exception, a non-finite command): the torque ramps to zero at the rate limit
 (:meth:`TorqueShaper.shape` fed zeros), then a last zero command marked
-``motion_finished`` hands the arm back to the robot; where the robot no longer takes
-commands, ``Robot.stop()`` is called instead.
+``motion_finished`` hands the arm back to the robot; where a ramp command cannot be
+written, ``Robot.stop()`` is called instead. Where libfranka itself raised (the robot
+aborted the motion: a reflex, a lost connection), the motion is over: nothing more is
+sent and the error is reported.
 
 Nothing is allocated per cycle by this module: the log's rows, the state buffers and
 the shaper's arrays exist before the first read. What pylibfranka and the controller
@@ -157,6 +159,7 @@ def run_torque_loop(
     horizon = int(getattr(controller, "horizon", 0) or 0) if window else 0
     reason = COMPLETED
     control: Any = None
+    robot_side = True  # starting the motion is the robot's side
     controller.reset()
     gc_was_enabled = gc.isenabled()
     with _StopRequest() as stop:
@@ -167,7 +170,9 @@ def run_torque_loop(
             last_read = float("nan")
             k = 0
             while k < capacity:
+                robot_side = True  # an exception from here on is the robot's
                 state, _duration = control.readOnce()
+                robot_side = False
                 now = clock()
                 robot_errors = _error_names(state.current_errors)
                 if robot_errors:
@@ -189,7 +194,10 @@ def run_torque_loop(
                 target = samples.segment(index, horizon) if window else samples[index]
                 desired = controller.step_reference(q, v, target)
                 sent = shaper.shape(desired)
-                control.writeOnce(command(sent.tolist(), False))
+                message = command(sent.tolist(), False)
+                robot_side = True
+                control.writeOnce(message)
+                robot_side = False
                 done = clock()
                 log.robot_time[k] = elapsed
                 log.sample[k] = index
@@ -216,6 +224,12 @@ def run_torque_loop(
             reason = INTERRUPTED
         except Exception as error:  # the robot or the controller failed: stop cleanly
             reason = f"{type(error).__name__}: {' '.join(str(error).split())}"
+            if robot_side:
+                # libfranka raised on a read or write: the robot has ended the motion
+                # (a reflex, a lost connection); it takes no ramp, and reading on would
+                # wait for a motion that is over
+                control = None
+                errors_seen.append(reason)
         finally:
             if gc_was_enabled:
                 gc.enable()
@@ -238,7 +252,7 @@ def _stop(
     The ramp's rows are appended to ``log`` (``ramping`` True) while there is room.
     Where writing fails (the robot ended the motion on an error), ``Robot.stop()``.
     """
-    if control is None:  # the motion never started
+    if control is None:  # the motion never started, or the robot has ended it
         return 0, False, []
     errors: list[str] = []
     cycles = 0

@@ -2,7 +2,8 @@ r"""What the robot may be sent: torques clipped to their range and rate-limited,
 
 Franka's torque interface aborts a motion whose commanded torque τ_d jumps faster than
 its limit (``controller_torque_discontinuity``): the documented limit on
-dτ_d/dt is 1000 N m/s per joint, i.e. 1 N m per 1 ms cycle. libfranka's own helper
+dτ_d/dt is 1000 N m/s per joint, i.e. 1 N m per 1 ms cycle (this module sends at most
+:data:`FRANKA_MAX_TORQUE_RATE`, a hair inside it). libfranka's own helper
 (``franka::limitRate`` for torques, applied by ``Robot::control`` when ``limit_rate`` is
 set) is not reachable from pylibfranka's ``writeOnce`` loop, so :class:`TorqueShaper`
 does the same here, per joint and per cycle of length Δt:
@@ -29,9 +30,11 @@ __all__ = ["FRANKA_CYCLE", "FRANKA_MAX_TORQUE_RATE", "TorqueShaper", "per_joint"
 FRANKA_CYCLE = 1e-3
 """The robot's control cycle [s] (1 kHz)."""
 
-FRANKA_MAX_TORQUE_RATE = 1000.0
-"""Largest rate of change of the commanded torque Franka accepts [N m/s], every joint
-(``franka::kMaxTorqueRate``; the robot checks it on the torque it receives)."""
+FRANKA_MAX_TORQUE_RATE = 1000.0 - 1e-3
+"""Largest rate of change of the commanded torque sent [N m/s], every joint: libfranka's
+``kMaxTorqueRate``, Franka's documented 1000 N m/s one ``kLimitEps`` (1e-3) inside it, so
+that a step at the limit is not judged a discontinuity (the robot, and franka-sim with
+``--enforce-motion-limits``, abort a motion whose τ_d changes at 1000 N m/s or more)."""
 
 
 def per_joint(value: object, size: int) -> np.ndarray:
