@@ -245,3 +245,39 @@ def test_the_launch_file_uses_only_options_the_command_line_knows():
     known = {option for action in ros._actions for option in action.option_strings}
     assert options and options <= known | {"--params-file"}, options - known
     assert roles == {"controller", "sim"}
+
+
+def test_the_servo_callback_refuses_bad_states_and_references_without_raising():
+    from geometry_msgs.msg import PoseStamped
+    from sensor_msgs.msg import JointState
+
+    arm = cached_arm("ur5")
+    with Session(domain_id=domain(4)) as session:
+        node = session.add(
+            CartesianLQNode(
+                context=session.context, parameter_overrides=parameter_overrides({"arm": "ur5"})
+            )
+        )
+        state = JointState()
+        state.name = list(arm.joint_names[:-1])  # the wrist's last joint missing
+        state.position = [0.0] * 5
+        state.velocity = [0.0] * 5
+        node._on_state(state)
+        state.name = list(arm.joint_names)
+        state.position = [*arm.q_nominal[:-1].tolist(), float("nan")]
+        state.velocity = [0.0] * 6
+        node._on_state(state)
+        pose = PoseStamped()
+        pose.header.frame_id = "world"
+        pose.pose.orientation.w = 1.0
+        node._on_pose(pose)
+        assert node.statistics.states_rejected == 2
+        assert node.statistics.references_rejected == 1
+        assert node.statistics.steps == 0 and node.reference is None
+        state.position = arm.q_nominal.tolist()
+        node._on_state(state)  # a good state: a step, holding the pose of this state
+        assert node.statistics.steps == 1 and node.reference.source == "hold"
+        status = node.diagnostic_status()
+        values = {kv.key: kv.value for kv in status.values}
+        assert values["states rejected"] == "2" and values["references rejected"] == "1"
+    assert not session.errors

@@ -229,9 +229,11 @@ class CartesianLQNode(Node):
         started = time.perf_counter()
         try:
             command = self._step(q, v, stamp)
-        except (CartesianLQError, ArithmeticError, ValueError) as error:
+        except Exception as error:  # the servo callback never raises (it would end the spin)
             command = None
-            self.get_logger().error(f"step failed: {error}", throttle_duration_sec=1.0)
+            self.get_logger().error(
+                f"step failed: {type(error).__name__}: {error}", throttle_duration_sec=1.0
+            )
         if command is None or not np.all(np.isfinite(command)):
             stats.steps_failed += 1
             return

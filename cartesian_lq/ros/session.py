@@ -96,7 +96,8 @@ class Session:
         except ExternalShutdownException:
             pass  # the context was shut down while waiting: the normal way out
         except BaseException as error:  # a callback raised: kept for close() and tests
-            self.errors.append(error)
+            if self.context.ok():  # not a publish cut short by the shutdown itself
+                self.errors.append(error)
 
     @property
     def running(self) -> bool:
