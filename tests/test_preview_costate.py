@@ -231,3 +231,26 @@ def test_a_failed_or_diverging_costate_sweep_falls_back_to_the_terminal_costate(
         command = controller.step_reference(q[1], v[1], run.reference.window(c.dt, c.dt, 5))
         assert np.all(np.isfinite(command))
         assert message in controller.diagnostics.fallback
+
+
+def test_the_cli_forwards_the_preview_sweep(monkeypatch):
+    from cartesian_lq.apps import cli, track
+
+    parser = cli.build_parser()
+    preview = ["track", "panda", "--riccati", "preview", "--preview-sweep"]
+    assert parser.parse_args([*preview, "riccati"]).preview_sweep == "riccati"
+    assert parser.parse_args(["paper"]).preview_sweep is None  # the paper study: its sweep
+    seen = {}
+
+    class Stop(Exception):
+        pass
+
+    def spy(*args, **kwargs):
+        seen.update(kwargs)
+        raise Stop
+
+    monkeypatch.setattr(track, "run_track", spy)
+    monkeypatch.setattr(cli, "_compile_kernels", lambda *a, **k: None)
+    with pytest.raises(Stop):
+        cli.main([*preview, "costate", "--quiet"])
+    assert seen["preview_sweep"] == "costate" and seen["riccati"] == "preview"
