@@ -10,6 +10,7 @@ No pylibfranka, no server.
 
 from __future__ import annotations
 
+import inspect
 import os
 import signal
 from dataclasses import dataclass, field
@@ -18,7 +19,7 @@ import numpy as np
 import pytest
 from conftest import assert_one_line, cached_arm
 
-from cartesian_lq import simulate
+from cartesian_lq import CartesianLQController, simulate
 from cartesian_lq.errors import ParameterError
 from cartesian_lq.franka import (
     COMPLETED,
@@ -30,6 +31,7 @@ from cartesian_lq.franka import (
     run_on_robot,
     run_torque_loop,
 )
+from cartesian_lq.franka.log import ROW_ARRAYS
 from cartesian_lq.simulation import Plant
 
 DURATION = 0.25
@@ -336,3 +338,28 @@ def test_prepare_builds_the_model_without_gravity_and_the_shaper_from_the_limits
     damped = prepare(cached_arm("panda"), setup.q0, rotor_inertia=0.1, joint_damping=1.0)
     np.testing.assert_allclose(damped.actuators.rotor_inertia, 0.1)
     np.testing.assert_allclose(damped.actuators.damping + damped.arm.damping, 1.0)
+
+
+def test_the_record_is_saved_row_for_row(setup, tmp_path):
+    run = run_on_robot(robot_for(setup), setup, make_command)
+    path = run.log.save(tmp_path / "log" / "run.npz")
+    saved = np.load(path)
+    assert float(saved["dt"]) == FRANKA_CYCLE
+    for name in ROW_ARRAYS:
+        np.testing.assert_array_equal(saved[name], getattr(run.log, name)[: run.log.count])
+    assert (
+        saved["q"].shape == (run.log.count, 7) and saved["ramping"].sum() == run.outcome.ramp_cycles
+    )
+
+
+def test_the_controllers_limits_option_is_used_where_it_exists(setup):
+    has_limits = "limits" in inspect.signature(CartesianLQController).parameters
+    if has_limits:
+        assert setup.limits == "all"
+    else:
+        assert setup.limits is None  # the shaper's torque clip is the only limit
+        with pytest.raises(ParameterError) as info:
+            prepare(cached_arm("panda"), setup.q0, limits="position")
+        assert_one_line(info.value, "limits", "no limits option")
+    unlimited = prepare(cached_arm("panda"), setup.q0, limits=None)
+    assert unlimited.limits is None

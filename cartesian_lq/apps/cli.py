@@ -510,6 +510,8 @@ def _franka(args: argparse.Namespace) -> int:
     run = runner.run_on_robot(robot, setup, meta=meta)
     _say(args.quiet, paper.format_summary(run.summary))
     _write_json(args.json, run.summary, args.quiet)
+    if args.log is not None:
+        _say(args.quiet, f"every cycle written to {run.log.save(args.log)}")
     if run.outcome.reason == "interrupted":
         print(f"{PROG}: interrupted: the arm was stopped", file=sys.stderr)
         return 130
@@ -772,6 +774,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="read the arm's state, simulate the run on the model, send nothing",
     )
     franka.add_argument("--json", default=None, metavar="FILE", help="write the summary here")
+    franka.add_argument(
+        "--log", default=None, metavar="FILE.npz", help="write every cycle's record here"
+    )
     franka.add_argument("--quiet", action="store_true", help="print nothing but errors")
     franka.set_defaults(handler=_franka)
     return parser

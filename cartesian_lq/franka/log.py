@@ -10,6 +10,7 @@ simulated run apply unchanged) and :meth:`RunLog.timing` summarises the loop.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -17,7 +18,24 @@ from ..arm import Arm
 from ..references import ReferenceWindow
 from ..simulation import SimulationResult
 
-__all__ = ["LoopTiming", "RunLog"]
+__all__ = ["ROW_ARRAYS", "LoopTiming", "RunLog"]
+
+ROW_ARRAYS = (
+    "robot_time",
+    "sample",
+    "q",
+    "v",
+    "desired",
+    "sent",
+    "limited",
+    "error",
+    "tool_position",
+    "period",
+    "step_time",
+    "ramping",
+    "success_rate",
+)
+"""The per-cycle arrays of a :class:`RunLog` (what :meth:`RunLog.save` writes)."""
 
 
 @dataclass(frozen=True)
@@ -103,6 +121,15 @@ class RunLog:
     def capacity(self) -> int:
         """Rows allocated."""
         return int(self.robot_time.size)
+
+    def save(self, path: str | Path) -> Path:
+        """Write the filled rows to a ``.npz`` file (one array per attribute, ``dt``); the path."""
+        target = Path(path)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        rows = slice(0, self.count)
+        arrays = {name: getattr(self, name)[rows] for name in ROW_ARRAYS}
+        np.savez(target, dt=np.array(self.dt), **arrays)
+        return target
 
     def tracking(self) -> np.ndarray:
         """Boolean mask of the filled rows that were not part of the stop ramp, (K,)."""

@@ -11,9 +11,11 @@ written, ``Robot.stop()`` is called instead. Where libfranka itself raised (the 
 aborted the motion: a reflex, a lost connection), the motion is over: nothing more is
 sent and the error is reported.
 
-Nothing is allocated per cycle by this module: the log's rows, the state buffers and
-the shaper's arrays exist before the first read. What pylibfranka and the controller
-allocate (the state object and its lists, the ``Torques`` command) is theirs.
+Nothing is kept per cycle: the log's rows, the state buffers and the shaper's arrays
+exist before the first read and are written in place, and the garbage collector is off
+inside the loop. Each cycle still makes short-lived objects: pylibfranka's state and
+its lists, the ``Torques`` command and the list it is built from, the reference
+sample's view and the controller's command array.
 """
 
 from __future__ import annotations

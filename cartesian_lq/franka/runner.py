@@ -14,6 +14,7 @@ n + (V + C_a) q̇ + u, saturated at the joints' effort limits, is the torque sen
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -49,6 +50,10 @@ __all__ = [
 
 FRANKA_JOINTS = 7
 """Joints of a Panda or FR3 arm."""
+
+DEFAULT_LIMITS = "all"
+"""The controller's ``limits`` option a run asks for (joint ranges, speeds and torques
+inside the step), where this version of the library's controller has it."""
 
 REALTIME_CHOICES = ("enforce", "ignore")
 """pylibfranka's ``RealtimeConfig``: refuse without a real-time kernel, or connect anyway."""
@@ -126,6 +131,8 @@ class FrankaSetup:
         q0: the configuration the robot reported at set-up, shape (7,) [rad].
         shaper: torque limits and rate limiter of what is sent.
         trajectory, size, period, duration: the run's description [-, m, s, s].
+        limits: the controller's ``limits`` option in force, or None where the
+            controller has none (then the shaper's torque clip is the only limit).
     """
 
     arm: Arm
@@ -139,6 +146,20 @@ class FrankaSetup:
     size: float
     period: float
     duration: float
+    limits: str | None = None
+
+
+def _limit_options(limits: str | None) -> dict[str, str]:
+    """``{"limits": limits}`` where the controller takes it; {} for the default where not."""
+    if limits is None:
+        return {}
+    if "limits" in inspect.signature(CartesianLQController).parameters:
+        return {"limits": limits}
+    if limits == DEFAULT_LIMITS:
+        return {}
+    raise ParameterError(
+        f"limits={limits!r}: this version of CartesianLQController has no limits option"
+    )
 
 
 def _joint_values(name: str, value: object | None, nv: int, default: np.ndarray) -> np.ndarray:
@@ -164,6 +185,7 @@ def prepare(
     joint_damping: object | None = None,
     rate_limit: float = FRANKA_MAX_TORQUE_RATE,
     torque_scale: float = 1.0,
+    limits: str | None = DEFAULT_LIMITS,
 ) -> FrankaSetup:
     """Build a run from the arm's description and the configuration the robot reports.
 
@@ -187,6 +209,8 @@ def prepare(
             (:func:`~cartesian_lq.defaults.default_weights`), > 0; above 1 the
             controller is softer (smaller gains, larger errors, more tolerant of a
             late cycle and of model errors).
+        limits: the controller's ``limits`` option (default :data:`DEFAULT_LIMITS`, used
+            where the controller has the option; None: none).
 
     Raises:
         ParameterError: not a 7-joint arm, q0 outside the limits, bad sizes or times.
@@ -231,6 +255,7 @@ def prepare(
         weights=weights,
         extra=extra,
         actuators=actuators,
+        **_limit_options(limits),  # type: ignore[arg-type]
     )
     reference = make_trajectory(trajectory, arm, start, task, size, period)
     steps = max(1, round(duration / FRANKA_CYCLE))
@@ -238,7 +263,7 @@ def prepare(
     shaper = TorqueShaper(arm.effort_limits, rate_limit, FRANKA_CYCLE)
     return FrankaSetup(
         arm, actuators, controller, reference, samples, start, shaper, trajectory, size,
-        period, duration,
+        period, duration, _limit_options(limits).get("limits"),
     )  # fmt: skip
 
 
@@ -342,6 +367,7 @@ def run_on_robot(
         "size": setup.size,
         "period": setup.period,
         "duration": setup.duration,
+        "limits": setup.limits,
         **(meta or {}),
     }
     result = log.result(setup.arm, setup.samples, controller.task.frame, description)
