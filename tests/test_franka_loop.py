@@ -363,3 +363,47 @@ def test_the_controllers_limits_option_is_used_where_it_exists(setup):
         assert_one_line(info.value, "limits", "no limits option")
     unlimited = prepare(cached_arm("panda"), setup.q0, limits=None)
     assert unlimited.limits is None
+
+
+def test_the_gravity_free_command_is_the_full_command_minus_gravity(setup):
+    """Eq. (5) on the model without gravity is eq. (5) minus g(q): what the robot expects."""
+    arm = cached_arm("panda")
+    free = setup.arm
+    rng = np.random.default_rng(16)
+    for _ in range(5):
+        q = setup.q0 + rng.normal(0.0, 2e-4, 7)  # near the reference: unsaturated
+        v = rng.normal(0.0, 0.02, 7)
+        sample = setup.samples[0]
+        full = setup.controller.with_weights()
+        full_command = CartesianLQController(
+            arm, coordinates=full.task, dt=full.dt, weights=full.weights,
+            extra=full.coordinates.extra, actuators=setup.actuators,
+        ).step_reference(q, v, sample)  # fmt: skip
+        free_command = full.step_reference(q, v, sample)
+        assert np.all(np.abs(full_command) < arm.effort_limits), "a saturated case proves nothing"
+        np.testing.assert_allclose(free_command, full_command - arm.gravity(q), atol=1e-9)
+    assert np.linalg.norm(arm.gravity(q)) > 1.0 and free.gravity(q).tolist() == [0.0] * 7
+
+
+def test_an_exception_in_the_controller_stops_the_run_with_a_ramp(setup):
+    class Raising:
+        dt, needs_window = FRANKA_CYCLE, False
+
+        def __init__(self):
+            self.k = 0
+
+        def reset(self):
+            pass
+
+        def step_reference(self, q, v, reference):
+            self.k += 1
+            if self.k > 20:
+                raise ValueError("the controller's own bug")
+            return np.full(7, 5.0)
+
+    robot = robot_for(setup)
+    outcome, log = fresh_loop(setup, robot, Raising())
+    assert outcome.reason == "ValueError: the controller's own bug" and not outcome.ok
+    assert outcome.finished and robot.written[-1].finished  # our side failed: ramp, finish
+    assert outcome.ramp_cycles == 5 and log.tracking().sum() == 20
+    assert float(np.max(rates(robot))) <= 1000.0 + 1e-9
