@@ -58,8 +58,9 @@ RMS_ERROR_MM = 6.0
 """Tracking tolerance [mm] on the simulator (measured here: 7.5-8.7 mm max, 3.3-3.8 mm rms
 on a 2-core machine under a load of 7-9). The library's own plant with the same model
 tracks within :data:`REHEARSED_MAX_ERROR_MM` (:func:`~cartesian_lq.franka.rehearse`,
-measured 2.25 mm); the rest is the simulator's Coulomb friction, which the model does not
-know, and its physics running on while a cycle of ours is late."""
+measured 2.25 mm); the rest is the timing: the simulator's physics steps at the wall
+clock's 1 ms and holds our torque over a late cycle of ours (its Coulomb friction, which
+the model does not know, is a small part: without it, 6.1 and 7.0 mm)."""
 REHEARSED_MAX_ERROR_MM = 3.0
 PERIOD_RATIO = 1.5
 """Median loop period over the median period of a bare zero-torque loop on the same server
