@@ -23,35 +23,15 @@ from .dense import (
 )
 
 
-@compiled(inline="always")  # numba IR inlining: no call, no copies
-def factor(R, Jd, G1, zoh, Pp, work, full):
-    """Fill S' = P' + Γ'ᵀRΓ', its Cholesky factor C, AV and X = C⁻¹Γ'ᵀRΦ; False if not PD.
+@compiled
+def factor(R, Jd, G1, zoh, Pp, work):
+    """Fill S' = P' + Γ'ᵀRΓ' and its Cholesky factor C (``work`` S, C, T); False if not PD.
 
-    AV = (RΦ)[:, m:] = R[:, :m] Jd + R[:, m:] and L = Γ'ᵀRΦ = [R21 + G1ᵀR11, AV[m:] +
-    G1ᵀAV[:m]] (Φ = [[I, Jd], [0, I]], Γ' = [[G1], [I]]), built in X and solved there
-    (the L block of ``work`` is not used). Without ``full`` only S' and C (the control
-    needs no more); S' is the same either way (it does not use AV, L).
+    One compiled function (a call, not inlined: the pass and the control's final factor
+    share one copy of its machine code).
     """
-    AV, S, C, X, Y, T = work[0], work[2], work[3], work[4], work[5], work[6]
+    S, C, T = work[2], work[3], work[6]
     m, nv = Jd.shape
-    nx = m + nv
-    if full:
-        for i in range(nx):
-            av = AV[i]
-            r2 = R[i, m:]
-            for j in range(nv):
-                av[j] = r2[j]
-        gemm(AV, 0, R, 0, 0, Jd, 0, nx, m, nv, 1.0)
-        # L is built in X, then solved in place
-        for i in range(nv):
-            x = X[i]
-            x2 = X[i, m:]
-            r = R[m + i]
-            av = AV[m + i]
-            for j in range(m):
-                x[j] = r[j]
-            for j in range(nv):
-                x2[j] = av[j]
     for i in range(nv):
         sr = S[i]
         pr = Pp[i]
@@ -59,13 +39,6 @@ def factor(R, Jd, G1, zoh, Pp, work, full):
         for j in range(nv):
             sr[j] = pr[j] + r2[j]
     if zoh:
-        if full:
-            gemm_t(X, G1, 0, 0, R, 0, nv, m, m, 1.0, False)
-            Y[:, :] = 0.0
-            gemm_t(Y, G1, 0, 0, AV, 0, nv, m, nv, 1.0, False)
-            for i in range(nv):
-                for j in range(nv):
-                    X[i, m + j] += Y[i, j]
         # S += G1ᵀ (R12 + R11 G1) + R21 G1
         for k in range(m):
             for j in range(nv):
@@ -73,11 +46,45 @@ def factor(R, Jd, G1, zoh, Pp, work, full):
         gemm(T, 0, R, 0, 0, G1, 0, m, m, nv, 1.0)
         gemm_t(S, G1, 0, 0, T, 0, nv, m, nv, 1.0, False)
         gemm(S, 0, R, m, 0, G1, 0, nv, m, nv, 1.0)
-    if not cholesky(S, C):
-        return False
-    if full:
-        forward_in_place(C, X)
-    return True
+    return cholesky(S, C)
+
+
+@compiled
+def gain_rows(R, Jd, G1, zoh, work):
+    """Fill AV and X = C⁻¹Γ'ᵀRΦ (``work`` AV, X, Y; C from :func:`factor` of the same R).
+
+    AV = (RΦ)[:, m:] = R[:, :m] Jd + R[:, m:] and L = Γ'ᵀRΦ = [R21 + G1ᵀR11, AV[m:] +
+    G1ᵀAV[:m]] (Φ = [[I, Jd], [0, I]], Γ' = [[G1], [I]]), built in X and solved there
+    (the L block of ``work`` is not used). Needs no more than R and C: S' does not use
+    AV or L, so the order of the two calls does not change a bit of either.
+    """
+    AV, C, X, Y = work[0], work[3], work[4], work[5]
+    m, nv = Jd.shape
+    nx = m + nv
+    for i in range(nx):
+        av = AV[i]
+        r2 = R[i, m:]
+        for j in range(nv):
+            av[j] = r2[j]
+    gemm(AV, 0, R, 0, 0, Jd, 0, nx, m, nv, 1.0)
+    # L is built in X, then solved in place
+    for i in range(nv):
+        x = X[i]
+        x2 = X[i, m:]
+        r = R[m + i]
+        av = AV[m + i]
+        for j in range(m):
+            x[j] = r[j]
+        for j in range(nv):
+            x2[j] = av[j]
+    if zoh:
+        gemm_t(X, G1, 0, 0, R, 0, nv, m, m, 1.0, False)
+        Y[:, :] = 0.0
+        gemm_t(Y, G1, 0, 0, AV, 0, nv, m, nv, 1.0, False)
+        for i in range(nv):
+            for j in range(nv):
+                X[i, m + j] += Y[i, j]
+    forward_in_place(C, X)
 
 
 @compiled(inline="always")  # numba IR inlining: no call, no copies
@@ -118,7 +125,7 @@ def costate_rhs(R, Jd, G1, zoh, h, c, has_c, s, X_or_K, solve_C, work, w, g, y, 
     vecmat(out, y, X_or_K, nv, nx)  # −= (X or K)ᵀ y
 
 
-@compiled(inline="always")  # numba IR inlining: no call, no copies
+@compiled  # called: one copy for the warm passes and the sweep
 def riccati_pass(R, h, Jd, Pp, Qd, Qv, G1, zoh, s, c, has_c, R_new, h_new, work, vectors):
     """One pass of eqs. (12)-(14) from (R, h) into (R_new, h_new); False if S' is not PD.
 
@@ -128,8 +135,9 @@ def riccati_pass(R, h, Jd, Pp, Qd, Qv, G1, zoh, s, c, has_c, R_new, h_new, work,
     m, nv = Jd.shape
     nx = m + nv
     AV, X, Y = work[0], work[4], work[5]
-    if not factor(R, Jd, G1, zoh, Pp, work, True):
+    if not factor(R, Jd, G1, zoh, Pp, work):
         return False
+    gain_rows(R, Jd, G1, zoh, work)
     w, g, y = vectors[0], vectors[1], vectors[2]
     costate_rhs(R, Jd, G1, zoh, h, c, has_c, s, X, True, work, w, g, y, h_new)
     # Qbar + ΦᵀRΦ first, exactly symmetric (R11 is, the AV blocks are mirrored, the
@@ -169,7 +177,7 @@ def riccati_pass(R, h, Jd, Pp, Qd, Qv, G1, zoh, s, c, has_c, R_new, h_new, work,
 def stationary_costate(R, Jd, G1, zoh, s, c, has_c, h, work, vectors, K, A):
     """Solve (I − A_clᵀ) h = A_clᵀ R c + s (eq. 14 at its fixed point); False if singular.
 
-    ``work`` must hold the factorisation of R (:func:`factor`).
+    ``work`` must hold the factorisation of R and X (:func:`factor`, :func:`gain_rows`).
     """
     m, nv = Jd.shape
     nx = m + nv

@@ -15,7 +15,7 @@ In order (the numpy reference's modules in brackets):
 Each stage takes the views it reads and writes (made once by ``servo_step`` from
 :mod:`cartesian_lq._compiled.layout`) and is inlined at numba's IR level
 (``inline="always"``: no call of twenty arguments); the big sub-kernels they call (a
-Riccati pass, the friction model, the dense loops) are compiled once and called.
+Riccati pass, the factor of S', the friction model, the dense loops) are compiled once and called.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from .dense import backward_vector, compiled, copy1, copy2, forward_vector, gemm
 from .friction import friction_model
 from .layout import EXTRA_JOINT, I_COMPONENTS, I_EXTRA, I_KIND, I_P, KIND_POSE
 from .orientation import angles, inverse_rate_map, wrap
-from .riccati import factor, riccati_pass, stationary_costate
+from .riccati import factor, gain_rows, riccati_pass, stationary_costate
 
 
 @compiled(inline="always")
@@ -286,9 +286,10 @@ def riccati(counts, flags, R0, h0, R_out, h_out, R_sweep, buffers, model_, s, c,
         R_cur, h_cur = R_out, h_out
     if terminal:
         copy2(R_cur, R_sweep)
-    if not factor(R_cur, Jd, G1, zoh, Pp, work, stationary):
+    if not factor(R_cur, Jd, G1, zoh, Pp, work):
         return 4, R_cur, h_cur
     if stationary:
+        gain_rows(R_cur, Jd, G1, zoh, work)
         if not stationary_costate(R_out, Jd, G1, zoh, s[0], c[0], moving, h_b, work, vectors, K, A):
             return 8, R_cur, h_cur
         copy1(h_b, h_out)
