@@ -24,7 +24,7 @@ from conftest import cached_arm, lq_controller
 
 import cartesian_lq as cl
 from cartesian_lq import lq
-from cartesian_lq.controller import ServoState, fast_step
+from cartesian_lq.controller import Preview, ServoState, fast_step
 from cartesian_lq.controller import state as servo_state
 from cartesian_lq.coordinates import extra_from_spec
 from cartesian_lq.errors import (
@@ -317,7 +317,8 @@ def test_warm_and_exact_torques_along_the_paper_trajectory(feedforward, toleranc
 
 @pytest.mark.parametrize("feedforward", ["paper", "moving"])
 def test_long_preview_on_constant_velocity_approaches_stationary_law(feedforward):
-    """Constant-velocity reference: u of preview(N) -> u of the exact stationary law.
+    """Constant-velocity reference: u of the Riccati preview(N) from R(N) = 0 -> u of the
+    exact stationary law; the costate preview (stationary R and terminal) is it at every N.
 
     Measured at this state (dt = 1 ms, rho = 0.996): relative gap 0.3-0.5 (N = 100),
     2e-4-6e-4 (N = 1000), < 1e-8 (N = 3000).
@@ -332,13 +333,20 @@ def test_long_preview_on_constant_velocity_approaches_stationary_law(feedforward
     u_exact = exact.diagnostics.correction
     gaps = {}
     for horizon in (100, 1000, 3000):
-        preview = paper_controller(riccati="preview", horizon=horizon, feedforward=feedforward)
+        preview = paper_controller(
+            riccati=Preview(horizon, "zero", "riccati"), feedforward=feedforward
+        )
         k = np.arange(horizon + 1)[:, None]
         window_r1 = r1 + k * PAPER_DT * velocity
         window_r2 = np.repeat(velocity[None], horizon + 1, axis=0)
         preview.step(q, v, window_r1, window_r2)
         assert preview.diagnostics.passes == horizon
         gaps[horizon] = relative(preview.diagnostics.correction, u_exact)
+        if horizon <= 1000:  # the first step: the exact stationary R and terminal h
+            costate = paper_controller(riccati=Preview(horizon), feedforward=feedforward)
+            costate.step(q, v, window_r1, window_r2)
+            gap = relative(costate.diagnostics.correction, u_exact)
+            assert gap < 1e-9, f"costate preview N={horizon} vs stationary: {gap:.2e} (< 1e-9)"
     assert gaps[100] > gaps[1000] > gaps[3000], f"gaps {gaps} must shrink with the horizon"
     assert gaps[3000] < 1e-6, f"preview N=3000 vs stationary: relative {gaps[3000]:.2e} (< 1e-6)"
 
