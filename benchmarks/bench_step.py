@@ -153,7 +153,26 @@ class Variant:
                 times.append(elapsed)
 
 
-def bench_arm(name: str, folder: str, quick: bool, rounds: int) -> list[dict[str, object]]:
+def driven_states(run, states):
+    """The states with the middle joint put next to its upper limit and driven into it.
+
+    Joint nv // 2 from 5 cm (rad or m) inside its upper limit to 1 cm past it, at half its
+    speed limit (1 rad/s if it has none): the constrained step meets an active range
+    limit in nearly every step (its QP runs), the clipped one ignores it.
+    """
+    arm = run.arm
+    q, v = np.array(states[0]), np.array(states[1])
+    joint = arm.nv // 2
+    upper = float(arm.upper_limits[joint])
+    speed = float(arm.velocity_limits[joint])
+    q[:, joint] = upper - np.linspace(0.05, -0.01, q.shape[0])
+    v[:, joint] = 0.5 * speed if np.isfinite(speed) else 1.0
+    return np.ascontiguousarray(q), np.ascontiguousarray(v)
+
+
+def bench_arm(
+    name: str, folder: str, quick: bool, rounds: int, only_limits: bool = False
+) -> list[dict[str, object]]:
     """All variants of one arm, interleaved: ``rounds`` blocks each, in turn.
 
     A burst of load from another process then falls on a block of every variant
@@ -167,7 +186,7 @@ def bench_arm(name: str, folder: str, quick: bool, rounds: int) -> list[dict[str
     scale = 0.1 if quick else 1.0
     variants: list[tuple[dict[str, object], Variant]] = []
 
-    def add(mode: str, references, steps: int, **options) -> None:
+    def add(mode: str, references, steps: int, replay=states, **options) -> None:
         controller = controller_for(run, riccati=mode, **options)
         row = {
             "arm": name,
@@ -182,14 +201,24 @@ def bench_arm(name: str, folder: str, quick: bool, rounds: int) -> list[dict[str
             "horizon": options.get("horizon"),
             "terminal": controller.preview_terminal,
             "sweep": controller.preview_sweep,
+            "limits": options.get("limits"),
+            "driven": replay is not states,
         }
-        variants.append((row, Variant(controller, states, references, steps, 50)))
+        variants.append((row, Variant(controller, replay, references, steps, 50)))
 
     add("exact", samples, max(20, int(300 * scale)))
-    for passes in (1, 2, 3):
+    # the limits: the same warm step clipped (the default) and constrained, on the run's
+    # own states (no limit active) and on states driven into a range limit
+    driven = driven_states(run, states)
+    for limits in ("torque", "all"):
+        for replay in (states, driven):
+            add("warm", samples, max(20, int(3000 * scale)), replay, iterations=2, limits=limits)
+
+    for passes in () if only_limits else (1, 2, 3):
         add("warm", samples, max(20, int(3000 * scale)), iterations=passes)
-    add("warm", samples, max(20, int(300 * scale)), iterations=2, implementation="reference")
-    for horizon in (25, 50, 100):
+    if not only_limits:
+        add("warm", samples, max(20, int(300 * scale)), iterations=2, implementation="reference")
+    for horizon in () if only_limits else (25, 50, 100):
         windows = [run.reference.window(t, DT, horizon) for t in result.t]
         steps = 1000 if horizon < 100 else 500
         count = max(20, int(steps * scale))
@@ -299,6 +328,9 @@ def markdown(report: dict) -> str:
             mode += f" {row['sweep']}"
         if row.get("terminal") == "stationary" and row.get("sweep") != "costate":
             mode += " + terminal"  # (the costate sweep always has it)
+        if row.get("limits") is not None:
+            mode += f" limits={row['limits']}"
+            mode += ", driven into a range limit" if row.get("driven") else ", none active"
         if row["mode"] == "exact":
             mode = "exact (scipy DARE)"
         size = row["passes"] if row["mode"] == "warm" else row["horizon"]
@@ -360,6 +392,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--preview-table", type=Path, help="print the previews' table of a JSON file and exit"
     )
+    parser.add_argument(
+        "--only-limits",
+        action="store_true",
+        help="only exact and the warm step with limits='torque' / 'all' (none active, driven)",
+    )
     args = parser.parse_args(argv)
     if args.preview_table:
         print(preview_markdown(json.loads(args.preview_table.read_text())))
@@ -377,7 +414,7 @@ def main(argv: list[str] | None = None) -> int:
         rows = []
         with tempfile.TemporaryDirectory() as folder:
             for name in [] if args.compile_only else args.arms:
-                rows.extend(bench_arm(name, folder, args.quick, args.rounds))
+                rows.extend(bench_arm(name, folder, args.quick, args.rounds, args.only_limits))
     report["rows"] = rows
     if not args.no_compile:
         report["compile"] = compile_times()

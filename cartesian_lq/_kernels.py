@@ -36,6 +36,7 @@ from ._compiled.layout import (
     KIND_POSE,
     KIND_POSITION,
 )
+from ._compiled.limits import admissible, fast_qp_terms
 from ._compiled.servo import (
     CHART_FIXED,
     CHART_SINGULAR,
@@ -80,5 +81,7 @@ __all__ = [
     "_WITHOUT_RUNTIME",
     "SlowKernelWarning",
     "_runtime_switch",
+    "admissible",
+    "fast_qp_terms",
     "servo_step",
 ]

@@ -41,7 +41,8 @@ How the URDF is made into the model of the :class:`Arm` (:func:`mujoco_urdf`):
   fixed joint whose origin carries its locked value; floating and planar joints off
   the chain become fixed at their neutral placement, as in :func:`load_chain`. MuJoCo's
   degrees of freedom are then exactly the Arm's joints, matched by name.
-* Joint limits are off (the chain's ``<limit>`` removed, ``jnt_limited = 0``);
+* Joint limits are off (the chain's ``<limit>`` removed, ``jnt_limited = 0``) unless
+  ``joint_limits=True`` switches MuJoCo's range limits on at the Arm's limits;
   contacts, equality constraints, friction loss and every other constraint are
   disabled (``mjDSBL_CONSTRAINT``); there are no springs. The viscous friction
   V + C_a (``<dynamics damping>`` as the Arm read it plus the actuators' damping) is
@@ -266,6 +267,10 @@ class MujocoPlant(Plant):
             covering dt exactly.
         integrator: one of :data:`MUJOCO_INTEGRATORS`: ``"implicitfast"`` (default),
             ``"implicit"`` (the Coriolis derivatives implicit too) or ``"rk4"``.
+        joint_limits: switch MuJoCo's joint range limits on, at the Arm's position
+            limits (MuJoCo's soft constraint: a joint driven into its limit stops there
+            with a small penetration, as a real hard stop); contacts stay off. Default
+            off (the plant of eq. 1 has none).
 
     Attributes:
         model: the compiled ``mujoco.MjModel``.
@@ -291,6 +296,7 @@ class MujocoPlant(Plant):
         disturbance: np.ndarray | None = None,
         timestep: float | None = None,
         integrator: str = "implicitfast",
+        joint_limits: bool = False,
     ) -> None:
         arm.require_dynamics(actuators)  # issue 11: masses needed, M + J_a regular
         if actuators is not None and actuators.size != arm.nv:
@@ -317,9 +323,14 @@ class MujocoPlant(Plant):
             "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
             "rk4": mujoco.mjtIntegrator.mjINT_RK4,
         }[integrator]
-        model.opt.disableflags |= (
-            mujoco.mjtDisableBit.mjDSBL_CONTACT | mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
-        )
+        self.joint_limits = bool(joint_limits)
+        if self.joint_limits:
+            self._limit_joints(arm)
+            model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+        else:
+            model.opt.disableflags |= (
+                mujoco.mjtDisableBit.mjDSBL_CONTACT | mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
+            )
         # MuJoCo would silently reset a diverging state to qpos0; simulate() must see NaN.
         model.opt.disableflags |= getattr(mujoco.mjtDisableBit, "mjDSBL_AUTORESET", 0)
         if timestep is not None:
@@ -329,6 +340,17 @@ class MujocoPlant(Plant):
         self.timestep = timestep
         self._moving_bodies = np.flatnonzero(model.body_weldid != 0)
         self._check(arm.q_nominal)
+
+    def _limit_joints(self, arm: Arm) -> None:
+        """MuJoCo's range limits on for every joint with finite position limits."""
+        model = self.model
+        for name, lower, upper in zip(
+            arm.joint_names, arm.lower_limits, arm.upper_limits, strict=True
+        ):
+            if np.isfinite(lower) and np.isfinite(upper) and upper - lower < 1e10:
+                joint = model.joint(name).id
+                model.jnt_limited[joint] = 1
+                model.jnt_range[joint] = (lower, upper)
 
     # ------------------------------------------------------------ state mapping
     def _set_state(self, q: np.ndarray, v: np.ndarray) -> None:

@@ -163,6 +163,13 @@ class SensorNoise:
 
 
 INTEGRATORS = ("auto", "rk4", "exponential")
+
+AT_LIMIT_RANGE = 1e-3
+"""A joint this close to a range limit [rad or m], or past it, counts as at the limit."""
+AT_LIMIT_SPEED = 0.999
+"""A joint at this fraction of its speed limit or more counts as at the limit."""
+LIMIT_RANGE = 1e10
+"""Range limits beyond this [rad or m] are none (Pinocchio's "unlimited")."""
 """The plant's integration schemes (:class:`Plant`)."""
 
 
@@ -435,7 +442,8 @@ class SimulationResult:
         (per joint), ``rms_torque_Nm`` (per joint), ``integral_u2`` (∫ Σ u_a² dt
         [N² m² s]), ``peak_joint_speed_rad_s``, ``saturated_fraction`` (of samples
         with any joint clipped), ``all_finite``, ``step_time_us_median``,
-        ``step_time_us_p99``, ``diverged``.
+        ``step_time_us_p99``, ``diverged``, and :meth:`limit_metrics`'
+        ``range_margin``, ``peak_speed_ratio``, ``time_at_limit_s``.
         """
         mask = self.after(t_start)
         rows = ["xyz".index(a) for a in axes]
@@ -461,6 +469,46 @@ class SimulationResult:
             "step_time_us_median": float(np.median(self.step_time) * 1e6),
             "step_time_us_p99": float(np.percentile(self.step_time, 99) * 1e6),
             "diverged": self.diverged,
+            **self.limit_metrics(t_start),
+        }
+
+    def limit_metrics(self, t_start: float = 0.0) -> dict[str, Any]:
+        """How near the joints came to their limits (over t >= t_start), from ``meta``.
+
+        Keys (None where the run records no limits, e.g. a result saved before them):
+        ``range_margin`` per joint the smallest distance to the nearer range limit
+        [rad or m], negative past it (None for a joint without limits);
+        ``peak_speed_ratio`` the largest |q̇| / q̇_max of any joint (None if none has a
+        limit); ``time_at_limit_s`` how long some joint was within
+        :data:`AT_LIMIT_RANGE` of a range limit or past it, or at more than
+        :data:`AT_LIMIT_SPEED` of its speed limit [s].
+        """
+        limits = self.meta.get("joint_limits")
+        empty = {"range_margin": None, "peak_speed_ratio": None, "time_at_limit_s": None}
+        if not limits:
+            return empty
+        mask = self.after(t_start)
+        q, v = self.q[mask], self.v[mask]
+        nan = float("nan")
+        lower = np.array([nan if x is None else x for x in limits["lower"]], dtype=float)
+        upper = np.array([nan if x is None else x for x in limits["upper"]], dtype=float)
+        speed = np.array([nan if x is None else x for x in limits["velocity"]], dtype=float)
+        margin = np.fmin(q - lower, upper - q)  # NaN only where a joint has neither limit
+        at = np.zeros(q.shape[0], dtype=bool)
+        if margin.size:
+            at |= np.any(margin <= AT_LIMIT_RANGE, axis=1)
+        ratio = np.abs(v) / speed
+        if ratio.size:
+            at |= np.any(ratio >= AT_LIMIT_SPEED, axis=1)
+        closest = [
+            None if column.size == 0 or np.all(np.isnan(column)) else float(np.nanmin(column))
+            for column in margin.T
+        ]
+        finite_ratio = ratio[:, np.isfinite(speed)]
+        return {
+            "range_margin": closest,
+            "peak_speed_ratio": float(np.max(finite_ratio)) if finite_ratio.size else None,
+            "time_at_limit_s": float(np.count_nonzero(at) * self.dt),
         }
 
     # ---------------------------------------------------------------- storage
@@ -613,8 +661,22 @@ def simulate(
         "substeps": substeps,
         "integrator": getattr(sim_plant, "scheme", "rk4"),
         "plant": sim_plant.arm.name,
+        "joint_limits": _joint_limits(sim_plant.arm),
     }
     return record.result(dt, meta, diverged)
+
+
+def _joint_limits(arm: Arm) -> dict[str, list[float | None]]:
+    """The plant's range and speed limits for :meth:`SimulationResult.metrics` (None: none)."""
+
+    def finite(values: np.ndarray) -> list[float | None]:
+        return [float(x) if np.isfinite(x) and abs(x) < LIMIT_RANGE else None for x in values]
+
+    return {
+        "lower": finite(arm.lower_limits),
+        "upper": finite(arm.upper_limits),
+        "velocity": finite(arm.velocity_limits),
+    }
 
 
 class _Recorder:

@@ -326,6 +326,7 @@ def tune_weights(
     riccati: str | RiccatiScheme = "warm",
     feedforward: str = "moving",
     progress: bool | Callable[[int, int], None] = False,
+    limits: str = "torque",
 ) -> Tuning:
     """The least-torque weights that track ``reference`` within ``target_error``.
 
@@ -363,6 +364,7 @@ def tune_weights(
         riccati: the controller's Riccati scheme (:class:`CartesianLQController`).
         feedforward: the controller's reference model.
         progress: passed to each rehearsal's :func:`simulate`.
+        limits: the rehearsals' ``limits`` (:class:`CartesianLQController`).
 
     Returns:
         The :class:`Tuning`; its ``controller`` and ``result`` are the chosen rung's
@@ -406,6 +408,7 @@ def tune_weights(
             extra=extra,
             riccati=riccati,
             feedforward=feedforward,
+            limits=limits,
         )
         result = simulate(arm, controller, reference, q0, duration=duration, progress=progress)
         metrics = result.metrics(axes=axes)

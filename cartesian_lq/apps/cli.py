@@ -226,6 +226,7 @@ def _track(args: argparse.Namespace) -> int:
         weights=args.weights,
         target_error=TARGET_ERROR if args.target_error is None else args.target_error * 1e-3,
         progress=not args.quiet,
+        limits=args.limits,
     )
     if not run.summary["all_finite"]:
         _write_json(args.json, run.summary, True)
@@ -636,6 +637,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     track.add_argument(
         "--q0", type=_q0, default=None, help="start configuration, comma-separated [rad]"
+    )
+    track.add_argument(
+        "--limits",
+        choices=("all", "torque", "off"),
+        default="all",
+        help="torque, speed and range limits inside the step (all, default), the command "
+        "clipped (torque) or none (off): cartesian_lq.limits",
     )
     _add_output_options(track, "out/track")
     track.set_defaults(handler=_track)

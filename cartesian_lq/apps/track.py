@@ -171,6 +171,7 @@ def run_track(
     weights: str = "tuned",
     target_error: float = TARGET_ERROR,
     progress: bool = False,
+    limits: str = "all",
 ) -> TrackRun:
     """Track a standard trajectory with any arm, every setting defaulted from the arm.
 
@@ -206,6 +207,8 @@ def run_track(
             :func:`~cartesian_lq.defaults.default_weights`, no rehearsal).
         target_error: accuracy target of the tuning [m], > 0.
         progress: show a progress bar (of each rehearsal when tuning).
+        limits: ``"all"`` (default: torque, speed and range limits kept inside the step),
+            ``"torque"`` (the command clipped) or ``"off"`` (:mod:`cartesian_lq.limits`).
 
     Returns:
         A :class:`TrackRun`. Its ``summary`` holds ``arm``, ``nv``, ``coordinates``,
@@ -267,6 +270,7 @@ def run_track(
             riccati=scheme,
             feedforward=feedforward,
             progress=progress,
+            limits=limits,
         )
         controller, result, margins = tuning.controller, tuning.result, tuning.chosen.margins
     else:
@@ -278,14 +282,15 @@ def run_track(
             extra=extra,
             riccati=scheme,
             feedforward=feedforward,
+            limits=limits,
         )
         result = simulate(arm, controller, reference, start, duration=duration, progress=progress)
         margins = start_margins(controller, start, reference)
     axes = "xy" if task.kind == "planar" else "xyz"
     metrics = result.metrics(axes=axes)
-    limits = np.asarray(arm.effort_limits, dtype=float)
+    effort = np.asarray(arm.effort_limits, dtype=float)
     peak = np.asarray(metrics["peak_torque_Nm"], dtype=float)
-    finite = np.isfinite(limits)
+    finite = np.isfinite(effort)
     happened = bool(metrics["all_finite"])
     if not happened:  # the errors of a run that did not happen are no errors
         for key in ("max_position_error_mm", "rms_position_error_mm", "max_orientation_error_rad"):
@@ -305,13 +310,14 @@ def run_track(
         "iterations": controller.iterations,
         "feedforward": controller.feedforward,
         "horizon": controller.horizon,
+        "limits": controller.limits,
         "q0": start.tolist(),
         "max_position_error_mm": metrics["max_position_error_mm"],
         "rms_position_error_mm": metrics["rms_position_error_mm"],
         "max_orientation_error_rad": metrics["max_orientation_error_rad"],
         "peak_torque_Nm": peak.tolist(),
-        "effort_limit_Nm": [float(x) if f else None for x, f in zip(limits, finite, strict=True)],
-        "peak_torque_fraction": float(np.max(peak[finite] / limits[finite]))
+        "effort_limit_Nm": [float(x) if f else None for x, f in zip(effort, finite, strict=True)],
+        "peak_torque_fraction": float(np.max(peak[finite] / effort[finite]))
         if np.any(finite)
         else None,
         "saturated_fraction": metrics["saturated_fraction"],

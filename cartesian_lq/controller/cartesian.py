@@ -55,6 +55,7 @@ from typing import cast
 import numpy as np
 
 from .. import charts
+from .. import limits as limit_step
 from .._checks import as_vector, choice, positive_float
 from ..actuators import Actuators
 from ..arm import Arm
@@ -140,6 +141,12 @@ class CartesianLQController:
             single-threaded whatever the BLAS thread pool; for the reference and
             :class:`Exact` in a servo loop, pin BLAS to one thread with
             :func:`servo_threads`.
+        limits: how the limits are kept (:mod:`cartesian_lq.limits`): ``"torque"``
+            (default: the command clipped to ±u_max after the fact), ``"all"`` (the
+            one-step problem solved under the torque limits, the URDF's speed limits and
+            its position ranges with a braking margin; a QP only in the steps where the
+            unconstrained command breaks one, :attr:`StepDiagnostics.limited` says
+            which), ``"off"`` (the raw command).
 
     The deprecated keywords (this release only) are read by
     :func:`~cartesian_lq.controller.schemes.scheme_from_options` with a
@@ -177,6 +184,7 @@ class CartesianLQController:
         discretization: str = "euler",
         chart_policy: charts.ChartPolicy | None = None,
         implementation: str = "fast",
+        limits: str = "torque",
     ) -> None:
         arm.require_dynamics(actuators)  # issue 11: masses needed, M + J_a regular
         self.arm = arm
@@ -192,6 +200,7 @@ class CartesianLQController:
         self.acceleration = _acceleration_terms(self.feedforward, acceleration, self.scheme)
         self.discretization = choice("discretization", discretization, DISCRETIZATION_METHODS)
         self.implementation = choice("implementation", implementation, IMPLEMENTATIONS)
+        self.limits = limit_step.limit_mode(limits)
         if isinstance(coordinates, str):
             coordinates = TaskCoordinates(coordinates)
         self.task = coordinates
@@ -232,6 +241,8 @@ class CartesianLQController:
             friction=_read_only(arm.damping + self.actuators.damping),
             frame_id=arm.frame_id(coordinates.frame),
             angle_rows=_read_only(np.flatnonzero(self.coordinates.angle_mask)),
+            limits=self.limits,
+            limit_table=limit_step.limit_table(arm, self.actuators, self.dt),
         )
         self._reference = ReferenceStep(self._config)
         self._fast: FastStep | None = None
@@ -260,6 +271,7 @@ class CartesianLQController:
             discretization=self.discretization,
             chart_policy=self.chart_policy,
             implementation=self.implementation,
+            limits=self.limits,
         )
 
     # ------------------------------------------------------------------ state
@@ -267,6 +279,7 @@ class CartesianLQController:
         """Forget the warm start and the chart: the next step starts afresh."""
         self._state = ServoState(self.chart_policy.preferred)
         self._diagnostics: StepDiagnostics | None = None
+        self._reference.qp.reset()
 
     @property
     def config(self) -> ServoConfig:
@@ -359,8 +372,8 @@ class CartesianLQController:
                 [m/s]; angular [rad/s]] in the base frame. For a preview, (N+1, ·).
 
         Returns:
-            u_a, shape (nv,) [N m for ideal torque sources], saturated to ±u_max: the
-            caller's (a fresh array, or a view of one; never written again).
+            u_a, shape (nv,) [N m for ideal torque sources], within ±u_max (unless
+            ``limits="off"``): the caller's (a fresh array, or a view of one; never written again).
 
         Raises:
             ShapeError, NonFiniteError: q, v, r1 or r2 malformed.

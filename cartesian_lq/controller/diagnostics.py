@@ -36,6 +36,9 @@ class StepDiagnostics:
             sample lay exactly on a chart singularity.
         error: Δx1A, the coordinate error, shape (m,) [m, rad].
         correction: u of eq. (5), shape (nv,) [N m].
+        limited: per joint the bits of the limits active at the command
+            (:data:`cartesian_lq.limits.TORQUE`, ``SPEED``, ``POSITION``), shape (nv,)
+            uint8; with ``limits="torque"`` the torque bit is the clipping.
     """
 
     passes: int
@@ -45,6 +48,7 @@ class StepDiagnostics:
     fallback: str | None
     error: np.ndarray
     correction: np.ndarray
+    limited: np.ndarray
     _model: Callable[[], LinearModel] | LinearModel = field(repr=False)
 
     def linear_model(self) -> LinearModel:
@@ -95,12 +99,25 @@ class FastDiagnostics(StepDiagnostics):
     fallback: str | None = None
 
     def __init__(
-        self, sizes: tuple[int, int, int], chart: str, block: np.ndarray, model: tuple
+        self,
+        sizes: tuple[int, int, int],
+        chart: str,
+        block: np.ndarray,
+        model: tuple,
+        limited: np.ndarray | None = None,
     ) -> None:
         self._sizes = sizes
         self.chart = chart
         self._out = block
         self._model = model  # (build, M, R): built by linear_model()
+        self._limited = limited
+
+    @property
+    def limited(self) -> np.ndarray:  # type: ignore[override]
+        """Per joint the bits of the active limits, (nv,) uint8 (the clipping if none given)."""
+        if self._limited is None:
+            self._limited = self.saturated.astype(np.uint8)  # TORQUE == 1
+        return self._limited
 
     @property
     def passes(self) -> int:  # type: ignore[override]

@@ -157,7 +157,7 @@ def compile_config(config: ServoConfig) -> FastConfig | None:
         "P": np.diag(config.P),
         "gain": actuators.gain,
         "friction": config.friction,
-        "limit": actuators.command_limit,
+        "limit": actuators.command_limit if config.limits != "off" else np.inf,
         "rotor": actuators.rotor_inertia,
         "extra_reference": cmap.extra_reference,
         "rotation_world_to_base": rotation_world_to_base,
@@ -201,6 +201,8 @@ class FastStep:
     """
 
     __slots__ = (
+        "B_rows",
+        "C",
         "H_extra",
         "J_extra",
         "at",
@@ -214,6 +216,9 @@ class FastStep:
         "fast",
         "frame",
         "keeps_warm_start",
+        "limit_all",
+        "limit_window",
+        "minus_x",
         "model",
         "nx",
         "p",
@@ -223,8 +228,10 @@ class FastStep:
         "reference",
         "rotation",
         "rotation_world_to_base",
+        "row_scale",
         "sample_views",
         "samples",
+        "saturated_at",
         "sizes",
         "v_shape",
         "velocity",
@@ -260,6 +267,22 @@ class FastStep:
         self.position = packed["ref_position"]
         self.rotation = packed["ref_rotation"]
         self.velocity = packed["ref_velocity"]
+        # what the limits read after the kernel: C (S' = C Cᵀ), the rows of B⁻¹ (M_a, or
+        # N under friction) and g = −u' (the control's last vector), rows of WV
+        rows = layout.blocks(layout.ROWS_V, fast.sizes)
+        WV = packed["WV"]
+
+        def row_block(name: str) -> np.ndarray:
+            start, (count,) = rows[name]
+            return WV[start] if count == 1 else WV[start : start + count]
+
+        self.C = row_block("C")
+        self.B_rows = row_block("N" if config.has_friction else "Ma")
+        self.row_scale = 1.0 if config.has_friction else config.dt
+        self.minus_x = row_block("g")
+        self.limit_all = config.limits == "all"
+        self.limit_window = np.empty((2, nv))
+        self.saturated_at = (2 * nv + m, 3 * nv + m)
         # sample 0's views: linear and angular velocity, rotation, position
         self.sample_views = (
             self.velocity[0, :3],
@@ -445,9 +468,26 @@ class FastStep:
             return command, new_state, diagnostics
         if self.keeps_warm_start:
             state = ServoState(state.chart, block=block, at=self.at, nx=self.nx)
+        limited, limit_fallback = None, None
+        if self.limit_all:
+            start, stop = self.saturated_at
+            if not _kernels.admissible(
+                q,
+                v,
+                M,
+                nle,
+                self.minus_x,
+                -1.0,
+                block[start:stop],
+                self.config.limit_table,
+                self.limit_window,
+            ):
+                limited, limit_fallback = self._constrain(q, v, nle, block)
         diagnostics = FastDiagnostics(
-            self.sizes, state.chart, block, (self._linear_model, M, block)
+            self.sizes, state.chart, block, (self._linear_model, M, block), limited
         )
+        if limit_fallback is not None:
+            diagnostics.fallback = limit_fallback
         if switched:
             diagnostics.chart_switched = True
         if status & _kernels.COSTATE_SINGULAR:
@@ -455,6 +495,36 @@ class FastStep:
         return block[: self.sizes[1]], state, diagnostics
 
     # ------------------------------------------------------------- internals
+    def _constrain(
+        self, q: np.ndarray, v: np.ndarray, nle: np.ndarray, block: np.ndarray
+    ) -> tuple[np.ndarray, str | None]:
+        """The constrained command into ``block`` (u_a, u, flags): (limited, fallback).
+
+        The QP from what the kernel left (:func:`~cartesian_lq._compiled.limits.
+        fast_qp_terms`: S' = C Cᵀ, Γ₂⁻¹ from M_a or N, x* = −g).
+        """
+        config = self.config
+        qp = self.reference.qp
+        _kernels.fast_qp_terms(
+            self.C,
+            self.B_rows,
+            self.row_scale,
+            self.minus_x,
+            nle,
+            v,
+            config.limit_table,
+            self.limit_window,
+            qp.buffer,
+        )
+        fallback = qp.solve(v, self.limit_window, config.limit_table)
+        out = qp.out
+        nv = v.shape[0]
+        block[:nv] = out[0]
+        block[nv : 2 * nv] = out[1]
+        start, stop = self.saturated_at
+        block[start:stop] = out[2]
+        return out[3].astype(np.uint8), fallback
+
     def _packed(self, state: ServoState, block: np.ndarray) -> np.ndarray:
         """A block holding the state's R, h where the kernel reads them (``block`` if none)."""
         if not state.warm:

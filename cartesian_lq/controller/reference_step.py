@@ -20,7 +20,7 @@ import numpy as np
 import pinocchio as pin
 import scipy.linalg
 
-from .. import charts, lq
+from .. import charts, limits, lq
 from ..errors import NoStationarySolutionError, ParameterError
 from ..state_space import discretize
 from .diagnostics import LinearModel, StepDiagnostics, StepResult
@@ -43,6 +43,8 @@ class ReferenceStep:
     def __init__(self, config: ServoConfig) -> None:
         self.config = config
         self._data = config.arm.create_data()
+        self.qp = limits.LimitQP(config.arm.nv)
+        self._window = np.empty((2, config.arm.nv))
 
     # ------------------------------------------------------------------ step
     def step(
@@ -117,7 +119,8 @@ class ReferenceStep:
         except _LinAlgError as failure:  # S = P + ΓᵀRΓ not positive definite
             u = np.zeros(nv)
             fallback = _join(fallback, f"control failed ({failure}): u = 0")
-        command, saturated = config.actuators.saturate(u_a0 + u)
+        command, saturated, limited, u, limit_fallback = self._limit(q, v, nle, u_a0, u, Gamma, R)
+        fallback = _join(fallback, limit_fallback)
         diagnostics = StepDiagnostics(
             passes=passes,
             saturated=saturated,
@@ -126,9 +129,64 @@ class ReferenceStep:
             fallback=fallback,
             error=error,
             correction=u,
+            limited=limited,
             _model=(Phi, Gamma, Qbar, P, R),
         )
         return command, new_state, diagnostics
+
+    def _limit(
+        self,
+        q: np.ndarray,
+        v: np.ndarray,
+        nle: np.ndarray,
+        u_a0: np.ndarray,
+        u: np.ndarray,
+        Gamma: np.ndarray,
+        R: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, str | None]:
+        """The command under the controller's limits: (u_a, saturated, limited, u, fallback).
+
+        ``"all"``: where the unconstrained u keeps every limit it is kept (the solution
+        of the constrained problem), else the QP of :mod:`cartesian_lq.limits` in the
+        velocity change x = Γ₂ u with S' = Γ₂⁻ᵀ (P + ΓᵀRΓ) Γ₂⁻¹.
+        """
+        config = self.config
+        actuators = config.actuators
+        if config.limits == "off":
+            zeros = np.zeros(u.shape[0], dtype=bool)
+            return u_a0 + u, zeros, zeros.astype(np.uint8), u, None
+        command, saturated = actuators.saturate(u_a0 + u)
+        if config.limits == "torque":
+            return command, saturated, saturated.astype(np.uint8), u, None
+        m = config.m
+        Gamma_v = Gamma[m:]
+        x_star = Gamma_v @ u
+        M = pin.crba(config.arm.model, self._data, q)
+        window = self._window
+        limits.velocity_window.py_func(q, v, M, nle, config.limit_table, window)
+        v_next = v + x_star
+        if not saturated.any() and np.all((window[0] <= v_next) & (v_next <= window[1])):
+            return command, saturated, saturated.astype(np.uint8), u, None
+        qp = self.qp
+        try:
+            B_inv = np.linalg.inv(Gamma_v)
+        except _LinAlgError:
+            return (
+                command,
+                saturated,
+                saturated.astype(np.uint8),
+                u,
+                ("limit QP skipped (Γ's velocity block singular): the command clipped"),
+            )
+        S = B_inv.T @ (config.P + Gamma.T @ R @ Gamma) @ B_inv
+        qp.S[:] = 0.5 * (S + S.T)
+        qp.B_inv[:] = B_inv
+        qp.x_star[:] = x_star
+        qp.f[:] = -(qp.S @ x_star)
+        limits.qp_bounds(nle, v, config.limit_table, window, qp.buffer)
+        fallback = qp.solve(v, window, config.limit_table)
+        out = qp.out
+        return out[0].copy(), out[2] != 0.0, out[3].astype(np.uint8), out[1].copy(), fallback
 
     def linear_model(self, J: np.ndarray, M: np.ndarray, R: np.ndarray) -> LinearModel:
         """(Φ, Γ, Qbar, P, R) from J_A (m, nv) and the mass matrix M (nv, nv) (diagnostics)."""
@@ -358,6 +416,8 @@ class ReferenceStep:
         config = self.config
         nv = config.arm.nv
         command, saturated = config.actuators.saturate(u_a0)
+        if config.limits == "off":
+            command, saturated = u_a0, np.zeros(nv, dtype=bool)
         nan = np.full((config.nx, config.nx), np.nan)
         diagnostics = StepDiagnostics(
             passes=0,
@@ -367,6 +427,7 @@ class ReferenceStep:
             fallback=_join(fallback, f"no linear model ({failure}): u = 0"),
             error=error,
             correction=np.zeros(nv),
+            limited=saturated.astype(np.uint8),
             _model=(nan, np.full((config.nx, nv), np.nan), nan, config.P, nan),
         )
         return command, state, diagnostics

@@ -48,6 +48,9 @@ class ServoConfig:
         friction: V + C_a, shape (nv,) [N m s/rad].
         frame_id: Pinocchio index of the tracked frame.
         angle_rows: rows of x1A that are angles, shape (≤ 3,).
+        limits: ``"off"``, ``"torque"`` or ``"all"`` (:mod:`cartesian_lq.limits`).
+        limit_table: what :func:`cartesian_lq.limits.velocity_window` reads, shape
+            (TABLE_ROWS, nv).
     """
 
     arm: Arm
@@ -70,6 +73,8 @@ class ServoConfig:
     friction: np.ndarray
     frame_id: int
     angle_rows: np.ndarray
+    limits: str
+    limit_table: np.ndarray
 
     @property
     def has_friction(self) -> bool:

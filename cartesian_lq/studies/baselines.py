@@ -347,7 +347,8 @@ class ResolvedRateController(_Baseline):
     N the null-space projector of J with gain k_null = ``null_space_gain`` [1/s]
     pulling a redundant arm towards ``posture`` (default: the arm's nominal
     configuration). If any |q̇_d,i| exceeds the joint's velocity limit, q̇_d is scaled
-    down as a whole (``limit_joint_speed``). q̈_d is the backward difference of q̇_d.
+    down as a whole (``limit_joint_speed``); with ``limit_joint_range`` the integrated
+    q_d is clipped to the joint ranges. q̈_d is the backward difference of q̇_d.
 
     Joint tracking (computed torque, eq. 1 inverted):
 
@@ -370,6 +371,8 @@ class ResolvedRateController(_Baseline):
         damping_ratio: ζ of the joint PD, > 0.
         posture: posture target, shape (nq,) [rad]; default ``arm.q_nominal``.
         limit_joint_speed: scale q̇_d down to the URDF velocity limits.
+        limit_joint_range: clip q_d to the URDF position limits (the usual joint-limit
+            handling of a resolved-rate scheme; default off).
         actuators: actuator model; default the arm's (ideal torque sources).
         chart_policy: chart for recording the pose (not used by the control law).
 
@@ -394,6 +397,7 @@ class ResolvedRateController(_Baseline):
         limit_joint_speed: bool = True,
         actuators: Actuators | None = None,
         chart_policy: charts.ChartPolicy | None = None,
+        limit_joint_range: bool = False,
     ) -> None:
         super().__init__(
             arm,
@@ -418,6 +422,7 @@ class ResolvedRateController(_Baseline):
         self._Kp = self.natural_frequency**2
         self._Kd = 2.0 * self.damping_ratio * self.natural_frequency
         self._speed_limit = np.asarray(arm.velocity_limits, dtype=float)
+        self.limit_joint_range = bool(limit_joint_range)
         self.reset()
 
     def reset(self) -> None:
@@ -484,6 +489,8 @@ class ResolvedRateController(_Baseline):
 
         self._v_d = v_d
         self._q_d = q_d + self.dt * v_d
+        if self.limit_joint_range:
+            self._q_d = np.clip(self._q_d, self.arm.lower_limits, self.arm.upper_limits)
         self._diagnostics = BaselineDiagnostics(
             chart=chart,
             error=error,
