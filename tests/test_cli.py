@@ -171,12 +171,21 @@ def test_compare_is_wired_to_the_comparison_module(tmp_path, capsys, monkeypatch
     fake.run_comparison = run_comparison
     fake.format_table = lambda values: "TABLE " + values["rows"][0]["controller"]
     monkeypatch.setitem(sys.modules, "cartesian_lq.studies.comparison", fake)
+    study = types.ModuleType("cartesian_lq.studies.limit_study")
+    study.run_limit_study = lambda *, quick, progress: {"plant": "fake", "scenarios": {}}
+    study.format_limit_table = lambda values: "LIMITS " + values["plant"]
+    monkeypatch.setitem(sys.modules, "cartesian_lq.studies.limit_study", study)
     summary = tmp_path / "compare.json"
     code = cli.main(["compare", "--quick", "--out", str(tmp_path), "--json", str(summary)])
     assert code == 0
     assert calls == {"out_dir": str(tmp_path), "quick": True, "progress": True}
-    assert "TABLE lq" in capsys.readouterr().out
-    assert json.loads(summary.read_text())["rows"][0]["controller"] == "lq"
+    out = capsys.readouterr().out
+    assert "TABLE lq" in out and "LIMITS fake" in out
+    saved = json.loads(summary.read_text())
+    assert saved["rows"][0]["controller"] == "lq"
+    assert saved["limits"]["plant"] == "fake"
+    code = cli.main(["compare", "--quick", "--no-limits", "--out", str(tmp_path)])
+    assert code == 0 and "LIMITS" not in capsys.readouterr().out
 
 
 def test_console_script_help():

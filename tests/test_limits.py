@@ -248,8 +248,21 @@ def test_panda_driven_into_joint_4_stays_inside():
     for mode in ("all", "torque"):
         run = controller(tracked("panda"), "fast", mode)
         result = cl.simulate(arm, run, reference, q0, duration=duration)
-        assert result.metrics()["all_finite"]
+        metrics = result.metrics()
+        assert metrics["all_finite"]
         peaks[mode] = float(np.min(result.q[:, 3]))
+        # the limit metrics against the recorded states
+        margin = np.minimum(result.q - arm.lower_limits, arm.upper_limits - result.q).min(axis=0)
+        np.testing.assert_allclose(metrics["range_margin"], margin, rtol=0, atol=1e-15)
+        ratio = np.max(np.abs(result.v) / arm.velocity_limits)
+        assert metrics["peak_speed_ratio"] == pytest.approx(ratio, rel=1e-15)
+        at = np.any(
+            (np.minimum(result.q - arm.lower_limits, arm.upper_limits - result.q) <= 1e-3)
+            | (np.abs(result.v) >= 0.999 * arm.velocity_limits),
+            axis=1,
+        )
+        assert metrics["time_at_limit_s"] == pytest.approx(at.sum() * result.dt)
+        assert metrics["time_at_limit_s"] > 0.1
     lower = arm.lower_limits[3]
     assert peaks["torque"] < lower - 0.05, "the scenario must drive joint 4 past its limit"
     assert peaks["all"] >= lower - 1e-6, peaks

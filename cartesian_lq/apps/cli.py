@@ -248,6 +248,12 @@ def _compare(args: argparse.Namespace) -> int:
     _compile_kernels(args.quiet)
     values = run_comparison(args.out, quick=args.quick, progress=not args.quiet)
     _say(args.quiet, format_table(values))
+    if args.limits:
+        from ..studies.limit_study import format_limit_table, run_limit_study
+
+        study = run_limit_study(quick=args.quick, progress=not args.quiet)
+        _say(args.quiet, f"Limits ({study['plant']}):\n" + format_limit_table(study))
+        values = {**values, "limits": study}
     _write_json(args.json, values, args.quiet)
     scenarios: Any = values.get("scenarios", {})
     failed = [
@@ -652,6 +658,13 @@ def build_parser() -> argparse.ArgumentParser:
         "compare", help="compare the LQ variants and baselines on standard tasks"
     )
     compare.add_argument("--quick", action="store_true", help="short runs (smoke test)")
+    compare.add_argument(
+        "--no-limits",
+        dest="limits",
+        action="store_false",
+        help="skip the limit scenarios (clipped and constrained LQ, baselines; MuJoCo plant "
+        "with its joint limits on)",
+    )
     _add_output_options(compare, "out/compare")
     compare.set_defaults(handler=_compare)
 

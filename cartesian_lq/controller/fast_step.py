@@ -486,12 +486,14 @@ class FastStep:
         diagnostics = FastDiagnostics(
             self.sizes, state.chart, block, (self._linear_model, M, block), limited
         )
-        if limit_fallback is not None:
-            diagnostics.fallback = limit_fallback
         if switched:
             diagnostics.chart_switched = True
         if status & _kernels.COSTATE_SINGULAR:
             diagnostics.fallback = "singular: costate from passes"
+        if limit_fallback is not None:
+            before = diagnostics.fallback
+            joined = limit_fallback if before is None else f"{before}; {limit_fallback}"
+            diagnostics.fallback = joined
         return block[: self.sizes[1]], state, diagnostics
 
     # ------------------------------------------------------------- internals

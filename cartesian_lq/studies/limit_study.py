@@ -161,20 +161,24 @@ def _summary(scenario: Scenario, result: SimulationResult) -> dict[str, object]:
 
 
 def run_limit_study(
-    *, quick: bool = False, mujoco: bool = True, progress: bool = False
+    *, quick: bool = False, mujoco: bool | None = None, progress: bool = False
 ) -> dict[str, object]:
     """Every controller of :data:`LIMIT_CONTROLLERS` on every :func:`limit_scenarios`.
 
     Args:
         quick: runs of :data:`~.comparison.QUICK_DURATION` seconds.
         mujoco: judge on MuJoCo's plant with its joint limits on (else the controller's
-            own model, which has no limits).
+            own model, which has no limits); default: MuJoCo where it is installed.
         progress: print one line per scenario.
 
     Returns:
         ``{"plant", "scenarios": {name: {"description", "duration", "controllers":
         {controller: metrics}}}}``, the metrics those of :func:`format_limit_table`.
     """
+    if mujoco is None:
+        import importlib.util
+
+        mujoco = importlib.util.find_spec("mujoco") is not None
     out: dict[str, Any] = {
         "plant": "mujoco, joint limits on" if mujoco else "model",
         "scenarios": {},
