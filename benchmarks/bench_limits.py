@@ -7,12 +7,15 @@ then solved again, in turn, by
 
 * daqp (dual active set) cold, and warm-started from the previous step's active set
   (``dual_start``, what ``cartesian_lq.limits.LimitQP`` does);
-* proxsuite's dense ProxQP, built and solved per step (cold), and updated and solved
-  from the previous solution (``WARM_START_WITH_PREVIOUS_RESULT``);
+* proxsuite's dense ProxQP, built and solved per step (cold); updated and solved from
+  the previous solution (``WARM_START_WITH_PREVIOUS_RESULT``, :func:`proxsuite_solver`
+  with ``warm=True``) it segfaults in ``QP.update`` on these problems (proxsuite 0.8.0),
+  so that variant is not run;
 * qpsolvers' ``solve_qp`` with ``solver="daqp"`` and ``solver="proxqp"`` (its wrappers).
 
-Median and p99 per solve [us], and the largest difference of each solution from
-daqp's cold one. Run: ``python benchmarks/bench_limits.py [--json FILE]``.
+Median and p99 per solve [us] over all the recorded problems, and over the feasible
+ones (the step relaxes the others) the largest difference of each solution from daqp's
+cold one and the solves that failed. Run: ``python benchmarks/bench_limits.py [--json FILE]``.
 """
 
 from __future__ import annotations
@@ -47,19 +50,17 @@ def record(name: str) -> list[dict[str, np.ndarray]]:
     problems: list[dict[str, np.ndarray]] = []
     solve = qp.solve
 
-    def recording(S, x_star, B_inv, u_a0, command_limit, v, window, speed_limit):
-        upper = np.concatenate((window[1] - v, command_limit - u_a0))
-        lower = np.concatenate((window[0] - v, -command_limit - u_a0))
+    def recording(v, window, table):
         problems.append(
             dict(
-                H=S.copy(),
-                f=-(S @ x_star),
-                A=B_inv.copy(),
-                lower=np.clip(lower, -1e30, 1e30),
-                upper=np.clip(upper, -1e30, 1e30),
+                H=qp.S.copy(),
+                f=qp.f.copy(),
+                A=qp.B_inv.copy(),
+                lower=qp.lower.copy(),
+                upper=qp.upper.copy(),
             )
         )
-        return solve(S, x_star, B_inv, u_a0, command_limit, v, window, speed_limit)
+        return solve(v, window, table)
 
     qp.solve = recording  # type: ignore[method-assign]
     for k, (q, v) in enumerate(zip(*states, strict=True)):
@@ -92,7 +93,8 @@ def daqp_solver(warm: bool):
 
 def box_and_rows(p):
     n = p["H"].shape[0]
-    return p["lower"][:n], p["upper"][:n], p["lower"][n:], p["upper"][n:]
+    parts = (p["lower"][:n], p["upper"][:n], p["lower"][n:], p["upper"][n:])
+    return tuple(np.array(part) for part in parts)
 
 
 def proxsuite_solver(warm: bool):
@@ -113,7 +115,7 @@ def proxsuite_solver(warm: bool):
                 )
                 state["qp"] = qp
         else:
-            qp.update(p["H"], p["f"], None, None, p["A"], l_rows, u_rows, lb, ub)
+            qp.update(H=p["H"], g=p["f"], C=p["A"], l=l_rows, u=u_rows, l_box=lb, u_box=ub)
         qp.solve()
         ok = qp.results.info.status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
         return np.array(qp.results.x), ok
@@ -137,7 +139,8 @@ SOLVERS = {
     "daqp (cold)": lambda: daqp_solver(False),
     "daqp (warm active set)": lambda: daqp_solver(True),
     "proxsuite dense (cold)": lambda: proxsuite_solver(False),
-    "proxsuite dense (warm)": lambda: proxsuite_solver(True),
+    # "proxsuite dense (warm)": proxsuite_solver(True) segfaults in QP.update on these
+    # problems (proxsuite 0.8.0, the second call; init + solve alone run): not measured
     "qpsolvers daqp": lambda: qpsolvers_solver("daqp"),
     "qpsolvers proxqp": lambda: qpsolvers_solver("proxqp"),
 }
@@ -145,16 +148,19 @@ SOLVERS = {
 
 def bench(name: str, repeats: int) -> list[dict[str, object]]:
     problems = record(name)
-    reference = [daqp_solver(False)(p)[0] for p in problems]
+    cold = [daqp_solver(False)(p) for p in problems]
+    feasible = [ok for _, ok in cold]
     rows = []
     for label, make in SOLVERS.items():
         times, errors, failures = [], [], 0
         for _ in range(repeats):
             solve = make()
-            for p, expected in zip(problems, reference, strict=True):
+            for p, (expected, ok_expected) in zip(problems, cold, strict=True):
                 start = time.perf_counter()
                 x, ok = solve(p)
                 times.append(time.perf_counter() - start)
+                if not ok_expected:  # infeasible: the step relaxes it (not timed here)
+                    continue
                 failures += not ok
                 scale = max(1.0, float(np.max(np.abs(expected))))
                 errors.append(float(np.max(np.abs(x - expected))) / scale)
@@ -163,6 +169,7 @@ def bench(name: str, repeats: int) -> list[dict[str, object]]:
             "nv": problems[0]["H"].shape[0] if problems else 0,
             "solver": label,
             "problems": len(problems),
+            "infeasible": feasible.count(False),
             "median_us": float(np.median(times) * 1e6),
             "p99_us": float(np.percentile(times, 99) * 1e6),
             "max_relative_difference": float(np.nanmax(errors)) if errors else None,
@@ -180,12 +187,13 @@ def bench(name: str, repeats: int) -> list[dict[str, object]]:
 
 def markdown(rows: list[dict[str, object]]) -> str:
     lines = [
-        "| arm | nv | solver | QPs | median [us] | p99 [us] | max rel. diff. | failed |",
+        "| arm | nv | solver | QPs (infeasible) | median [us] | p99 [us] | max rel. diff. | "
+        "failed |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
-            f"| {r['arm']} | {r['nv']} | {r['solver']} | {r['problems']} | "
+            f"| {r['arm']} | {r['nv']} | {r['solver']} | {r['problems']} ({r['infeasible']}) | "
             f"{r['median_us']:.1f} | {r['p99_us']:.1f} | {r['max_relative_difference']:.0e} | "
             f"{r['failures']} |"
         )

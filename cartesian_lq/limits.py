@@ -11,10 +11,11 @@ and x* the unconstrained velocity change. The limits are
   (:func:`cartesian_lq._compiled.limits.velocity_window`: the URDF's velocity limit and
   the braking margin to its position limits).
 
-:func:`solve` solves that QP (daqp, a dual active-set solver for small dense problems,
-warm-started from the previous step's active set). Where the unconstrained x* keeps
-every limit it *is* the solution (the problem is convex) and no solver is called, so
-that the command equals the unconstrained one to the last bit. When the limits cannot
+:class:`LimitQP` solves that QP (daqp, a dual active-set solver for small dense
+problems; the choice and its measured cost: the README, ``benchmarks/bench_limits.py``).
+Where the unconstrained x* keeps every limit it *is* the solution (the problem is
+convex) and no solver is called, so that the command equals the unconstrained one to
+the last bit. When the limits cannot
 all hold (a joint past its range faster than the torque can bring it back), the torque
 limits, which are physical, stay hard and the window becomes soft: its violation is
 penalised with a weight 10⁶ times S's scale (nearly lexicographic: least violation
@@ -163,14 +164,14 @@ class LimitSolution:
 
 
 class LimitQP:
-    """The constrained one-step problem of one controller, warm-started step to step.
+    """The constrained one-step problem of one controller (daqp, dense, small).
 
     The caller fills the problem's views (:attr:`S`, :attr:`B_inv`, :attr:`x_star`,
     :attr:`f`, :attr:`lower`, :attr:`upper`, :attr:`u_a0`; the compiled step in one call
     of :func:`~cartesian_lq._compiled.limits.fast_qp_terms`) and calls :meth:`solve`,
-    which leaves the command in :attr:`out`. The warm start is the previous solution's
-    active set (daqp's ``dual_start``): it changes how fast the solver finds the
-    solution, not the solution.
+    which leaves the command in :attr:`out`. Each solve starts cold: daqp warm-started
+    from the previous step's active set (``dual_start``) was no faster on the step's own
+    problems (``benchmarks/bench_limits.py``), so nothing is carried between steps.
 
     Attributes:
         out: rows u_a, u, the torque flag (1.0 at ±u_max), the limit bits, shape (4, nv).
@@ -183,7 +184,6 @@ class LimitQP:
         self.S, self.B_inv, self.x_star, self.f, self.lower, self.upper, self.u_a0 = views
         self.out = np.zeros((4, nv))
         self.x = np.zeros(nv)
-        self._dual: np.ndarray | None = None
         self._sense = np.zeros(2 * nv, dtype=np.int32)
         # the relaxed problem's fixed parts: variables (x, s), rows [I, −I] and [Γ₂⁻¹, 0]
         eye = np.eye(nv)
@@ -195,8 +195,7 @@ class LimitQP:
         self._diagonal = np.arange(nv, 2 * nv)
 
     def reset(self) -> None:
-        """Forget the warm start."""
-        self._dual = None
+        """Nothing to forget: each solve starts cold (kept for the controller's reset)."""
 
     def solve(self, v: np.ndarray, window: np.ndarray, table: np.ndarray) -> str | None:
         """Solve the problem in the views; the command in :attr:`out`; the fallback or None.
@@ -208,7 +207,7 @@ class LimitQP:
             window: rows (lo, hi) of the next sample's speed (:func:`velocity_window`).
             table: the controller's :func:`limit_table` (command and speed limits).
         """
-        x = self._daqp(self.S, self.f, self.B_inv, self._dual)
+        x = self._daqp()
         fallback = None
         if x is None:
             x = self._relaxed()
@@ -217,7 +216,6 @@ class LimitQP:
                 "(least violation)"
             )
         if x is None:
-            self._dual = None
             x = self.x_star
             fallback = "limit QP failed: the unconstrained command clipped to the torque limits"
         self.x = x
@@ -267,10 +265,10 @@ class LimitQP:
         )
 
     # ------------------------------------------------------------- internals
-    def _daqp(self, H, f, A, dual):
+    def _daqp(self):
         try:
-            x, _, flag, info = daqp.solve(
-                H, f, A, self.upper, self.lower, self._sense, primal_tol=1e-9, dual_start=dual
+            x, _, flag, _ = daqp.solve(
+                self.S, self.f, self.B_inv, self.upper, self.lower, self._sense, primal_tol=1e-9
             )
         except Exception:  # a solver failure is a fallback, never an error
             return None
@@ -279,7 +277,6 @@ class LimitQP:
         x = np.asarray(x, dtype=float)
         if not np.isfinite(x).all():
             return None
-        self._dual = np.asarray(info["lam"], dtype=float)
         return x
 
     def _relaxed(self):

@@ -106,7 +106,7 @@ def test_qp_solution_equals_brute_force_enumeration(seed):
         np.abs(v + solution.x - window[1]) < 1e-7
     )
     assert np.array_equal(solution.limited & (limits.SPEED | limits.POSITION) != 0, at_window)
-    # warm-started from that active set, the same solution
+    # solved again by the same object: the same solution
     again = qp.solve_problem(S, x_star, B_inv, u_a0, command_limit, v, window, speed)
     assert np.max(np.abs(again.x - expected)) <= QP_RTOL * scale
 

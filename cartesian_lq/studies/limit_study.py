@@ -246,3 +246,25 @@ def format_limit_table(summary: dict[str, object]) -> str:
                     cells.append("–" if value is None else fmt.format(value))
             lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m cartesian_lq.studies.limit_study [--quick] [--json FILE]``: the table."""
+    import argparse
+    import json
+
+    parser = argparse.ArgumentParser(description="the limit study of cartesian-lq compare")
+    parser.add_argument("--quick", action="store_true", help="short runs (smoke test)")
+    parser.add_argument("--json", default=None, help="write the summary here")
+    args = parser.parse_args(argv)
+    summary = run_limit_study(quick=args.quick, progress=True)
+    print(f"plant: {summary['plant']}")
+    print(format_limit_table(summary))
+    if args.json:
+        with open(args.json, "w") as stream:
+            json.dump(summary, stream, indent=1, default=float)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
