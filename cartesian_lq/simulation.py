@@ -763,6 +763,7 @@ def _settings(controller: object) -> dict[str, object]:
         "costate",
         "discretization",
         "dt",
+        "limits",
     )
     return {n: getattr(controller, n) for n in names if hasattr(controller, n)}
 

@@ -266,3 +266,9 @@ def test_panda_driven_into_joint_4_stays_inside():
     lower = arm.lower_limits[3]
     assert peaks["torque"] < lower - 0.05, "the scenario must drive joint 4 past its limit"
     assert peaks["all"] >= lower - 1e-6, peaks
+
+
+def test_describe_names_the_active_limits():
+    flags = np.array([limits.TORQUE, 0, limits.POSITION | limits.SPEED], dtype=np.uint8)
+    assert limits.describe(flags, ("a", "b", "c")) == "torque: a; speed: c; position: c"
+    assert limits.describe(np.zeros(2, dtype=np.uint8)) == "none"
