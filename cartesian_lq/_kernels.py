@@ -15,6 +15,7 @@ from ._compiled.dense import _WITHOUT_RUNTIME, SlowKernelWarning, _runtime_switc
 from ._compiled.layout import (
     EXTRA_JOINT,
     EXTRA_RELATIVE,
+    I_ACCELERATION,
     I_COMPONENTS,
     I_EXTRA,
     I_FRAMES,
@@ -55,6 +56,7 @@ __all__ = [
     "COSTATE_SINGULAR",
     "EXTRA_JOINT",
     "EXTRA_RELATIVE",
+    "I_ACCELERATION",
     "I_COMPONENTS",
     "I_EXTRA",
     "I_FRAMES",

@@ -559,17 +559,21 @@ def accelerating_passes(
     dc: np.ndarray,
     iterations: int = 1,
     *,
+    decay: float = 1.0,
     validate: bool = True,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Warm passes of (13)-(14) for linear terms that grow linearly along the horizon.
+    """Warm passes of (13)-(14) for linear terms that grow along the horizon.
 
-    For a reference of constant acceleration over the model's horizon the linear terms
-    at j samples ahead are ``s(j) = s + j ds`` and ``c(j) = c + j dc``. With a frozen
-    ``R`` the costate of (14) is then affine in j, ``h(j) = alpha + j beta``; putting it
-    into (14) splits the recursion into two with the same closed loop
+    For a reference whose acceleration persists over the model's horizon, decaying by
+    ``decay`` (lambda) per sample, the linear terms at j samples ahead are
+    ``s(j) = s + sigma(j) ds`` and ``c(j) = c + sigma(j) dc`` with
+    ``sigma(j) = 1 + lambda + ... + lambda^(j-1)`` (``sigma(j) = j`` for a constant
+    acceleration, lambda = 1). With a frozen ``R`` the costate of (14) is then
+    ``h(j) = alpha + sigma(j) beta``; since ``sigma(j+1) = 1 + lambda sigma(j)``, putting
+    it into (14) splits the recursion into two with the same closed loop
     ``A_cl = Phi - Gamma K``::
 
-        beta  = A_cl^T (beta' + R' dc) + ds                  (slope, the acceleration)
+        beta  = A_cl^T (lambda beta' + R' dc) + ds           (slope, the acceleration)
         alpha = A_cl^T (alpha' + beta' + R' c) + s           (value at j = 0)
 
     Each pass applies (12), (13) and both lines once. Control (11) at sample k needs the
@@ -589,6 +593,7 @@ def accelerating_passes(
         ds: Growth of ``s`` per sample along the horizon, shape (nx,).
         dc: Growth of ``c`` per sample along the horizon, shape (nx,).
         iterations: Number of passes, >= 1.
+        decay: lambda in (0, 1], the acceleration's persistence per sample.
         validate: Check shapes, finiteness, weights and ``iterations``.
 
     Returns:
@@ -610,7 +615,7 @@ def accelerating_passes(
         A_cl = Phi - Gamma @ K
         Rc, Rdc = R @ c, R @ dc
         alpha = A_cl.T @ (alpha + beta + Rc) + s  # eq. (14) at j = 0
-        beta = A_cl.T @ (beta + Rdc) + ds  # eq. (14), the part growing with j
+        beta = A_cl.T @ (decay * beta + Rdc) + ds  # eq. (14), the part growing with j
         R = Qbar + Phi.T @ (R @ A_cl)  # eq. (13)
         R = 0.5 * (R + R.T)
     return R, alpha + beta, beta
@@ -626,12 +631,13 @@ def stationary_accelerating_costate(
     ds: np.ndarray,
     dc: np.ndarray,
     *,
+    decay: float = 1.0,
     validate: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Fixed point of :func:`accelerating_passes` for a stationary ``R``: (h(1), beta).
 
-    Solves ``(I - A_cl^T) beta = A_cl^T R dc + ds`` and
-    ``(I - A_cl^T) alpha = A_cl^T (beta + R c) + s`` (one LU factorisation) and returns
+    Solves ``(I - lambda A_cl^T) beta = A_cl^T R dc + ds`` and
+    ``(I - A_cl^T) alpha = A_cl^T (beta + R c) + s`` (lambda = ``decay``) and returns
     ``alpha + beta``, the costate one sample ahead that control (11) takes, and
     ``beta``. With ``ds = dc = 0`` it is :func:`stationary_costate`.
 
@@ -644,6 +650,7 @@ def stationary_accelerating_costate(
         c: Affine drift at j = 0, shape (nx,).
         ds: Growth of ``s`` per sample, shape (nx,).
         dc: Growth of ``c`` per sample, shape (nx,).
+        decay: lambda in (0, 1], as in :func:`accelerating_passes`.
         validate: Check shapes, finiteness and weights.
 
     Returns:
@@ -658,11 +665,9 @@ def stationary_accelerating_costate(
         R = _check_psd("R", R, nx)
         s, c, ds, dc = _check_slope(nx, s, c, ds, dc)
     A_cl = Phi - Gamma @ _gain(R, Phi, Gamma, P)
-    lu = scipy.linalg.lu_factor(np.eye(Phi.shape[0]) - A_cl.T, check_finite=False)
-    if not np.all(np.isfinite(lu[0])) or np.any(np.diag(lu[0]) == 0.0):
-        raise np.linalg.LinAlgError("I - A_cl is singular")
-    beta = scipy.linalg.lu_solve(lu, A_cl.T @ (R @ dc) + ds, check_finite=False)
-    alpha = scipy.linalg.lu_solve(lu, A_cl.T @ (beta + R @ c) + s, check_finite=False)
+    identity = np.eye(Phi.shape[0])
+    beta = np.linalg.solve(identity - decay * A_cl.T, A_cl.T @ (R @ dc) + ds)
+    alpha = np.linalg.solve(identity - A_cl.T, A_cl.T @ (beta + R @ c) + s)
     return alpha + beta, beta
 
 

@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import numpy as np
@@ -38,40 +39,43 @@ def _random_problem(seed: int, nx: int = 4, nu: int = 2):
     return Phi, Gamma, Qbar, P, s, c, ds, dc
 
 
-def _recursion_h1(R, Phi, Gamma, P, s, c, ds, dc, horizon):
-    """h(1) of (14) run backward from h(horizon) = 0 with s(j) = s + j ds, c(j) = c + j dc."""
+def _recursion_h1(R, Phi, Gamma, P, s, c, ds, dc, horizon, decay=1.0):
+    """h(1) of (14) run backward from h(horizon) = 0 with s(j) = s + sigma(j) ds, etc.
+
+    sigma(j) = 1 + decay + ... + decay^(j-1) (j for decay = 1), summed term by term.
+    """
     K = np.linalg.solve(P + Gamma.T @ R @ Gamma, Gamma.T @ R @ Phi)
     A_cl = Phi - Gamma @ K
+    sigma = np.concatenate(([0.0], np.cumsum(decay ** np.arange(horizon))))
     h = np.zeros(Phi.shape[0])
     for j in range(horizon - 1, 0, -1):
-        h = A_cl.T @ (h + R @ (c + j * dc)) + s + j * ds
+        h = A_cl.T @ (h + R @ (c + sigma[j] * dc)) + s + sigma[j] * ds
     return h, A_cl
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
-def test_stationary_accelerating_costate_is_the_limit_of_the_growing_recursion(seed):
+@pytest.mark.parametrize(("seed", "decay"), [(0, 1.0), (1, 1.0), (2, 1.0), (0, 0.9), (1, 0.5)])
+def test_stationary_accelerating_costate_is_the_limit_of_the_growing_recursion(seed, decay):
     Phi, Gamma, Qbar, P, s, c, ds, dc = _random_problem(seed)
     R = scipy.linalg.solve_discrete_are(Phi, Gamma, Qbar, P)
-    h1, beta = lq.stationary_accelerating_costate(R, Phi, Gamma, P, s, c, ds, dc)
-    expected, A_cl = _recursion_h1(R, Phi, Gamma, P, s, c, ds, dc, horizon=4000)
+    h1, beta = lq.stationary_accelerating_costate(R, Phi, Gamma, P, s, c, ds, dc, decay=decay)
+    expected, A_cl = _recursion_h1(R, Phi, Gamma, P, s, c, ds, dc, horizon=4000, decay=decay)
     rho = max(abs(np.linalg.eigvals(A_cl)))
     assert rho < 0.99, f"test problem too slow to converge in the horizon: rho = {rho}"
     scale = np.abs(expected).max()
     assert np.abs(h1 - expected).max() <= 1e-9 * scale, (h1, expected)
-    # the slope is the costate of (ds, dc): (I - A_cl^T) beta = A_cl^T R dc + ds
-    assert np.allclose(
-        beta, lq.stationary_costate(R, Phi, Gamma, P, ds, dc), rtol=0.0, atol=1e-12 * scale
-    )
+    if decay == 1.0:  # the slope is the costate of (ds, dc): (I - A_cl^T) beta = ...
+        expected_beta = lq.stationary_costate(R, Phi, Gamma, P, ds, dc)
+        assert np.allclose(beta, expected_beta, rtol=0.0, atol=1e-12 * scale)
 
 
-@pytest.mark.parametrize("seed", [0, 1])
-def test_accelerating_passes_keep_the_fixed_point_and_reduce_to_warm_passes(seed):
+@pytest.mark.parametrize(("seed", "decay"), [(0, 1.0), (1, 0.8)])
+def test_accelerating_passes_keep_the_fixed_point_and_reduce_to_warm_passes(seed, decay):
     Phi, Gamma, Qbar, P, s, c, ds, dc = _random_problem(seed)
     R = scipy.linalg.solve_discrete_are(Phi, Gamma, Qbar, P)
-    h1, beta = lq.stationary_accelerating_costate(R, Phi, Gamma, P, s, c, ds, dc)
+    h1, beta = lq.stationary_accelerating_costate(R, Phi, Gamma, P, s, c, ds, dc, decay=decay)
     # the fixed point: alpha = h(1) - beta at the current sample gives h(1), beta again
     R_out, h_out, g_out = lq.accelerating_passes(
-        R, h1 - beta, beta, Phi, Gamma, Qbar, P, s, c, ds, dc, iterations=3
+        R, h1 - beta, beta, Phi, Gamma, Qbar, P, s, c, ds, dc, iterations=3, decay=decay
     )
     scale = np.abs(h1).max()
     assert np.abs(R_out - R).max() <= 1e-9 * np.abs(R).max()
@@ -176,11 +180,14 @@ def test_no_acceleration_term_is_the_moving_model(circle_run):
 def test_acceleration_cuts_the_circle_error(circle_run):
     """Four-link circle, 0.3 s at dt = 2 ms, Bryson weights.
 
-    Measured: 0.00036 against 0.029 mm, peak torque 27 against 22 N m (following the
-    path closely takes the torque the lagging moving model does not spend yet).
+    Measured with acceleration_time = inf: 0.00036 against 0.029 mm, peak torque 27
+    against 22 N m (following the path closely takes the torque the lagging moving
+    model does not spend yet).
     """
     moving = _replay(circle_run, feedforward="moving").metrics(axes="xy")
-    accelerating = _replay(circle_run, feedforward="accelerating").metrics(axes="xy")
+    accelerating = _replay(
+        circle_run, feedforward="accelerating", acceleration_time=math.inf
+    ).metrics(axes="xy")
     assert accelerating["max_position_error_mm"] < 0.1 * moving["max_position_error_mm"], (
         accelerating["max_position_error_mm"],
         moving["max_position_error_mm"],
@@ -202,6 +209,12 @@ def test_bad_acceleration_options_raise(four_link):
         CartesianLQController(
             four_link, feedforward="accelerating", acceleration="drift", **options
         )
+    with pytest.raises(ParameterError, match="acceleration_time must be"):
+        CartesianLQController(
+            four_link, feedforward="accelerating", acceleration_time=0.0, **options
+        )
+    with pytest.raises(ParameterError, match=r"acceleration_time=0\.1 needs"):
+        CartesianLQController(four_link, acceleration_time=0.1, **options)
     with pytest.raises(SchemeError, match="window already carries"):
         CartesianLQController(
             four_link, feedforward="accelerating", riccati=Preview(horizon=5), **options

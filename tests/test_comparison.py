@@ -20,7 +20,15 @@ from cartesian_lq.studies.comparison import (
     scenarios,
 )
 
-SCENARIOS = ("paper", "four_link_stretch", "panda_circle", "ur5_wrist", "macro_mini")
+SCENARIOS = (
+    "paper",
+    "four_link_stretch",
+    "panda_circle",
+    "ur5_wrist",
+    "macro_mini",
+    "panda_payload",
+    "panda_inertia",
+)
 
 
 @pytest.fixture(scope="module")

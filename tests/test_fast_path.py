@@ -132,6 +132,9 @@ WARM_VARIANTS = [
     dict(riccati=Warm(iterations=2), feedforward="paper"),
     dict(riccati=Warm(iterations=2), discretization="zoh"),
     dict(riccati=Warm(3, costate="passes"), discretization="zoh", feedforward="paper"),
+    dict(riccati=Warm(iterations=2), feedforward="accelerating"),
+    dict(riccati=Warm(iterations=1), feedforward="accelerating", acceleration=("reference",)),
+    dict(riccati=Warm(iterations=3), feedforward="accelerating", discretization="zoh"),
 ]
 
 
@@ -194,6 +197,25 @@ def test_chart_switches_on_a_pose_task():
     v = np.gradient(q, 1e-3, axis=0)
     seen = replay(run, steps=tilt.size, states=(q, v), riccati=Warm(iterations=2))
     assert sum(d.chart_switched for d in seen) >= 2, "the path must switch charts both ways"
+
+
+def test_accelerating_model_across_chart_switches():
+    """The previous sample is dropped at a switch (a = 0 there) in both implementations."""
+    run = tracked("panda", duration=0.2)
+    q0 = np.asarray(run.result.q[0])
+    tilt = np.radians(60.0) * np.sin(np.linspace(0.0, np.pi, 120)) ** 2
+    q = np.repeat(q0[None], tilt.size, axis=0)
+    q[:, 5] += tilt
+    v = np.gradient(q, 1e-3, axis=0)
+    seen = replay(run, steps=tilt.size, states=(q, v), feedforward="accelerating")
+    assert sum(d.chart_switched for d in seen) >= 2, "the path must switch charts both ways"
+
+
+def test_accelerating_model_with_the_stationary_costate_runs_the_reference():
+    run = tracked("four_link_planar")
+    assert controller(run, "fast", feedforward="accelerating").compiled
+    stationary = Warm(costate="stationary")
+    assert not controller(run, "fast", feedforward="accelerating", riccati=stationary).compiled
 
 
 def test_saturation_and_non_ideal_actuators():

@@ -69,7 +69,8 @@ I_PREFERRED = 14  # the chart policy's preferred chart (0 Z-Y-Z, 1 roll-pitch-ya
 I_TERMINAL = 15  # preview with the stationary terminal cost (warm passes at the window's end)
 I_FRICTION = 16  # joint friction V + C_a: the velocity response of the sample is exact
 I_SWEEP_COSTATE = 17  # the costate-only preview (warm passes at the window's end, h swept)
-I_EXTRA = 18  # 4 ints per extra row: kind (0 relative position, 1 joint), a, b, axis
+I_ACCELERATION = 18  # the accelerating model: 0 off, else 1 + 2 (reference) + 4 (drift)
+I_EXTRA = 19  # 4 ints per extra row: kind (0 relative position, 1 joint), a, b, axis
 KIND_POSE, KIND_POSITION, KIND_PLANAR = 0, 1, 2
 EXTRA_RELATIVE, EXTRA_JOINT = 0, 1
 
@@ -166,6 +167,7 @@ FLOATS = _group(
     ("base_translation", 3),
     ("chart_row", 3),  # row 2 of the world -> base rotation (e_z if the base is world)
     ("chart_policy", 2),  # switch_below, return_above of charts.ChartPolicy
+    ("decay", 1),  # the accelerating model's λ (the acceleration's persistence per sample)
 )
 """The float configuration ``cfg_f`` (written once by the glue, read every step)."""
 
@@ -184,6 +186,9 @@ ROWS_X = _group(
     ("zero", 1),
     ("h_c", 1),  # second h buffer of the sweep after a terminal cost
     ("spare", 1),
+    ("g_b", 1),  # the accelerating model: g ping-pong buffer,
+    ("ds", 1),  # growth of s per sample along the horizon,
+    ("dc", 1),  # and of c
     ("s", "samples"),  # s of every sample
     ("c", "samples"),  # c of every sample
 )
@@ -247,6 +252,9 @@ OUTPUT = _group(
     ("R_sweep", "nx_terminal", "nx"),  # with a terminal cost: the R the control used
     ("R", "nx", "nx"),  # the new R (the warm start of the next step)
     ("h", "nx"),  # the new h
+    ("g", "nx"),  # the accelerating model: the costate's slope along the horizon,
+    ("r2", "p"),  # the sample's r2 in chart coordinates (the next step's previous r2),
+    ("valid", 1),  # 1 + chart of the step that wrote r2 and J_A (0: none)
 )
 """A step's output block (the caller's: the command, the diagnostics, the next state)."""
 

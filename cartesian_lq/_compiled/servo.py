@@ -31,6 +31,7 @@ from . import layout as L
 from .dense import all_finite, compiled
 from .layout import (
     EXTRA_JOINT,
+    I_ACCELERATION,
     I_EXTRA,
     I_FRAMES,
     I_FRICTION,
@@ -59,7 +60,7 @@ from .layout import (
 )
 from .orientation import switch_chart
 from .preview import costate_sweep
-from .stages import control, coordinates, linear_terms, model, riccati
+from .stages import acceleration_terms, control, coordinates, linear_terms, model, riccati
 
 NON_FINITE = 1
 """An input (q, v, reference) holds NaN or infinity."""
@@ -276,6 +277,27 @@ def servo_step(H, J_frame, q, v, M, nle, prev, out, chart, cfg_i, ws):
         c_all,
     ):
         return CHART_SINGULAR
+    acceleration = cfg_i[I_ACCELERATION]
+    if acceleration != 0:  # the accelerating model (warm mode): a, ds, dc; r2 kept
+        previous = (Pv[L.O_valid][0] == chart + 1, Pv[L.O_r2], Pv[L.O_J_A])
+        acceleration_terms(
+            acceleration,
+            dt,
+            Q22,
+            J,
+            v,
+            r2,
+            previous,
+            zoh,
+            Xv[L.X_ds],
+            Xv[L.X_dc],
+            c_all[0],
+            Xv[L.X_spare],
+        )
+        r2_out = Ov[L.O_r2]
+        for i in range(r2_out.shape[0]):
+            r2_out[i] = r2[0, i]
+        Ov[L.O_valid][0] = chart + 1.0
 
     # ---- 3. model: Jd, G1, P', Qbar (the friction model)
     floats = (
@@ -329,6 +351,15 @@ def servo_step(H, J_frame, q, v, M, nle, prev, out, chart, cfg_i, ws):
         work,
         vectors,
         Xv[L.X_K],
+        (
+            acceleration != 0,
+            Pv[L.O_g],
+            Ov[L.O_g],
+            Xv[L.X_g_b],
+            Xv[L.X_ds],
+            Xv[L.X_dc],
+            Fv[L.F_decay][0],
+        ),
     )
     if status == NOT_POSITIVE_DEFINITE:
         return status

@@ -24,7 +24,7 @@ from .dense import backward_vector, compiled, copy1, copy2, forward_vector, gemm
 from .friction import friction_model
 from .layout import EXTRA_JOINT, I_COMPONENTS, I_EXTRA, I_KIND, I_P, KIND_POSE
 from .orientation import angles, inverse_rate_map, wrap
-from .riccati import factor, gain_rows, riccati_pass, stationary_costate
+from .riccati import costate_rhs, factor, gain_rows, riccati_pass, stationary_costate
 
 
 @compiled(inline="always")
@@ -155,6 +155,43 @@ def linear_terms(ref_velocity, ref_rotation, chart, pose, moving, dt, Q22, J, E,
 
 
 @compiled(inline="always")
+def acceleration_terms(flags, dt, Q22, J, v, r2, previous, zoh, ds, dc, c0, a):
+    """The accelerating model's a = ṙ2 − J̇q̇, its growth terms ds, dc, and c0's dt²/2 a.
+
+    ``flags`` = I_ACCELERATION's bits (2: the reference's acceleration, 4: the drift);
+    ``previous`` = (has a previous sample in this chart, its r2 (p,), its J_A (m, nv)).
+    ṙ2 ≈ (r2(k) − r2(k−1))/dt and J̇q̇ ≈ (J(k) − J(k−1)) q̇/dt over the task rows
+    (:func:`cartesian_lq.controller.reference_step._task_acceleration`); a = 0 without a
+    previous sample. ds = −[0; dt Jᵀ Q22 a], dc = −[dt² a; 0]; with the zero-order hold
+    c0 −= dt²/2 a (:func:`~cartesian_lq.controller.reference_step._slope_terms`).
+    """
+    has_previous, r2_previous, J_previous = previous
+    m, nv = J.shape
+    p = Q22.shape[0]
+    for i in range(p):
+        t = 0.0
+        if has_previous:
+            if flags & 2:
+                t += (r2[0, i] - r2_previous[i]) / dt
+            if flags & 4:
+                d = 0.0
+                for j in range(nv):
+                    d += (J[i, j] - J_previous[i, j]) * v[j]
+                t -= d / dt
+        a[i] = t
+    for i in range(m + nv):
+        ds[i] = 0.0
+        dc[i] = 0.0
+    for i in range(p):
+        weighted = -(dt * a[i]) * Q22[i]
+        for j in range(nv):
+            ds[m + j] += weighted * J[i, j]
+        dc[i] = -(dt * dt) * a[i]
+        if zoh:
+            c0[i] -= (0.5 * dt * dt) * a[i]
+
+
+@compiled(inline="always")
 def model(J, M, floats, zoh, has_friction, Jd, G1, Ma, N, Y, Pp, Qv, F):
     """Jd, G1, P' and Qbar's velocity block Qv; False if the friction model fails.
 
@@ -220,7 +257,9 @@ def model(J, M, floats, zoh, has_friction, Jd, G1, Ma, N, Y, Pp, Qv, F):
 
 
 @compiled(inline="always")
-def riccati(counts, flags, R0, h0, R_out, h_out, R_sweep, buffers, model_, s, c, work, vectors, K):
+def riccati(
+    counts, flags, R0, h0, R_out, h_out, R_sweep, buffers, model_, s, c, work, vectors, K, slope
+):
     """The Riccati passes of the step, then S' factored for the control: (status, R, h).
 
     ``counts`` = (warm passes, sweep passes); ``flags`` = (zoh, moving, terminal,
@@ -239,19 +278,29 @@ def riccati(counts, flags, R0, h0, R_out, h_out, R_sweep, buffers, model_, s, c,
     then on (R_out, h_out) is final (the carried warm state) and only read, by the
     first sweep pass, which writes (A, h_c); the sweep then ping-pongs between (A, h_c)
     and (R_b, h_b), and the R it ends with goes to ``R_sweep`` (the diagnostics').
+
+    ``slope`` = (accelerating, g0, g_out, g_b, ds, dc, λ): the accelerating model's warm
+    passes (warm mode only; :func:`cartesian_lq.lq.accelerating_passes`): before each
+    pass h += g (the costate one sample along), after it g ← A_clᵀ(λ g + R dc) + ds with
+    the pass's factor; g ping-pongs between g_out and g_b, and h_out ends as h + g.
     """
     warm_count, sweep_count = counts
     zoh, moving, terminal, stationary = flags
     R_b, h_b, A, h_c = buffers
     Jd, Pp, x1_weight, Qv, G1 = model_
+    accelerating, g0, g_out, g_b, ds, dc, decay = slope
     samples = s.shape[0]
+    nx = h_out.shape[0]
     if warm_count > 0:
         copy2(R0, R_out)
         copy1(h0, h_out)
+        if accelerating:
+            copy1(g0, g_out)
     else:
         R_out[:, :] = 0.0
         h_out[:] = 0.0
     R_cur, h_cur, R_nxt, h_nxt = R_out, h_out, R_b, h_b
+    g_cur, g_nxt = g_out, g_b
     for n in range(warm_count + sweep_count):
         if terminal and n == warm_count:
             if warm_count % 2 == 1:
@@ -259,6 +308,9 @@ def riccati(counts, flags, R0, h0, R_out, h_out, R_sweep, buffers, model_, s, c,
                 copy1(h_b, h_out)
             R_cur, h_cur, R_nxt, h_nxt = R_out, h_out, A, h_c
         k = samples - 1 if n < warm_count else samples - 1 - (n - warm_count)
+        if accelerating:
+            for i in range(nx):
+                h_cur[i] += g_cur[i]
         if not riccati_pass(
             R_cur,
             h_cur,
@@ -277,6 +329,13 @@ def riccati(counts, flags, R0, h0, R_out, h_out, R_sweep, buffers, model_, s, c,
             vectors,
         ):
             return 4, R_cur, h_cur
+        if accelerating:  # the pass's factor of R_cur is still in work
+            w, g, y = vectors[0], vectors[1], vectors[2]
+            X = work[4]
+            for i in range(nx):
+                g_cur[i] *= decay  # read again only as this input
+            costate_rhs(R_cur, Jd, G1, zoh, g_cur, dc, True, ds, X, True, work, w, g, y, g_nxt)
+            g_cur, g_nxt = g_nxt, g_cur
         R_cur, h_cur, R_nxt, h_nxt = R_nxt, h_nxt, R_cur, h_cur
         if terminal and n == warm_count:  # never write the warm state again
             R_nxt, h_nxt = R_b, h_b
@@ -284,6 +343,11 @@ def riccati(counts, flags, R0, h0, R_out, h_out, R_sweep, buffers, model_, s, c,
         copy2(R_b, R_out)
         copy1(h_b, h_out)
         R_cur, h_cur = R_out, h_out
+        if accelerating:
+            copy1(g_b, g_out)
+    if accelerating:  # warm mode: h_cur is h_out
+        for i in range(nx):
+            h_out[i] += g_out[i]
     if terminal:
         copy2(R_cur, R_sweep)
     if not factor(R_cur, Jd, G1, zoh, Pp, work):

@@ -548,9 +548,10 @@ def _add_solver_options(parser: argparse.ArgumentParser, feedforward: str) -> No
     )
     parser.add_argument(
         "--feedforward",
-        choices=("paper", "moving"),
+        choices=("paper", "moving", "accelerating"),
         default=feedforward,
-        help=f"reference model: eq. 8-14 as printed, or a moving reference (default {feedforward})",
+        help="reference model: eq. 8-14 as printed, a moving reference, or one with the task's "
+        f"acceleration (numpy step, slower) (default {feedforward})",
     )
     parser.add_argument(
         "--horizon",

@@ -30,13 +30,17 @@ Two reference models (``feedforward``):
 * ``"accelerating"`` adds what the moving model leaves out of the task's motion: the
   reference's acceleration ṙ2 and the drift J̇q̇ of the task velocity at constant joint
   velocity. Their difference a = ṙ2 − J̇q̇ is the task acceleration the joints must
-  produce; the model takes it constant over its horizon, so r2(j) = r2 + j dt a, and
-  s(j), c(j) grow linearly in j (:func:`cartesian_lq.lq.accelerating_passes`: the
-  costate is affine in j; no Jacobian is inverted). Both accelerations are backward
-  differences over one sample, (r2(k) − r2(k−1))/dt and (J(k) − J(k−1)) q̇(k)/dt, so
-  the controller takes the same (r1, r2) as the others; the first step and the step
-  after a chart switch use a = 0. With ``discretization="zoh"`` the drift of the
-  sample is also exact to second order, c = [−dt r2 − dt²/2 a; 0].
+  produce; the model lets it persist over its horizon, decaying by λ = exp(−dt/τ) per
+  sample (τ = ``acceleration_time``), so r2(j) = r2 + dt a (1 + λ + … + λ^(j−1)), and
+  s(j), c(j) grow with it (:func:`cartesian_lq.lq.accelerating_passes`: two costates,
+  no Jacobian inverted). A constant acceleration (τ = inf) is exact for a slow
+  reference but, on an arm whose slowest closed-loop modes (a redundant arm's null
+  space) outlast the reference's period, asks for a velocity ramp that never comes.
+  Both accelerations are backward differences over one sample, (r2(k) − r2(k−1))/dt
+  and (J(k) − J(k−1)) q̇(k)/dt, so the controller takes the same (r1, r2) as the
+  others; the first step and the step after a chart switch use a = 0. With
+  ``discretization="zoh"`` the drift of the sample is also exact to second order,
+  c = [−dt r2 − dt²/2 a; 0].
 
 The controller holds the configuration (:class:`~cartesian_lq.controller.state.ServoConfig`)
 and the state (:class:`~cartesian_lq.controller.state.ServoState`: R, h, the chart) and
@@ -48,6 +52,7 @@ and the diagnostics.
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Sequence
 from typing import cast
@@ -88,6 +93,8 @@ from .state import ServoConfig, ServoState
 RICCATI_MODES = ("warm", "exact", "preview")
 FEEDFORWARD_MODES = ("paper", "moving", "accelerating")
 ACCELERATION_TERMS = ("reference", "drift")
+ACCELERATION_TIME = 0.02
+"""How long the accelerating model expects the task acceleration to persist [s]."""
 COSTATE_MODES = ("passes", "stationary")
 PREVIEW_TERMINALS = ("zero", "stationary")
 IMPLEMENTATIONS = ("fast", "reference")
@@ -118,6 +125,9 @@ class CartesianLQController:
         acceleration: the accelerations the ``"accelerating"`` model includes, a
             subset of ``("reference", "drift")`` (default both; one alone measures its
             share of the error). Only with ``feedforward="accelerating"``.
+        acceleration_time: τ [s], > 0 (``math.inf``: constant), how long the
+            accelerating model expects the task acceleration to persist; default
+            :data:`ACCELERATION_TIME`. Only with ``feedforward="accelerating"``.
         horizon: deprecated, use ``riccati=Preview(horizon)``.
         preview_terminal: deprecated, use ``Preview(horizon, terminal=...)``.
         actuators: actuator model (eq. 2); default ideal torque sources with the
@@ -177,6 +187,7 @@ class CartesianLQController:
         iterations: int | None = None,
         feedforward: str = "moving",
         acceleration: Sequence[str] | None = None,
+        acceleration_time: float | None = None,
         horizon: int | None = None,
         preview_terminal: str | None = None,
         actuators: Actuators | None = None,
@@ -198,6 +209,7 @@ class CartesianLQController:
         )
         self.feedforward = choice("feedforward", feedforward, FEEDFORWARD_MODES)
         self.acceleration = _acceleration_terms(self.feedforward, acceleration, self.scheme)
+        self.acceleration_time = _acceleration_time(self.feedforward, acceleration_time)
         self.discretization = choice("discretization", discretization, DISCRETIZATION_METHODS)
         self.implementation = choice("implementation", implementation, IMPLEMENTATIONS)
         self.limits = limit_step.limit_mode(limits)
@@ -228,6 +240,7 @@ class CartesianLQController:
             scheme=self.scheme,
             feedforward=self.feedforward,
             acceleration=self.acceleration,
+            acceleration_decay=math.exp(-self.dt / self.acceleration_time),
             discretization=self.discretization,
             actuators=self.actuators,
             chart_policy=self.chart_policy,
@@ -267,6 +280,9 @@ class CartesianLQController:
             riccati=self.scheme,
             feedforward=self.feedforward,
             acceleration=self.acceleration if self.feedforward == "accelerating" else None,
+            acceleration_time=(
+                self.acceleration_time if self.feedforward == "accelerating" else None
+            ),
             actuators=self.actuators,
             discretization=self.discretization,
             chart_policy=self.chart_policy,
@@ -491,6 +507,22 @@ def _acceleration_terms(
             f"acceleration must be distinct names of {ACCELERATION_TERMS}, got {terms!r}"
         )
     return tuple(term for term in ACCELERATION_TERMS if term in terms)
+
+
+def _acceleration_time(feedforward: str, value: float | None) -> float:
+    """τ of the accelerating model [s] (inf for the other models), checked."""
+    if feedforward != "accelerating":
+        if value is not None:
+            raise ParameterError(
+                f"acceleration_time={value!r} needs feedforward='accelerating', "
+                f"got feedforward={feedforward!r}"
+            )
+        return math.inf
+    if value is None:
+        return ACCELERATION_TIME
+    if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0.0:
+        raise ParameterError(f"acceleration_time must be a number > 0 [s], got {value!r}")
+    return float(value)
 
 
 def _check_well_posed(m: int, p: int, nv: int, joint_velocity_weight: np.ndarray) -> None:

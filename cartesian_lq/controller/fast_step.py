@@ -87,19 +87,22 @@ class FastConfig:
 def compile_config(config: ServoConfig) -> FastConfig | None:
     """The kernel's configuration for ``config``, or None if it cannot be compiled.
 
-    Not compiled: the exact scheme, the ``"accelerating"`` reference model, a
-    user-defined extra coordinate, and the stationary terminal cost with the stationary
-    costate (all run the reference).
+    Not compiled: the exact scheme, the ``"accelerating"`` reference model with the
+    stationary costate, a user-defined extra coordinate, and the stationary terminal
+    cost with the stationary costate (all run the reference).
 
     Raises:
         ParameterError: a task kind the kernel does not know (never compiled as another).
     """
     K = _kernels
     scheme, arm, cmap = config.scheme, config.arm, config.coordinates
-    if config.exact or config.feedforward == "accelerating":
-        return None  # the accelerating model: the reference only, for now
+    if config.exact:
+        return None
     window = config.window
     warm = config.warm
+    accelerating = config.feedforward == "accelerating"
+    if accelerating and (window or warm is None or warm.costate == "stationary"):
+        return None  # the accelerating model compiles for Warm(costate="passes") only
     costate_only = window and scheme.costate_only  # type: ignore[union-attr]
     if window and warm is not None and warm.costate == "stationary":
         return None  # the stationary costate of the terminal sample: reference only
@@ -119,7 +122,10 @@ def compile_config(config: ServoConfig) -> FastConfig | None:
     for i, component in enumerate(cmap.components[:3]):
         cfg_i[K.I_COMPONENTS + i] = component
     cfg_i[K.I_ZOH] = config.discretization == "zoh"
-    cfg_i[K.I_MOVING] = config.feedforward == "moving"
+    cfg_i[K.I_MOVING] = config.feedforward in ("moving", "accelerating")
+    if accelerating:
+        terms = config.acceleration
+        cfg_i[K.I_ACCELERATION] = 1 + 2 * ("reference" in terms) + 4 * ("drift" in terms)
     cfg_i[K.I_STATIONARY] = isinstance(scheme, Warm) and scheme.costate == "stationary"
     cfg_i[K.I_ITERATIONS] = warm.iterations if warm is not None else 2
     cfg_i[K.I_PREVIEW] = window
@@ -164,6 +170,7 @@ def compile_config(config: ServoConfig) -> FastConfig | None:
         "base_translation": base.translation,
         "chart_row": (0.0, 0.0, 1.0) if _base_is_world(arm) else rotation_world_to_base[2],
         "chart_policy": (policy.switch_below, policy.return_above),
+        "decay": config.acceleration_decay,
     }
     for name, view in layout.views(cfg_f, layout.FLOATS, sizes).items():
         view[...] = values[name]
@@ -233,6 +240,7 @@ class FastStep:
         "samples",
         "saturated_at",
         "sizes",
+        "slope_blocks",
         "v_shape",
         "velocity",
         "window",
@@ -250,6 +258,9 @@ class FastStep:
         self.extra_frames = fast.extra_frames
         self.keeps_warm_start = fast.keeps_warm_start
         self.block_size, self.at = fast.block_size, fast.at
+        self.slope_blocks: dict[str, tuple[int, tuple[int, ...]]] | None = None
+        if config.feedforward == "accelerating":  # g, r2, J_A, valid of the output block
+            self.slope_blocks = layout.blocks(layout.OUTPUT, fast.sizes)
         self.sizes = (m, nv, fast.passes)
         self.chart_fixed = 0 if fast.plain_policy else K.CHART_FIXED
         self.q_shape, self.v_shape = (arm.nq,), (nv,)
@@ -466,7 +477,9 @@ class FastStep:
             if switched:
                 diagnostics.chart_switched = True
             return command, new_state, diagnostics
-        if self.keeps_warm_start:
+        if self.slope_blocks is not None:
+            state = self._accelerating_state(state.chart, block)
+        elif self.keeps_warm_start:
             state = ServoState(state.chart, block=block, at=self.at, nx=self.nx)
         limited, limit_fallback = None, None
         if self.limit_all:
@@ -537,7 +550,34 @@ class FastStep:
         prev = np.empty(self.block_size)
         prev[at : at + nx * nx] = np.asarray(state.R).ravel()
         prev[at + nx * nx : at + nx * nx + nx] = state.h
+        if self.slope_blocks is not None:
+            views = self._slope_views(prev)
+            views["g"][:] = 0.0 if state.slope is None else state.slope
+            views["valid"][0] = 0.0
+            if state.previous is not None:
+                r2, J = state.previous
+                views["r2"][:] = r2
+                views["J_A"][: self.p] = J
+                views["valid"][0] = 1.0 + (0 if state.chart == "zyz" else 1)
         return prev
+
+    def _slope_views(self, block: np.ndarray) -> dict[str, np.ndarray]:
+        """The accelerating model's views of an output block: g, r2, J_A, valid."""
+        blocks = self.slope_blocks
+        assert blocks is not None, "an accelerating configuration"
+        out = {}
+        for name in ("g", "r2", "J_A", "valid"):
+            start, shape = blocks[name]
+            out[name] = block[start : start + math.prod(shape)].reshape(shape)
+        return out
+
+    def _accelerating_state(self, chart: str, block: np.ndarray) -> ServoState:
+        """The state after a compiled step of the accelerating model (views of ``block``)."""
+        views = self._slope_views(block)
+        previous = (views["r2"], views["J_A"][: self.p])
+        return ServoState(
+            chart, block=block, at=self.at, nx=self.nx, slope=views["g"], previous=previous
+        )
 
     def _base_rotation(self, H: np.ndarray) -> np.ndarray:
         """The tracked frame's rotation in the base frame, (3, 3)."""

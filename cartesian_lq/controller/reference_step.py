@@ -325,7 +325,10 @@ class ReferenceStep:
             return lq.stationary_costate(R, Phi, Gamma, P, s, c, validate=False), None
         assert c is not None, "the accelerating model has a drift"
         ds, dc = slope
-        return lq.stationary_accelerating_costate(R, Phi, Gamma, P, s, c, ds, dc, validate=False)
+        decay = self.config.acceleration_decay
+        return lq.stationary_accelerating_costate(
+            R, Phi, Gamma, P, s, c, ds, dc, decay=decay, validate=False
+        )
 
     def _passes(
         self,
@@ -367,6 +370,7 @@ class ReferenceStep:
                     ds,
                     dc,
                     iterations,
+                    decay=self.config.acceleration_decay,
                     validate=False,
                 )
         except _LinAlgError as failure:  # S not positive definite in a pass

@@ -35,6 +35,8 @@ class ServoConfig:
         feedforward: ``"moving"``, ``"accelerating"`` or ``"paper"``.
         acceleration: the task accelerations the ``"accelerating"`` model includes,
             a subset of ``("reference", "drift")`` (empty for the other models).
+        acceleration_decay: λ = exp(−dt / acceleration_time), the acceleration's
+            persistence per sample over the model's horizon (1: constant).
         discretization: ``"euler"`` or ``"zoh"``.
         actuators: the actuator model (eq. 2).
         chart_policy: when to switch between Z-Y-Z and roll-pitch-yaw.
@@ -60,6 +62,7 @@ class ServoConfig:
     scheme: RiccatiScheme
     feedforward: str
     acceleration: tuple[str, ...]
+    acceleration_decay: float
     discretization: str
     actuators: Actuators
     chart_policy: charts.ChartPolicy

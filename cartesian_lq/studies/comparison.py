@@ -1,15 +1,17 @@
 """Cartesian LQ tracking side by side with the classical controllers (issue 7).
 
-:func:`run_comparison` runs five controllers on five scenarios, on the same plant
-(the controller's own Pinocchio model, RK4), the same references and the same
-actuator limits, and measures each run:
+:func:`run_comparison` runs seven controllers on seven scenarios, on the same plant
+(the controller's own Pinocchio model, RK4, or a perturbed one), the same references
+and the same actuator limits, and measures each run:
 
 Controllers:
 
 * ``LQ warm/paper``: the paper's method as printed (``riccati="warm"``,
   ``feedforward="paper"``);
 * ``LQ moving``: warm Riccati passes with the reference's motion in the model
-  (``feedforward="moving"``);
+  (``feedforward="moving"``, the library's default);
+* ``LQ accelerating``: the same with the task's acceleration in the model
+  (``feedforward="accelerating"``: the reference's acceleration and the J̇q̇ drift);
 * ``LQ preview``: finite-horizon preview over the next :data:`PREVIEW_HORIZON`
   samples (``riccati="preview"``, ``feedforward="moving"``), R(N) = 0 as the paper;
 * ``LQ preview+terminal``: the same with the stationary terminal cost
@@ -33,7 +35,13 @@ Scenarios (:func:`scenarios`):
 * ``ur5_wrist``: a UR5 pose path whose joint-space preimage sweeps wrist_2 from +0.35
   to −0.35 rad, through the wrist singularity (wrist_1 and wrist_3 axes aligned);
 * ``macro_mini``: the spatial macro-mini arm tracking a slow large move (0.3 m in 2 s)
-  plus a fast small sinusoid (5 mm, 5 Hz).
+  plus a fast small sinusoid (5 mm, 5 Hz);
+* ``panda_payload``: ``panda_circle`` with a 1 kg point mass at the tool that no
+  controller's model knows (:class:`~cartesian_lq.perturbations.PlantPerturbation`);
+* ``panda_inertia``: ``panda_circle`` on a plant whose link masses and inertias are
+  20 % off, alternately above and below the model (×1.2, ×0.8, ×1.2, … from the base).
+
+Every controller is built on the nominal model; only the plant of the last two differs.
 
 The LQ weights off the paper's arm are the paper's magnitudes (:data:`LQ_WEIGHTS`):
 1e8 on the task error, 1e4 on the task velocity error and on the extra coordinates,
@@ -47,7 +55,7 @@ import json
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -59,6 +67,7 @@ from ..catalog import load_arm
 from ..controller import CartesianLQController, Preview, Warm
 from ..coordinates import ExtraCoordinate, extra_from_spec
 from ..errors import CartesianLQError
+from ..perturbations import PlantPerturbation
 from ..references import (
     Circle,
     MinimumJerk,
@@ -97,6 +106,7 @@ LQ_WEIGHTS = Weights(task=1e8, velocity=1e4, torque=0.01, extra=1e4)
 CONTROLLERS = (
     "LQ warm/paper",
     "LQ moving",
+    "LQ accelerating",
     "LQ preview",
     "LQ preview+terminal",
     "RR+PD",
@@ -105,6 +115,12 @@ CONTROLLERS = (
 """Names of the compared controllers, in table order."""
 
 _Arrays = tuple[np.ndarray, np.ndarray, "np.ndarray | None", "np.ndarray | None"]
+
+PAYLOAD = 1.0
+"""Point mass at the tool of ``panda_payload`` [kg], unknown to every controller."""
+
+INERTIA_ERROR = 0.2
+"""Relative error of each link's mass and inertia in ``panda_inertia`` (alternating sign)."""
 
 QUICK_DURATION = 0.25
 """Duration of every run with ``quick=True`` [s]."""
@@ -128,6 +144,8 @@ class Scenario:
         steady_from: start of the "steady" part for the steady error [s].
         macro_frame: base of the small manipulator, for the frequency split, or None.
         fast_period: period of the fast motion [s] (for the split), or None.
+        plant: the simulated arm when it differs from the controllers' model ``arm``
+            (same joints and tool), or None.
     """
 
     name: str
@@ -143,6 +161,7 @@ class Scenario:
     steady_from: float = 0.5
     macro_frame: str | None = None
     fast_period: float | None = None
+    plant: Arm | None = None
 
 
 class _SumReference(Reference):
@@ -173,7 +192,7 @@ def _rot_z(angle: float) -> np.ndarray:
 
 
 def scenarios() -> list[Scenario]:
-    """The five comparison scenarios (see the module docstring)."""
+    """The seven comparison scenarios (see the module docstring)."""
     items = []
 
     arm = paper.paper_arm()
@@ -226,19 +245,18 @@ def scenarios() -> list[Scenario]:
     )
     base_rotation = placement.rotation
     keys = [base_rotation, _rot_z(0.3) @ base_rotation, _rot_z(-0.3) @ base_rotation]
-    items.append(
-        Scenario(
-            name="panda_circle",
-            description="Panda 6-D circle (r = 0.1 m, 2 s), yaw ±0.3 rad, start at zyz θ = 0",
-            arm=arm,
-            coordinates="pose",
-            extra=_catalog_extra(arm),
-            weights=LQ_WEIGHTS,
-            reference=PosePath(circle, [0.0, 1.0, 3.0], keys),
-            q0=q0,
-            duration=3.0,
-        )
+    panda_circle = Scenario(
+        name="panda_circle",
+        description="Panda 6-D circle (r = 0.1 m, 2 s), yaw ±0.3 rad, start at zyz θ = 0",
+        arm=arm,
+        coordinates="pose",
+        extra=_catalog_extra(arm),
+        weights=LQ_WEIGHTS,
+        reference=PosePath(circle, [0.0, 1.0, 3.0], keys),
+        q0=q0,
+        duration=3.0,
     )
+    items.append(panda_circle)
 
     arm = load_arm("ur5")
     q_start = np.array(arm.q_nominal)
@@ -286,6 +304,30 @@ def scenarios() -> list[Scenario]:
             fast_period=0.2,
         )
     )
+
+    panda = panda_circle.arm
+    payload = PlantPerturbation(payload=PAYLOAD).arm(panda)
+    items.append(
+        replace(
+            panda_circle,
+            name="panda_payload",
+            description=f"panda_circle with {PAYLOAD:g} kg at the tool the model does not know",
+            plant=payload,
+        )
+    )
+    factors = tuple(1.0 + INERTIA_ERROR * (1.0 if i % 2 == 0 else -1.0) for i in range(panda.nv))
+    inertia = PlantPerturbation(mass_scale=factors).arm(panda)
+    items.append(
+        replace(
+            panda_circle,
+            name="panda_inertia",
+            description=(
+                f"panda_circle, plant link masses and inertias ±{100 * INERTIA_ERROR:g} % "
+                "(x1.2, x0.8, ... from the base)"
+            ),
+            plant=inertia,
+        )
+    )
     return items
 
 
@@ -297,6 +339,7 @@ def make_controller(
     lq_settings: dict[str, tuple[Warm | Preview, str]] = {
         "LQ warm/paper": (Warm(), "paper"),
         "LQ moving": (Warm(), "moving"),
+        "LQ accelerating": (Warm(), "accelerating"),
         "LQ preview": (Preview(PREVIEW_HORIZON, "zero", "riccati"), "moving"),
         "LQ preview+terminal": (Preview(PREVIEW_HORIZON, "stationary", "riccati"), "moving"),
     }
@@ -428,6 +471,7 @@ def run_scenario(
                 scenario.reference,
                 scenario.q0,
                 duration=duration,
+                plant=scenario.plant,
                 progress=progress,
             )
         except (CartesianLQError, np.linalg.LinAlgError, FloatingPointError) as error:
