@@ -2,7 +2,9 @@
 
 Runs :func:`cartesian_lq.studies.model_terms.run_model_terms` on the comparison's
 scenarios and on the catalog's default track circles and prints one Markdown table
-(``--json FILE`` also writes the numbers; ``--only comparison|track`` runs one set).
+(``--json FILE`` also writes the numbers; ``--only comparison|track`` runs one set;
+``--acceleration-time S`` sets the accelerating variants' acceleration_time, ``inf``
+for a constant acceleration).
 """
 
 from __future__ import annotations
@@ -21,6 +23,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m cartesian_lq.apps.model_terms")
     parser.add_argument("--only", choices=("comparison", "track"), default=None)
     parser.add_argument("--json", type=Path, default=None, help="write the numbers here")
+    parser.add_argument(
+        "--acceleration-time",
+        type=float,
+        default=None,
+        help="acceleration_time [s] of the accelerating variants (inf: constant; "
+        "default the controller's)",
+    )
     args = parser.parse_args(argv)
     cases = []
     if args.only in (None, "comparison"):
@@ -28,7 +37,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.only in (None, "track"):
         cases += model_terms.track_cases()
     table = model_terms.run_model_terms(
-        cases, progress=lambda line: print(line, file=sys.stderr, flush=True)
+        cases,
+        acceleration_time=args.acceleration_time,
+        progress=lambda line: print(line, file=sys.stderr, flush=True),
     )
     print(model_terms.format_table(table))
     if args.json is not None:

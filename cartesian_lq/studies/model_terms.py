@@ -174,9 +174,13 @@ def run_model_terms(
     cases: Sequence[Case],
     variants: Sequence[str] = tuple(VARIANTS),
     *,
+    acceleration_time: float | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> dict[str, dict[str, dict[str, Any]]]:
     """Every case with every variant: ``{case: {variant: metrics}}``.
+
+    ``acceleration_time`` [s] is given to the accelerating variants (None: the
+    controller's default; ``math.inf``: a constant acceleration over the horizon).
 
     The metrics of a run: ``max_error_mm`` (largest position error after the case's
     ``error_from`` [mm]; None for a run that did not stay finite),
@@ -190,7 +194,10 @@ def run_model_terms(
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # e.g. a slow-kernel warning of the numpy step
             for variant in variants:
-                rows[variant] = _run(case, VARIANTS[variant])
+                options = dict(VARIANTS[variant])
+                if acceleration_time is not None and options["feedforward"] == "accelerating":
+                    options["acceleration_time"] = acceleration_time
+                rows[variant] = _run(case, options)
         base = rows.get("moving", {}).get("max_error_mm")
         for metrics in rows.values():
             error = metrics["max_error_mm"]
