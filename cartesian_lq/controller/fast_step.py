@@ -258,9 +258,13 @@ class FastStep:
         self.extra_frames = fast.extra_frames
         self.keeps_warm_start = fast.keeps_warm_start
         self.block_size, self.at = fast.block_size, fast.at
-        self.slope_blocks: dict[str, tuple[int, tuple[int, ...]]] | None = None
+        self.slope_blocks: tuple[tuple[int, int, tuple[int, ...]], ...] | None = None
         if config.feedforward == "accelerating":  # g, r2, J_A, valid of the output block
-            self.slope_blocks = layout.blocks(layout.OUTPUT, fast.sizes)
+            blocks = layout.blocks(layout.OUTPUT, fast.sizes)
+            self.slope_blocks = tuple(
+                (start, start + math.prod(shape), shape)
+                for start, shape in (blocks[name] for name in ("g", "r2", "J_A", "valid"))
+            )
         self.sizes = (m, nv, fast.passes)
         self.chart_fixed = 0 if fast.plain_policy else K.CHART_FIXED
         self.q_shape, self.v_shape = (arm.nq,), (nv,)
@@ -551,32 +555,27 @@ class FastStep:
         prev[at : at + nx * nx] = np.asarray(state.R).ravel()
         prev[at + nx * nx : at + nx * nx + nx] = state.h
         if self.slope_blocks is not None:
-            views = self._slope_views(prev)
-            views["g"][:] = 0.0 if state.slope is None else state.slope
-            views["valid"][0] = 0.0
+            g, r2_view, J_view, valid = self._slope_views(prev)
+            g[:] = 0.0 if state.slope is None else state.slope
+            valid[0] = 0.0
             if state.previous is not None:
                 r2, J = state.previous
-                views["r2"][:] = r2
-                views["J_A"][: self.p] = J
-                views["valid"][0] = 1.0 + (0 if state.chart == "zyz" else 1)
+                r2_view[:] = r2
+                J_view[: self.p] = J
+                valid[0] = 1.0 + (0 if state.chart == "zyz" else 1)
         return prev
 
-    def _slope_views(self, block: np.ndarray) -> dict[str, np.ndarray]:
-        """The accelerating model's views of an output block: g, r2, J_A, valid."""
+    def _slope_views(self, block: np.ndarray) -> list[np.ndarray]:
+        """The accelerating model's views of an output block: [g, r2, J_A, valid]."""
         blocks = self.slope_blocks
         assert blocks is not None, "an accelerating configuration"
-        out = {}
-        for name in ("g", "r2", "J_A", "valid"):
-            start, shape = blocks[name]
-            out[name] = block[start : start + math.prod(shape)].reshape(shape)
-        return out
+        return [block[start:stop].reshape(shape) for start, stop, shape in blocks]
 
     def _accelerating_state(self, chart: str, block: np.ndarray) -> ServoState:
         """The state after a compiled step of the accelerating model (views of ``block``)."""
-        views = self._slope_views(block)
-        previous = (views["r2"], views["J_A"][: self.p])
+        g, r2, J, _valid = self._slope_views(block)
         return ServoState(
-            chart, block=block, at=self.at, nx=self.nx, slope=views["g"], previous=previous
+            chart, block=block, at=self.at, nx=self.nx, slope=g, previous=(r2, J[: self.p])
         )
 
     def _base_rotation(self, H: np.ndarray) -> np.ndarray:
