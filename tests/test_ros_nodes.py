@@ -248,6 +248,7 @@ def test_the_launch_file_uses_only_options_the_command_line_knows():
 
 
 def test_the_servo_callback_refuses_bad_states_and_references_without_raising():
+    """Also: the node's limits parameter reaches the controller (its limits='all')."""
     from geometry_msgs.msg import PoseStamped
     from sensor_msgs.msg import JointState
 
@@ -255,9 +256,11 @@ def test_the_servo_callback_refuses_bad_states_and_references_without_raising():
     with Session(domain_id=domain(4)) as session:
         node = session.add(
             CartesianLQNode(
-                context=session.context, parameter_overrides=parameter_overrides({"arm": "ur5"})
+                context=session.context,
+                parameter_overrides=parameter_overrides({"arm": "ur5", "limits": "all"}),
             )
         )
+        assert node.controller.limits == "all"
         state = JointState()
         state.name = list(arm.joint_names[:-1])  # the wrist's last joint missing
         state.position = [0.0] * 5
@@ -280,4 +283,5 @@ def test_the_servo_callback_refuses_bad_states_and_references_without_raising():
         status = node.diagnostic_status()
         values = {kv.key: kv.value for kv in status.values}
         assert values["states rejected"] == "2" and values["references rejected"] == "1"
+        assert values["limited steps"] == "0"  # holding still: no speed or position limit
     assert not session.errors
