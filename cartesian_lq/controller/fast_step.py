@@ -484,7 +484,7 @@ class FastStep:
         if self.slope_blocks is not None:
             state = self._accelerating_state(state.chart, block)
         elif self.keeps_warm_start:
-            state = ServoState(state.chart, block=block, at=self.at, nx=self.nx)
+            state = ServoState.of_block(state.chart, block, self.at, self.nx)
         limited, limit_fallback = None, None
         if self.limit_all:
             start, stop = self.saturated_at

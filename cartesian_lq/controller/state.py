@@ -120,6 +120,9 @@ class ServoConfig:
         return isinstance(self.scheme, Exact)
 
 
+_new = object.__new__
+
+
 class ServoState:
     """The warm start (R, h) and the orientation chart carried from one step to the next.
 
@@ -169,6 +172,24 @@ class ServoState:
         self.block = block
         self.at = at
         self.nx = nx
+
+    @classmethod
+    def of_block(cls, chart: str, block: np.ndarray, at: int, nx: int) -> ServoState:
+        """``ServoState(chart, block=block, at=at, nx=nx)``, built without the keyword call.
+
+        The compiled path makes one state per step; this costs about half the keyword
+        construction (``benchmarks/README.md``, "Step time against 74dca25").
+        """
+        state = _new(cls)
+        state.chart = chart
+        state.slope = None
+        state.previous = None
+        state._R = None
+        state._h = None
+        state.block = block
+        state.at = at
+        state.nx = nx
+        return state
 
     @property
     def R(self) -> np.ndarray | None:
