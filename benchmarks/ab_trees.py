@@ -1,0 +1,126 @@
+"""Step time of two or more source trees of cartesian_lq, interleaved: an A/B of commits.
+
+Each round runs one fresh process per tree (``PYTHONPATH`` set to the tree), in turn,
+the order rotated per round; each process replays a short closed-loop run of every arm
+through a warm controller (2 passes, fast implementation) and times each
+``step_reference`` call. The medians pool the rounds; the per-round medians show how
+much the machine's load moved them; the least mean of 100 consecutive steps (over all
+rounds) is the figure least moved by other jobs on a loaded machine. A tree's kernels
+must be compiled first (its ``__pycache__``, or ``tree=CACHE_DIR`` to point
+``NUMBA_CACHE_DIR`` at a cache).
+
+Usage::
+
+    git worktree add /tmp/old 74dca25
+    python benchmarks/ab_trees.py /tmp/old,. --rounds 4 --steps 3000
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+import warnings
+
+import numpy as np
+
+ARMS = {"four_link_planar": "planar", "panda": "pose", "ur5": "pose"}
+
+
+def child(steps: int) -> None:
+    """Time ``steps`` calls per arm in this process's tree; print {arm: [seconds]}."""
+    warnings.simplefilter("ignore")  # an older tree's deprecations
+    import cartesian_lq as cl
+
+    try:
+        from cartesian_lq.apps.track import run_track
+    except ImportError:  # before the applications package
+        from cartesian_lq.tracking import run_track
+    try:
+        from cartesian_lq.controller import Warm
+
+        scheme: dict[str, object] = {"riccati": Warm(iterations=2)}
+    except ImportError:  # before the typed schemes
+        scheme = {"riccati": "warm", "iterations": 2}
+    from cartesian_lq.controller import servo_threads
+
+    out = {}
+    with servo_threads(1):
+        for name, coordinates in ARMS.items():
+            arm = cl.load_arm(name)
+            run = run_track(arm, coordinates=coordinates, duration=0.3, dt=1e-3)
+            c = run.controller
+            controller = cl.CartesianLQController(
+                arm,
+                coordinates=c.task,
+                dt=c.dt,
+                weights=c.weights,
+                extra=c.coordinates.extra,
+                **scheme,
+            )
+            q, v = np.ascontiguousarray(run.result.q), np.ascontiguousarray(run.result.v)
+            samples = [run.reference.sample(t) for t in run.result.t]
+            K = q.shape[0]
+            step, clock, times = controller.step_reference, time.perf_counter, []
+            for k in range(steps + 200):
+                i = k % (2 * K - 2)
+                i = i if i < K else 2 * K - 2 - i
+                start = clock()
+                step(q[i], v[i], samples[i])
+                if k >= 200:
+                    times.append(clock() - start)
+            out[name] = times
+    print(json.dumps(out))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("trees", help="comma-separated source trees, each TREE or TREE=CACHE")
+    parser.add_argument("--rounds", type=int, default=4)
+    parser.add_argument("--steps", type=int, default=3000)
+    parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.child:
+        child(args.steps)
+        return
+    specs = [spec.split("=", 1) for spec in args.trees.split(",")]
+    trees = [os.path.abspath(spec[0]) for spec in specs]
+    caches = {
+        tree: spec[1] if len(spec) > 1 else None for tree, spec in zip(trees, specs, strict=True)
+    }
+    pooled: dict[str, dict[str, list[float]]] = {t: {} for t in trees}
+    rounds: dict[str, dict[str, list[float]]] = {t: {} for t in trees}
+    least: dict[str, dict[str, float]] = {t: {} for t in trees}
+    for r in range(args.rounds):
+        for tree in trees[r % len(trees) :] + trees[: r % len(trees)]:
+            env = dict(os.environ, PYTHONPATH=tree)
+            if caches[tree]:
+                env["NUMBA_CACHE_DIR"] = caches[tree]
+            command = [sys.executable, os.path.abspath(__file__), "-", "--child"]
+            command += ["--steps", str(args.steps)]
+            done = subprocess.run(command, env=env, capture_output=True, text=True, cwd=tree)
+            if done.returncode:
+                raise RuntimeError(done.stderr[-2000:])
+            for arm, times in json.loads(done.stdout.splitlines()[-1]).items():
+                pooled[tree].setdefault(arm, []).extend(times)
+                rounds[tree].setdefault(arm, []).append(float(np.median(times)) * 1e6)
+                batches = np.array(times[: len(times) // 100 * 100]).reshape(-1, 100)
+                best = float(batches.mean(axis=1).min()) * 1e6
+                least[tree][arm] = min(least[tree].get(arm, np.inf), best)
+        print(f"round {r}: load average {os.getloadavg()[0]:.1f}", flush=True)
+    print("| arm | " + " | ".join(trees) + " | ratio last / first |")
+    print("|---" * (len(trees) + 2) + "|")
+    for arm in ARMS:
+        medians = [float(np.median(pooled[t][arm])) * 1e6 for t in trees]
+        cells = [
+            f"{m:.1f} ({' '.join(f'{x:.1f}' for x in rounds[t][arm])}; least {least[t][arm]:.1f})"
+            for m, t in zip(medians, trees, strict=True)
+        ]
+        print(f"| {arm} | " + " | ".join(cells) + f" | {medians[-1] / medians[0]:.2f} |")
+
+
+if __name__ == "__main__":
+    main()
