@@ -157,9 +157,11 @@ class CartesianLQNode(Node):
         The first call of each compiled kernel loads it (0.4 s measured) or, with a cold
         cache, compiles it (minutes under load): time that must not fall on the first
         states, while the arm waits for its commands. The first step of a warm scheme
-        is the stationary start (the reference code); the second runs the kernel.
+        is the stationary start (the reference code); the second runs the kernel. The
+        state is a writable array, as the messages' are: numba compiles a read-only one
+        (``q_nominal``) as another type.
         """
-        q = self.arm.q_nominal
+        q = np.array(self.arm.q_nominal)
         placement = self.arm.frame_placement(q)
         hold = TimedReference(ConstantPose(placement.translation, placement.rotation), 0, "hold")
         reference, self.reference = self.reference, hold
