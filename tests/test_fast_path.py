@@ -353,9 +353,10 @@ def test_the_kernel_refuses_buffers_and_configurations_that_do_not_fit():
         "terminal cost with one sample": dict(cfg_i=terminal_without_sweep),
     }.items():
         assert call(**change) == _kernels.WRONG_SIZES, what
-    m, nv = config.m, run.arm.nv
+    m, nv, p = config.m, run.arm.nv, config.p
     nx = m + nv
-    assert layout.block_size == 3 * nv + m + m * nv + nx * nx + nx
+    # u_a, u, saturated; error; J_A; R; h; the accelerating model's g, r2 and valid flag
+    assert layout.block_size == 3 * nv + m + m * nv + nx * nx + nx + nx + p + 1
     assert layout.block_size == kernel_layout.total(kernel_layout.OUTPUT, layout.sizes)
 
 
