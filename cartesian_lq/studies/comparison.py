@@ -584,7 +584,16 @@ def format_table(summary: dict[str, object]) -> str:
     [s], all values finite, median controller step time [µs]. A run whose
     controller raised shows the error instead.
     """
-    header = ["scenario", "controller", *(title for _, title, _ in _COLUMNS)]
+    return runs_table(summary, _COLUMNS)
+
+
+def runs_table(summary: dict[str, object], columns) -> str:
+    """A Markdown table of a study's summary, one row per (scenario, controller) run.
+
+    ``columns``: (metric key, title, formatter of a value) triples; a missing metric
+    shows "–", a run whose controller raised shows the error instead.
+    """
+    header = ["scenario", "controller", *(title for _, title, _ in columns)]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     scenarios: Any = summary["scenarios"]
     for name, scenario in scenarios.items():
@@ -594,7 +603,7 @@ def format_table(summary: dict[str, object]) -> str:
                 cells += [""] * (len(header) - len(cells))
             else:
                 cells = [name, controller]
-                for key, _, fmt in _COLUMNS:
+                for key, _, fmt in columns:
                     value = metrics.get(key)
                     cells.append("–" if value is None else fmt(value))
             lines.append("| " + " | ".join(cells) + " |")

@@ -42,7 +42,7 @@ from ..errors import CartesianLQError
 from ..simulation import SimulationResult, simulate
 from . import limit_scenarios as drives
 from .baselines import OperationalSpaceController, ResolvedRateController
-from .comparison import DT, LQ_WEIGHTS, QUICK_DURATION, Scenario, scenarios
+from .comparison import DT, LQ_WEIGHTS, QUICK_DURATION, Scenario, runs_table, scenarios
 
 __all__ = ["LIMIT_CONTROLLERS", "format_limit_table", "limit_scenarios", "run_limit_study"]
 
@@ -231,21 +231,7 @@ def format_limit_table(summary: dict[str, object]) -> str:
     some joint was at a range or speed limit [s], the peak torque over its limit, the
     median step [µs].
     """
-    header = ["scenario", "controller", *(title for _, title, _ in _COLUMNS)]
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    items: Any = summary["scenarios"]
-    for name, scenario in items.items():
-        for controller, metrics in scenario["controllers"].items():
-            if metrics.get("error"):
-                cells = [name, controller, f"raised: {metrics['error'][:80]}"]
-                cells += [""] * (len(header) - len(cells))
-            else:
-                cells = [name, controller]
-                for key, _, fmt in _COLUMNS:
-                    value = metrics.get(key)
-                    cells.append("–" if value is None else fmt.format(value))
-            lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+    return runs_table(summary, [(key, title, fmt.format) for key, title, fmt in _COLUMNS])
 
 
 def main(argv: list[str] | None = None) -> int:
