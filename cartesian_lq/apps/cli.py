@@ -534,31 +534,99 @@ def _franka(args: argparse.Namespace) -> int:
 
 
 # -------------------------------------------------------------------- parser
-def _add_solver_options(parser: argparse.ArgumentParser, feedforward: str) -> None:
-    parser.add_argument("--dt", type=float, default=1e-3, help="sample time [s] (default 1e-3)")
+TRAJECTORY_CHOICES = ("circle", "line", "figure8", "sine", "point")
+"""The standard trajectories (``cartesian_lq.defaults.TRAJECTORIES``, not imported here:
+``--help`` should not load the numerics)."""
+
+
+def _add_links(parser: argparse.ArgumentParser, tip: str, base: str | None) -> None:
+    """``--tip`` and, unless ``base`` is None, ``--base``: the tracked and the base link."""
+    parser.add_argument("--tip", default=None, help=tip)
+    if base is not None:
+        parser.add_argument("--base", default=None, help=base)
+
+
+def _add_motion_options(
+    parser: argparse.ArgumentParser,
+    *,
+    around: str,
+    size: float | None,
+    size_help: str,
+    period: float | None,
+    duration: float,
+    duration_help: str,
+) -> None:
+    """``--trajectory``, ``--size`` [m], ``--period`` [s], ``--duration`` [s]."""
+    parser.add_argument(
+        "--trajectory",
+        choices=TRAJECTORY_CHOICES,
+        default="circle",
+        help=f"trajectory{around} (default circle)",
+    )
+    parser.add_argument("--size", type=float, default=size, help=f"size [m] (default {size_help})")
+    parser.add_argument("--period", type=float, default=period, help="period [s] (default 2)")
+    parser.add_argument("--duration", type=float, default=duration, help=duration_help)
+
+
+def _add_summary_options(parser: argparse.ArgumentParser, quiet: str) -> None:
+    """``--json FILE`` (the summary) and ``--quiet``."""
+    parser.add_argument("--json", default=None, metavar="FILE", help="write the summary here")
+    parser.add_argument("--quiet", action="store_true", help=quiet)
+
+
+def _add_scheme_options(
+    parser: argparse.ArgumentParser, *, node: bool, feedforward: str | None = None
+) -> None:
+    """The controller's sample time and Riccati scheme (and, given, its reference model).
+
+    ``node``: options of the ROS node, every default None (the node's parameter keeps its
+    own default); else the library's defaults, shown in the help.
+    """
+
+    def default(value: object) -> object:
+        return None if node else value
+
+    parser.add_argument(
+        "--dt",
+        type=float,
+        default=default(1e-3),
+        help="control period [s] (default 0.004)" if node else "sample time [s] (default 1e-3)",
+    )
     parser.add_argument(
         "--riccati",
         choices=("warm", "exact", "preview"),
-        default="warm",
-        help="warm passes from the previous sample (the paper), the exact stationary "
+        default=default("warm"),
+        help=None
+        if node
+        else "warm passes from the previous sample (the paper), the exact stationary "
         "solution, or a preview of the reference window (default warm)",
     )
     parser.add_argument(
-        "--iterations", type=int, default=2, help="warm Riccati passes per sample (default 2)"
+        "--iterations",
+        type=int,
+        default=default(2),
+        help="warm passes per sample" if node else "warm Riccati passes per sample (default 2)",
     )
-    parser.add_argument(
-        "--feedforward",
-        choices=("paper", "moving", "accelerating"),
-        default=feedforward,
-        help="reference model: eq. 8-14 as printed, a moving reference, or one with the task's "
-        f"acceleration (numpy step, slower) (default {feedforward})",
-    )
+    if feedforward is not None:
+        parser.add_argument(
+            "--feedforward",
+            choices=("paper", "moving", "accelerating"),
+            default=feedforward,
+            help="reference model: eq. 8-14 as printed, a moving reference, or one with the "
+            f"task's acceleration (numpy step, slower) (default {feedforward})",
+        )
     parser.add_argument(
         "--horizon",
         type=int,
         default=None,
-        help=f"preview horizon [samples] (riccati preview only; default {DEFAULT_PREVIEW_HORIZON})",
+        help="preview horizon [samples]"
+        if node
+        else f"preview horizon [samples] (riccati preview only; default {DEFAULT_PREVIEW_HORIZON})",
     )
+
+
+def _add_solver_options(parser: argparse.ArgumentParser, feedforward: str) -> None:
+    _add_scheme_options(parser, node=False, feedforward=feedforward)
     parser.add_argument(
         "--preview-sweep",
         choices=("costate", "riccati"),
@@ -571,9 +639,16 @@ def _add_solver_options(parser: argparse.ArgumentParser, feedforward: str) -> No
 
 def _add_output_options(parser: argparse.ArgumentParser, out: str) -> None:
     parser.add_argument("--out", default=out, help=f"folder for the figures (default {out})")
-    parser.add_argument("--json", default=None, metavar="FILE", help="write the summary here")
+    _add_summary_options(parser, quiet="no progress bar and no printed output")
+
+
+def _add_weights_option(parser: argparse.ArgumentParser, default: str | None) -> None:
     parser.add_argument(
-        "--quiet", action="store_true", help="no progress bar and no printed output"
+        "--weights",
+        choices=("tuned", "bryson"),
+        default=default,
+        help="torque weight tuned to the run (cartesian_lq.tuning), or the Bryson defaults"
+        + ("" if default is None else f" (default {default})"),
     )
 
 
@@ -612,30 +687,28 @@ def build_parser() -> argparse.ArgumentParser:
         "with default weights, coordinates and start derived from the arm.",
     )
     track.add_argument("source", help="catalog name (see 'robots') or path to a URDF file")
-    track.add_argument("--tip", default=None, help="tip link (default: catalog's or the leaf)")
-    track.add_argument("--base", default=None, help="base link (default: catalog's or root)")
+    _add_links(
+        track,
+        tip="tip link (default: catalog's or the leaf)",
+        base="base link (default: catalog's or root)",
+    )
     track.add_argument(
         "--coordinates",
         choices=("pose", "position", "planar"),
         default=None,
         help="task coordinates of the tip (default from the arm)",
     )
-    track.add_argument(
-        "--trajectory",
-        choices=("circle", "line", "figure8", "sine", "point"),
-        default="circle",
-        help="trajectory (default circle)",
+    _add_motion_options(
+        track,
+        around="",
+        size=None,
+        size_help="5%% reach",
+        period=None,
+        duration=2.0,
+        duration_help="simulated time [s] (default 2)",
     )
-    track.add_argument("--size", type=float, default=None, help="size [m] (default 5%% reach)")
-    track.add_argument("--period", type=float, default=None, help="period [s] (default 2)")
-    track.add_argument("--duration", type=float, default=2.0, help="simulated time [s] (default 2)")
     _add_solver_options(track, feedforward="moving")
-    track.add_argument(
-        "--weights",
-        choices=("tuned", "bryson"),
-        default="tuned",
-        help="torque weight tuned to the run (cartesian_lq.tuning), or the Bryson defaults",
-    )
+    _add_weights_option(track, "tuned")
     track.add_argument(
         "--target-error",
         type=float,
@@ -707,22 +780,18 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="catalog name or URDF path (else the robot_description parameter)",
     )
-    ros.add_argument("--tip", default=None, help="tip link")
-    ros.add_argument("--base", default=None, help="base link")
+    _add_links(ros, tip="tip link", base="base link")
     ros.add_argument(
         "--controller-name",
         default=None,
         help="the forward command controller's name: efforts on /NAME/commands "
         "(default effort_controller)",
     )
-    ros.add_argument("--dt", type=float, default=None, help="control period [s] (default 0.004)")
+    _add_scheme_options(ros, node=True)
     ros.add_argument(
         "--period", type=float, default=None, help="simulated arm's period [s] (default dt)"
     )
-    ros.add_argument("--riccati", choices=("warm", "exact", "preview"), default=None)
-    ros.add_argument("--iterations", type=int, default=None, help="warm passes per sample")
-    ros.add_argument("--horizon", type=int, default=None, help="preview horizon [samples]")
-    ros.add_argument("--weights", choices=("bryson", "tuned"), default=None)
+    _add_weights_option(ros, None)
     ros.add_argument(
         "--delay-periods",
         type=int,
@@ -732,14 +801,13 @@ def build_parser() -> argparse.ArgumentParser:
     ros.add_argument("--mode", choices=("realtime", "lockstep"), default=None)
     ros.add_argument("--duration", type=float, default=None, help="run time [s] (default: Ctrl-C)")
     ros.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID of the nodes")
-    ros.add_argument("--json", default=None, metavar="FILE", help="write the summary here")
     ros.add_argument(
         "--record",
         default=None,
         metavar="FILE",
         help="sim: write every period (t, q, v, command) to this .npz file",
     )
-    ros.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    _add_summary_options(ros, quiet="print nothing but errors")
     ros.set_defaults(handler=_ros)
 
     franka = commands.add_parser(
@@ -755,16 +823,16 @@ def build_parser() -> argparse.ArgumentParser:
         default="panda",
         help="catalog name or URDF of the robot (default panda; an FR3: its URDF)",
     )
-    franka.add_argument("--tip", default=None, help="tracked link (default the description's)")
-    franka.add_argument(
-        "--trajectory",
-        choices=("circle", "line", "figure8", "sine", "point"),
-        default="circle",
-        help="trajectory around the tool's current pose (default circle)",
+    _add_links(franka, tip="tracked link (default the description's)", base=None)
+    _add_motion_options(
+        franka,
+        around=" around the tool's current pose",
+        size=0.05,
+        size_help="0.05",
+        period=2.0,
+        duration=4.0,
+        duration_help="run time [s] (default 4)",
     )
-    franka.add_argument("--size", type=float, default=0.05, help="size [m] (default 0.05)")
-    franka.add_argument("--period", type=float, default=2.0, help="period [s] (default 2)")
-    franka.add_argument("--duration", type=float, default=4.0, help="run time [s] (default 4)")
     franka.add_argument(
         "--rotor-inertia",
         type=float,
@@ -795,11 +863,10 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="read the arm's state, simulate the run on the model, send nothing",
     )
-    franka.add_argument("--json", default=None, metavar="FILE", help="write the summary here")
     franka.add_argument(
         "--log", default=None, metavar="FILE.npz", help="write every cycle's record here"
     )
-    franka.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    _add_summary_options(franka, quiet="print nothing but errors")
     franka.set_defaults(handler=_franka)
     return parser
 
