@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from cartesian_lq import CartesianLQController
@@ -56,7 +57,7 @@ def test_quick_comparison_runs_every_controller_on_every_scenario(quick):
 def test_quick_comparison_tracks_with_the_moving_feedforward(quick):
     _, summary = quick
     for name, scenario in summary["scenarios"].items():
-        # Measured over 0.25 s: 0.0094 (UR5) to 0.47 mm (paper start-up).
+        # Measured over 0.25 s: 0.0007 (UR5) to 0.47 mm (paper start-up).
         assert scenario["controllers"]["LQ moving"]["max_error_mm"] < 1.0, name
 
 
@@ -126,3 +127,48 @@ def test_lq_preview_with_a_stationary_terminal_cost_stays_bounded(name):
     assert metrics["all_finite"]
     assert metrics["max_position_error_mm"] < 0.05, metrics["max_position_error_mm"]
     assert np.all(np.abs(result.command) <= scenario.arm.effort_limits + 1e-9)
+
+
+def test_the_ur5_wrist_reference_is_the_sweeps_pose_with_its_exact_rates():
+    """Pose = forward kinematics of the sweep; rates = central differences of it.
+
+    The rates are checked against differences of the reference's own pose (position
+    and the rotation's log, step 1e-5 s: truncation ~1e-10 relative), and are zero at
+    rest before, at and after the ends: no step in the angular velocity, which the
+    earlier splined waypoints had (86 mrad/s at t = 0 and t = 2 s).
+    """
+    scenario = {s.name: s for s in scenarios()}["ur5_wrist"]
+    arm, reference = scenario.arm, scenario.reference
+    times = np.array([0.013, 0.4, 0.999, 1.0, 1.37, 1.994])
+    step = 1e-5
+    p, v, R, w = reference.evaluate(times)
+    p_plus, _, R_plus, _ = reference.evaluate(times + step)
+    p_minus, _, R_minus, _ = reference.evaluate(times - step)
+    np.testing.assert_allclose(v, (p_plus - p_minus) / (2 * step), rtol=0, atol=1e-9)
+    for k in range(times.size):
+        omega = pin.log3(R_plus[k] @ R_minus[k].T) / (2 * step)
+        np.testing.assert_allclose(w[k], omega, rtol=0, atol=1e-8)
+    assert np.abs(w).max() > 0.3  # the wrist does turn (0.52 rad/s at t = 1 s)
+    q_middle = scenario.q0.copy()
+    q_middle[4] = 0.0  # wrist_2 = 0 at t = T/2: the singular configuration
+    middle = arm.frame_placement(q_middle)
+    np.testing.assert_allclose(p[3], middle.translation, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(R[3], middle.rotation, rtol=0, atol=1e-12)
+    _, v_ends, _, w_ends = reference.evaluate(np.array([-0.001, 0.0, 2.0, 2.001]))
+    assert np.abs(v_ends).max() < 1e-12 and np.abs(w_ends).max() < 1e-12
+
+
+def test_lq_accelerating_is_more_accurate_than_rr_pd_through_the_wrist_singularity():
+    """Measured: 6.8e-5 against 1.1e-3 mm; both peak at gravity (30.917 N m) at the start."""
+    scenario = {s.name: s for s in scenarios()}["ur5_wrist"]
+    errors = {}
+    for name in ("LQ accelerating", "RR+PD"):
+        controller = make_controller(name, scenario)
+        result = simulate(
+            scenario.arm, controller, scenario.reference, scenario.q0, duration=scenario.duration
+        )
+        metrics = result.metrics(scenario.steady_from, scenario.axes)
+        assert metrics["all_finite"], name
+        assert np.all(np.abs(result.command) < scenario.arm.effort_limits), name
+        errors[name] = metrics["max_position_error_mm"]
+    assert errors["LQ accelerating"] < 0.25 * errors["RR+PD"], errors

@@ -168,7 +168,7 @@ def test_lq_passes_through_a_singular_path_and_recovers(name, recover_from, boun
     after = result.metrics(recover_from, scenario.axes)
     assert overall["all_finite"]
     assert np.all(np.abs(result.command) <= scenario.arm.effort_limits + 1e-9)
-    # Measured (warm): four-link 0.013 mm over the whole path, UR5 0.0125 mm.
+    # Measured (warm): four-link 0.013 mm over the whole path, UR5 0.0008 mm.
     assert overall["max_position_error_mm"] < 5 * bound_mm, overall["max_position_error_mm"]
     assert after["max_position_error_mm"] < bound_mm, after["max_position_error_mm"]
 

@@ -32,8 +32,9 @@ Scenarios (:func:`scenarios`):
 * ``panda_circle``: a 6-D pose circle on the Panda (position circle, yaw swinging ±0.3
   rad), starting at the nominal pose where the tool z axis is vertical (θ = 0 of the
   Z-Y-Z chart);
-* ``ur5_wrist``: a UR5 pose path whose joint-space preimage sweeps wrist_2 from +0.35
-  to −0.35 rad, through the wrist singularity (wrist_1 and wrist_3 axes aligned);
+* ``ur5_wrist``: the UR5's tool pose along a joint sweep of wrist_2 from +0.35 to −0.35
+  rad in 2 s (cosine timing, at rest at both ends: :class:`_JointSweepPose`), through
+  the wrist singularity (wrist_1 and wrist_3 axes aligned) at t = 1 s;
 * ``macro_mini``: the spatial macro-mini arm tracking a slow large move (0.3 m in 2 s)
   plus a fast small sinusoid (5 mm, 5 Hz);
 * ``panda_payload``: ``panda_circle`` with a 1 kg point mass at the tool that no
@@ -181,6 +182,57 @@ class _SumReference(Reference):
         return positions, velocities, None, None
 
 
+class _JointSweepPose(Reference):
+    """The tool's pose along the joint sweep q(t) = q_a + σ(t) (q_b − q_a), held outside.
+
+    σ(t) = (1 − cos(π t / T)) / 2 on [0, T]: the joints start and stop at rest. Position
+    and rotation by forward kinematics, velocity and angular velocity J(q) q̇ (base
+    axes): exact, and zero at both ends like the joints' velocity. (Splined waypoints
+    of the same path would not be: :class:`Waypoints`' rotation spline has free ends,
+    whose angular velocity steps at t = 0 and t = T.)
+
+    Args:
+        arm: the arm (its tip frame is the tool).
+        q_a, q_b: the sweep's ends, shape (nq,) [rad].
+        duration: T [s], > 0.
+    """
+
+    def __init__(self, arm: Arm, q_a: np.ndarray, q_b: np.ndarray, duration: float) -> None:
+        self.arm, self.duration = arm, float(duration)
+        self.q_a = np.array(q_a, dtype=float)
+        self.q_b = np.array(q_b, dtype=float)
+        self._data = arm.create_data()
+        self._tool = arm.frame_id(None)
+
+    @property
+    def has_orientation(self) -> bool:
+        return True
+
+    def configuration(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The sweep's q (K, nq) [rad] and q̇ (K, nv) [rad/s] at ``times`` (K,) [s]."""
+        T = self.duration
+        inside = (times >= 0.0) & (times <= T)
+        phase = np.pi * np.clip(times, 0.0, T) / T
+        sigma = 0.5 - 0.5 * np.cos(phase)
+        rate = np.where(inside, 0.5 * np.pi / T * np.sin(phase), 0.0)
+        step = self.q_b - self.q_a
+        return self.q_a + sigma[:, None] * step, rate[:, None] * step
+
+    def evaluate(self, times: np.ndarray) -> _Arrays:
+        arm, data, tool = self.arm, self._data, self._tool
+        qs, vs = self.configuration(times)
+        positions, velocities = np.empty((times.size, 3)), np.empty((times.size, 3))
+        rotations, omegas = np.empty((times.size, 3, 3)), np.empty((times.size, 3))
+        for k, (q, v) in enumerate(zip(qs, vs, strict=True)):
+            pin.computeJointJacobians(arm.model, data, q)
+            pin.updateFramePlacements(arm.model, data)
+            placement = arm.placement_from_data(data, tool)
+            twist = arm.frame_jacobian_from_data(data, tool) @ v
+            positions[k], rotations[k] = placement.translation, placement.rotation
+            velocities[k], omegas[k] = twist[:3], twist[3:]
+        return positions, velocities, rotations, omegas
+
+
 def _catalog_extra(arm: Arm) -> tuple[ExtraCoordinate, ...]:
     specs: Any = arm.metadata.get("extra", ())
     return tuple(extra_from_spec(spec) for spec in specs)
@@ -263,21 +315,15 @@ def scenarios() -> list[Scenario]:
     q_start[4] = 0.35
     q_end = q_start.copy()
     q_end[4] = -0.35
-    times = np.linspace(0.0, 2.0, 11)
-    positions, rotations = [], []
-    for s in 0.5 - 0.5 * np.cos(np.pi * times / times[-1]):  # smooth sweep
-        placement = arm.frame_placement(q_start + s * (q_end - q_start))
-        positions.append(placement.translation)
-        rotations.append(placement.rotation)
     items.append(
         Scenario(
             name="ur5_wrist",
-            description="UR5 pose path sweeping wrist_2 from +0.35 to -0.35 rad (through 0)",
+            description="UR5 tool pose, wrist_2 swept +0.35 -> -0.35 rad through 0, rest to rest",
             arm=arm,
             coordinates="pose",
             extra=(),
             weights=LQ_WEIGHTS,
-            reference=Waypoints(times, np.array(positions), np.array(rotations)),
+            reference=_JointSweepPose(arm, q_start, q_end, 2.0),
             q0=q_start,
             duration=3.0,
             steady_from=0.0,
