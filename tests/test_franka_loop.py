@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pytest
+from allocation_probe import AllocationProbe
 from conftest import assert_one_line, cached_arm
 
 from cartesian_lq import CartesianLQController, simulate
@@ -38,14 +39,20 @@ DURATION = 0.25
 """Length of the runs [s]: 250 cycles (each integrates the plant once)."""
 
 
-@dataclass
 class Command:
+    """pylibfranka's ``Torques``: the loop assigns ``tau_J`` (a sequence), ``motion_finished``."""
+
+    def __init__(self) -> None:
+        self.tau_J: object = [0.0] * 7
+        self.motion_finished = False
+
+
+@dataclass
+class Written:
+    """A command as the robot received it."""
+
     values: list[float]
     finished: bool
-
-
-def make_command(values: list[float], finished: bool) -> Command:
-    return Command(list(values), finished)
 
 
 class Clock:
@@ -88,7 +95,7 @@ class PlantRobot:
     raise_at: int | None = None
     interrupt_at: int | None = None
     late_at: frozenset[int] = frozenset()
-    written: list[Command] = field(default_factory=list)
+    written: list[Written] = field(default_factory=list)
     reads: int = 0
     stopped: bool = False
     torque: np.ndarray = field(default_factory=lambda: np.zeros(7))
@@ -125,9 +132,10 @@ class PlantRobot:
     def writeOnce(self, command: Command) -> None:
         if self.raise_at is not None and self.reads > self.raise_at:
             raise RuntimeError("libfranka: UDP receive: Timeout")
-        assert all(np.isfinite(command.values)), "a non-finite torque reached the robot"
-        self.written.append(command)
-        self.torque = np.array(command.values)
+        values = [float(value) for value in command.tau_J]  # type: ignore[attr-defined]
+        assert len(values) == 7 and all(np.isfinite(values)), "a bad torque reached the robot"
+        self.written.append(Written(values, command.motion_finished))
+        self.torque = np.array(values)
 
 
 @pytest.fixture(scope="module")
@@ -146,7 +154,7 @@ def fresh_loop(setup, robot, controller=None, rate_limit=1000.0):
     shaper = TorqueShaper(setup.arm.effort_limits, rate_limit)
     log = RunLog(len(setup.samples) + shaper.longest_ramp + 2, 7, 7, 7, FRANKA_CYCLE)
     controller = controller or setup.controller.with_weights()
-    outcome = run_torque_loop(robot, controller, setup.samples, shaper, log, make_command)
+    outcome = run_torque_loop(robot, controller, setup.samples, shaper, log, Command())
     return outcome, log
 
 
@@ -177,7 +185,7 @@ def test_the_loop_on_the_plant_is_the_simulation(setup):
 
 def test_the_run_on_the_plant_reports_the_simulations_errors(setup):
     robot = robot_for(setup)
-    run = run_on_robot(robot, setup, make_command)
+    run = run_on_robot(robot, setup, Command())
     expected = simulate(
         setup.arm, setup.controller.with_weights(), setup.reference, setup.q0,
         duration=DURATION, plant=Plant(setup.arm, actuators=setup.actuators),
@@ -341,7 +349,7 @@ def test_prepare_builds_the_model_without_gravity_and_the_shaper_from_the_limits
 
 
 def test_the_record_is_saved_row_for_row(setup, tmp_path):
-    run = run_on_robot(robot_for(setup), setup, make_command)
+    run = run_on_robot(robot_for(setup), setup, Command())
     path = run.log.save(tmp_path / "log" / "run.npz")
     saved = np.load(path)
     assert float(saved["dt"]) == FRANKA_CYCLE
@@ -407,3 +415,160 @@ def test_an_exception_in_the_controller_stops_the_run_with_a_ramp(setup):
     assert outcome.finished and robot.written[-1].finished  # our side failed: ramp, finish
     assert outcome.ramp_cycles == 5 and log.tracking().sum() == 20
     assert float(np.max(rates(robot))) <= 1000.0 + 1e-9
+
+
+# ---------------------------------------------------------------- allocations per cycle
+READ, STEP, COMMAND, WRITE = 1, 2, 3, 4
+"""Marks of the allocation probe: the stretch that ends at readOnce, the controller's
+step, the command's tau_J assignment, writeOnce (each double marks on entry)."""
+WARM_CYCLES = 8
+"""Cycles of each loop (tracking, stop ramp) not checked: the first passes through code
+allocate, once (48 B in a stretch in the first 6 cycles, measured)."""
+STRETCH = {READ: "write to read", STEP: "read to step", COMMAND: "step to command",
+           WRITE: "command to write"}  # fmt: skip
+
+
+class QuietClock:
+    """pylibfranka's Duration: the robot's clock, advanced by the double (no new float)."""
+
+    def __init__(self) -> None:
+        self.seconds = 0.0
+
+    def to_sec(self) -> float:
+        return self.seconds
+
+
+class QuietCommand:
+    """A Torques double that marks when the loop assigns ``tau_J`` and keeps the values."""
+
+    def __init__(self, probe: AllocationProbe) -> None:
+        self.probe = probe
+        self.received: object = np.zeros(7)
+        self.motion_finished = False
+
+    @property
+    def tau_J(self) -> np.ndarray:
+        return np.asarray(self.received)
+
+    @tau_J.setter
+    def tau_J(self, values: object) -> None:
+        self.probe.mark(COMMAND)
+        self.received = values  # kept, not copied: no allocation
+
+
+class QuietRobot:
+    """Robot and active control that allocate nothing per cycle: every state is made before.
+
+    The state object is one, rewritten in place; its clock advances by a prebuilt float
+    per read (1 ms); the measured state (q, q̇) stays at q0.
+    """
+
+    def __init__(self, probe: AllocationProbe, q0: np.ndarray, reads: int) -> None:
+        self.probe = probe
+        self.clock = QuietClock()
+        pose = np.eye(4)
+        self.state = State(q0.tolist(), [0.0] * 7, self.clock, Errors(), pose.T.ravel().tolist())
+        self.reply = (self.state, Clock(FRANKA_CYCLE))
+        self.times = iter([k * FRANKA_CYCLE for k in range(reads)])
+        self.writes = 0
+        self.finished = False
+
+    def start_torque_control(self) -> QuietRobot:
+        return self
+
+    def stop(self) -> None:
+        raise AssertionError("the loop called stop() on a robot that never failed")
+
+    def readOnce(self) -> tuple[State, Clock]:
+        self.probe.mark(READ)
+        self.clock.seconds = next(self.times)
+        return self.reply
+
+    def writeOnce(self, command: QuietCommand) -> None:
+        self.probe.mark(WRITE)
+        self.finished = command.motion_finished
+
+
+class QuietDiagnostics:
+    def __init__(self) -> None:
+        self.error = np.full(7, 1e-4)
+
+
+class QuietController:
+    """A constant torque, made once; marks at each step; ``allocate`` makes a list per step."""
+
+    dt, needs_window = FRANKA_CYCLE, False
+
+    def __init__(self, probe: AllocationProbe, allocate: bool = False) -> None:
+        self.probe = probe
+        self.command = np.full(7, 30.0)
+        self.diagnostics = QuietDiagnostics()
+        self.allocate = allocate
+
+    def reset(self) -> None:
+        pass
+
+    def step_reference(self, q, v, reference) -> np.ndarray:
+        self.probe.mark(STEP)
+        if self.allocate:
+            list()  # noqa: B018 - what the test must see: one list object, 56 B, freed at once
+        return self.command
+
+
+def quiet_run(setup, allocate: bool = False):
+    steps = len(setup.samples)
+    shaper = TorqueShaper(setup.arm.effort_limits, 1000.0)
+    log = RunLog(steps + shaper.longest_ramp + 2, 7, 7, 7, FRANKA_CYCLE)
+    probe = AllocationProbe(8 * steps)
+    robot = QuietRobot(probe, setup.q0, 2 * steps)
+    controller = QuietController(probe, allocate)
+    with probe:
+        outcome = run_torque_loop(
+            robot, controller, setup.samples, shaper, log, QuietCommand(probe)
+        )
+    return outcome, log, probe, robot
+
+
+def test_the_loops_own_code_allocates_nothing_per_cycle(setup):
+    """Every stretch of every cycle, tracking and stop ramp, allocates 0 B (tracemalloc).
+
+    The doubles allocate nothing, so what the probe sees is the loop's own code and the
+    shaper's and the log's compiled calls. Excluded: the first :data:`WARM_CYCLES` cycles
+    of the tracking and of the ramp (the first passes through new code allocate, once:
+    48 B in a stretch here, gone from the 7th cycle), and the stretch from the read that
+    finds the reference over to the ramp's first read (it builds the ramp's rows and the
+    outcome, once per run).
+    """
+    outcome, log, probe, robot = quiet_run(setup)
+    assert outcome.ok and outcome.finished and robot.finished
+    labels, peak, growth = probe.rows()
+    tracking = int(log.tracking().sum())
+    assert tracking == len(setup.samples) and outcome.ramp_cycles == 30  # 30 N m at 1 N m/cycle
+    # the stretches: 4 per tracking cycle (the first read starts the probe), the ending
+    # read's, 3 per ramp cycle (no step), the finish's 3
+    assert labels.size == 4 * tracking + 3 * outcome.ramp_cycles + 3
+    ramp_start = 4 * tracking  # the stretch ending at the ramp's first read
+    assert labels[ramp_start - 1] == READ and labels[ramp_start] == READ
+    assert peak[ramp_start] > 0  # it builds the ramp's rows: the probe sees that
+    steady = np.ones(labels.size, dtype=bool)
+    steady[: 4 * WARM_CYCLES] = False
+    steady[ramp_start : ramp_start + 1 + 3 * WARM_CYCLES] = False
+    for label, name in STRETCH.items():
+        chosen = steady & (labels == label)
+        expected = tracking - WARM_CYCLES if label == STEP else outcome.ramp_cycles - WARM_CYCLES
+        assert chosen.sum() >= expected  # (the others: tracking and ramp cycles)
+        allocating = np.flatnonzero(chosen & (peak != 0.0))
+        assert allocating.size == 0, f"{name}: {peak[allocating]} B in stretches {allocating}"
+        assert float(growth[chosen].max()) <= 0.0, f"{name}: memory kept"  # the end frees
+    sent = log.sent[: log.count, 0]
+    np.testing.assert_array_equal(sent[:31], np.minimum(np.arange(1.0, 32.0), 30.0))
+    np.testing.assert_array_equal(sent[tracking:], np.arange(29.0, -1.0, -1.0))  # the ramp
+    np.testing.assert_array_equal(log.error[: log.count][log.tracking()], 1e-4)
+
+
+def test_the_allocation_probe_sees_one_list_per_cycle(setup):
+    """The same run with a controller that makes ``list()`` per step: 56 B in every step."""
+    _outcome, log, probe, _robot = quiet_run(setup, allocate=True)
+    labels, peak, _growth = probe.rows()
+    steps = peak[labels == COMMAND][: int(log.tracking().sum())]
+    np.testing.assert_array_equal(steps, 56.0)  # a list object: 40 B and the collector's 16

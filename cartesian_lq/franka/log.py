@@ -1,7 +1,8 @@
 """The record of a run on the robot: what was measured and sent, and the loop's timing.
 
 :class:`RunLog` holds arrays allocated before the loop starts; the loop writes one row
-per cycle into them (:meth:`RunLog.store`), nothing else. After the run,
+per cycle into them (:meth:`RunLog.store`, one compiled call that allocates nothing),
+nothing else. After the run,
 :meth:`RunLog.result` turns the tracking part into a
 :class:`~cartesian_lq.simulation.SimulationResult` (the figures and metrics of a
 simulated run apply unchanged) and :meth:`RunLog.timing` summarises the loop.
@@ -9,11 +10,13 @@ simulated run apply unchanged) and :meth:`RunLog.timing` summarises the loop.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from .._compiled.dense import compiled
 from ..arm import Arm
 from ..references import ReferenceWindow
 from ..simulation import SimulationResult
@@ -102,7 +105,7 @@ class RunLog:
 
     def __init__(self, capacity: int, nq: int, nv: int, errors: int, dt: float) -> None:
         self.dt = dt
-        self.count = 0
+        self._count = np.zeros(1, dtype=np.int64)  # written by the compiled store
         self.robot_time = np.zeros(capacity)
         self.sample = np.zeros(capacity, dtype=np.int64)
         self.q = np.zeros((capacity, nq))
@@ -116,6 +119,67 @@ class RunLog:
         self.step_time = np.zeros(capacity)
         self.ramping = np.zeros(capacity, dtype=bool)
         self.success_rate = np.full(capacity, np.nan)
+        self._no_error = np.full(0, np.nan)
+        # what the compiled store writes, as one argument (a call with 20 arguments or
+        # more would make a tuple of them: CPython keeps no free list of those)
+        self._rows = (
+            self.robot_time, self.sample, self.q, self.v, self.desired, self.sent,
+            self.limited, self.error, self.tool_position, self.period, self.step_time,
+            self.success_rate, self.ramping, self._count,
+        )  # fmt: skip
+
+    def store(
+        self,
+        k: int,
+        elapsed: float,
+        sample: float,
+        q: np.ndarray,
+        v: np.ndarray,
+        desired: np.ndarray,
+        sent: np.ndarray,
+        limited: np.ndarray,
+        error: np.ndarray | None,
+        tool: list[float],
+        period: float,
+        step_time: float,
+        success_rate: float,
+        ramping: bool,
+    ) -> None:
+        """Write row ``k`` (one cycle) and make it the last: ``count`` = k + 1.
+
+        Allocates nothing (every array is given, float64 and contiguous as the loop's
+        buffers are; ``tool`` is the robot's ``O_T_EE``, column-major 4x4, whose
+        translation, entries 12-14, is stored). ``sample`` is the reference sample's
+        index (a whole number, as a float); ``error`` None leaves the row NaN.
+        """
+        errors = self._no_error if error is None else error
+        _store_row(
+            k, elapsed, sample, q, v, desired, sent, limited, errors, tool[12], tool[13],
+            tool[14], period, step_time, success_rate, ramping, self._rows,
+        )  # fmt: skip
+
+    def warm_up(self) -> None:
+        """Compile :meth:`store`'s kernel (or load it from numba's cache); no row changes."""
+        scratch = RunLog(1, self.q.shape[1], self.v.shape[1], self.error.shape[1], self.dt)
+        nq, nv, errors = self.q.shape[1], self.v.shape[1], self.error.shape[1]
+        tool = [0.0] * 16
+        scratch.store(
+            0, 0.0, 0.0, np.zeros(nq), np.zeros(nv), np.zeros(nv), np.zeros(nv),
+            np.zeros(nv, dtype=bool), np.zeros(errors), tool, 0.0, 0.0, 1.0, False,
+        )  # fmt: skip
+        scratch.store(
+            0, 0.0, 0.0, np.zeros(nq), np.zeros(nv), np.zeros(nv), np.zeros(nv),
+            np.zeros(nv, dtype=bool), None, tool, 0.0, 0.0, 1.0, True,
+        )  # fmt: skip
+
+    @property
+    def count(self) -> int:
+        """Rows filled (the first ``count`` rows hold cycles)."""
+        return int(self._count[0])
+
+    @count.setter
+    def count(self, rows: int) -> None:
+        self._count[0] = rows
 
     @property
     def capacity(self) -> int:
@@ -214,3 +278,34 @@ class RunLog:
             meta=dict(meta or {}),
             diverged=not bool(np.all(np.isfinite(q)) and np.all(np.isfinite(self.v[rows]))),
         )
+
+
+@compiled
+def _store_row(
+    k, elapsed, sample, q, v, desired, sent, limited, error, x, y, z, period, step_time,
+    success_rate, ramping, rows,
+):  # fmt: skip  # pragma: no cover - compiled
+    """Row k of every per-cycle array of a RunLog (``rows``), in place; an empty ``error``: NaN."""
+    (
+        robot_time_rows, sample_rows, q_rows, v_rows, desired_rows, sent_rows, limited_rows,
+        error_rows, tool_rows, period_rows, step_rows, success_rows, ramping_rows, count,
+    ) = rows  # fmt: skip
+    robot_time_rows[k] = elapsed
+    sample_rows[k] = int(sample)
+    for i in range(q.size):
+        q_rows[k, i] = q[i]
+    for i in range(v.size):
+        v_rows[k, i] = v[i]
+        desired_rows[k, i] = desired[i]
+        sent_rows[k, i] = sent[i]
+        limited_rows[k, i] = limited[i]
+    for i in range(error_rows.shape[1]):
+        error_rows[k, i] = error[i] if error.size == error_rows.shape[1] else math.nan
+    tool_rows[k, 0] = x
+    tool_rows[k, 1] = y
+    tool_rows[k, 2] = z
+    period_rows[k] = period
+    step_rows[k] = step_time
+    success_rows[k] = success_rate
+    ramping_rows[k] = ramping
+    count[0] = k + 1

@@ -11,20 +11,25 @@ written, ``Robot.stop()`` is called instead. Where libfranka itself raised (the 
 aborted the motion: a reflex, a lost connection), the motion is over: nothing more is
 sent and the error is reported.
 
-Nothing is kept per cycle: the log's rows, the state buffers and the shaper's arrays
-exist before the first read and are written in place, and the garbage collector is off
-inside the loop. Each cycle still makes short-lived objects: pylibfranka's state and
-its lists, the ``Torques`` command and the list it is built from, the reference
-sample's view and the controller's command array.
+The loop's own code allocates nothing per cycle (``tests/test_franka_loop.py`` counts
+it with tracemalloc): the log's rows, the state buffers, the shaper's arrays, one
+reusable command object (``Torques``, its ``tau_J`` assigned from a memoryview of the
+shaper's output) and the reference of every cycle exist before the first read and are
+written in place; the cycle numbers are ``int`` objects made once (an ``int`` above 256
+is a new object), the reference is found by a float key; the garbage collector is off
+inside the loop. What remains per cycle is what pylibfranka makes (the state it
+returns, a list per array attribute read, the conversion of ``tau_J``) and what the
+controller's step makes (README, "A real Franka").
 """
 
 from __future__ import annotations
 
 import gc
+import math
 import signal
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -48,8 +53,14 @@ COMPLETED = "completed"
 INTERRUPTED = "interrupted"
 """Stop reason of a run stopped by Ctrl-C (SIGINT)."""
 
-TorqueCommand = Callable[[list[float], bool], Any]
-"""Builds the command object ``writeOnce`` takes: (torques [N m], motion finished)."""
+
+class TorqueCommand(Protocol):
+    """The command ``writeOnce`` takes (pylibfranka's ``Torques``), reused every cycle."""
+
+    tau_J: Sequence[float]
+    """The joint torques [N m], assigned a sequence of 7 floats each cycle."""
+    motion_finished: bool
+    """Set on the last command: the motion ends, the robot takes over."""
 
 
 class _ActiveControl(Protocol):
@@ -117,6 +128,28 @@ def _error_names(errors: object) -> tuple[str, ...]:
     return tuple(name.strip() for name in text.split(",") if name.strip()) or (text,)
 
 
+def _fill_float_free_list() -> None:
+    """Make and drop 100 floats (CPython keeps up to 100 freed floats for reuse).
+
+    The floats of the next cycles (times, periods) are then served without an allocation.
+    """
+    floats = [k + 0.5 for k in range(100)]
+    del floats
+
+
+def _targets(samples: ReferenceWindow, horizon: int, window: bool) -> dict[float, Any]:
+    """The controller's reference of every cycle, by sample number as a float key.
+
+    A preview controller's window of ``horizon + 1`` samples, else the sample; views
+    made once before the loop (no copy). The keys are floats so that the loop, which
+    computes the sample number in float arithmetic, finds it without making an ``int``.
+    """
+    last = len(samples) - 1 - horizon
+    if window:
+        return {float(k): samples.segment(k, horizon) for k in range(last + 1)}
+    return {float(k): samples[k] for k in range(last + 1)}
+
+
 def run_torque_loop(
     robot: _Robot,
     controller: Controller,
@@ -132,7 +165,8 @@ def run_torque_loop(
     Each cycle: read the state (q, q̇, the robot's clock, its errors), pick the reference
     sample at the robot's elapsed time (a cycle the robot ran without us skips its
     sample), step the controller, shape its command (clip, rate limit, never NaN),
-    write it, record the row.
+    write it, record the row. The shaper's and the log's kernels are compiled (or
+    loaded) before the motion starts.
 
     Args:
         robot: a connected ``pylibfranka.Robot`` (or an object with its interface).
@@ -142,7 +176,8 @@ def run_torque_loop(
         samples: the reference, one sample per cycle from t = 0, base frame.
         shaper: the torque limits and rate limiter (its last torque: what was sent).
         log: the record to fill (capacity: the samples plus the stop ramp).
-        command: builds the command object from (torques, motion finished).
+        command: the command object written every cycle (``pylibfranka.Torques``): its
+            ``tau_J`` is assigned each cycle, ``motion_finished`` set on the last.
         clock: wall clock [s].
 
     Returns:
@@ -151,33 +186,40 @@ def run_torque_loop(
     nv = shaper.size
     q = np.zeros(log.q.shape[1])
     v = np.zeros(nv)
-    zeros = np.zeros(nv)
-    steps = len(samples)
-    capacity = log.capacity
+    desired = np.zeros(nv)  # the controller's command, as the shaper's kernel takes it
+    error = np.full(log.error.shape[1], np.nan)
     errors_seen: list[str] = []
     reporter: Any = controller if hasattr(controller, "diagnostics") else None
-    error_rows = log.error.shape[1]
+    records_error = bool(log.error.shape[1]) and reporter is not None
     window = bool(getattr(controller, "needs_window", False))
     horizon = int(getattr(controller, "horizon", 0) or 0) if window else 0
+    targets = _targets(samples, horizon, window)
+    last_start = float(len(samples) - 1 - horizon)  # the last cycle's sample number
+    rows = list(range(log.capacity))  # the cycle numbers, as objects made once
+    sent_values = shaper.last.data  # what tau_J is assigned: the shaper's output
+    dt = shaper.dt
     reason = COMPLETED
     control: Any = None
     robot_side = True  # starting the motion is the robot's side
+    shaper.warm_up()
+    log.warm_up()
     controller.reset()
     gc_was_enabled = gc.isenabled()
     with _StopRequest() as stop:
         try:
+            command.motion_finished = False
             control = robot.start_torque_control()
-            gc.disable()  # no collector pause inside the 1 kHz loop
-            start_time = None
-            last_read = float("nan")
-            k = 0
-            while k < capacity:
+            gc.disable()  # no collector pause inside the 1 kHz loop (and its stop ramp)
+            start_time = math.nan
+            last_read = math.nan
+            _fill_float_free_list()
+            for k in rows:
                 robot_side = True  # an exception from here on is the robot's
                 state, _duration = control.readOnce()
                 robot_side = False
                 now = clock()
-                robot_errors = _error_names(state.current_errors)
-                if robot_errors:
+                if state.current_errors:
+                    robot_errors = _error_names(state.current_errors)
                     errors_seen.extend(robot_errors)
                     reason = f"robot error: {', '.join(robot_errors)}"
                     break
@@ -185,57 +227,51 @@ def run_torque_loop(
                     reason = INTERRUPTED
                     break
                 robot_time = state.time.to_sec()
-                if start_time is None:
+                if k == 0:
                     start_time = robot_time
                 elapsed = robot_time - start_time
-                index = round(elapsed / shaper.dt)
-                if index + horizon >= steps:
+                sample = (elapsed / dt + 0.5) // 1.0  # the sample number, a float
+                if sample > last_start:
                     break  # the reference has ended: COMPLETED
-                q[:] = state.q
-                v[:] = state.dq
-                target = samples.segment(index, horizon) if window else samples[index]
-                desired = controller.step_reference(q, v, target)
-                sent = shaper.shape(desired)
-                message = command(sent.tolist(), False)
+                q[...] = state.q
+                v[...] = state.dq
+                desired[...] = controller.step_reference(q, v, targets[sample])
+                shaper.shape(desired)
+                command.tau_J = sent_values
                 robot_side = True
-                control.writeOnce(message)
+                control.writeOnce(command)
                 robot_side = False
                 done = clock()
-                log.robot_time[k] = elapsed
-                log.sample[k] = index
-                log.q[k] = q
-                log.v[k] = v
-                log.desired[k] = desired
-                log.sent[k] = sent
-                log.limited[k] = shaper.limited
-                pose = state.O_T_EE
-                log.tool_position[k] = pose[12:15]
-                log.period[k] = now - last_read
-                log.step_time[k] = done - now
-                log.success_rate[k] = state.control_command_success_rate
-                diagnostics = reporter.diagnostics if reporter is not None else None
-                if error_rows and diagnostics is not None:
-                    log.error[k] = diagnostics.error
+                if records_error:
+                    diagnostics = reporter.diagnostics
+                    if diagnostics is None:
+                        error.fill(math.nan)
+                    else:
+                        error[...] = diagnostics.error
+                log.store(
+                    k, elapsed, sample, q, v, desired, shaper.last, shaper.limited, error,
+                    state.O_T_EE, now - last_read, done - now,
+                    float(state.control_command_success_rate), False,
+                )  # fmt: skip
                 last_read = now
-                k += 1
-                log.count = k
                 if shaper.nonfinite:
                     reason = "the controller returned a non-finite torque (held, then stopped)"
                     break
         except KeyboardInterrupt:  # outside the main thread SIGINT still raises
             reason = INTERRUPTED
-        except Exception as error:  # the robot or the controller failed: stop cleanly
-            reason = f"{type(error).__name__}: {' '.join(str(error).split())}"
+        except Exception as error_raised:  # the robot or the controller failed: stop cleanly
+            reason = f"{type(error_raised).__name__}: {' '.join(str(error_raised).split())}"
             if robot_side:
                 # libfranka raised on a read or write: the robot has ended the motion
                 # (a reflex, a lost connection); it takes no ramp, and reading on would
                 # wait for a motion that is over
                 control = None
                 errors_seen.append(reason)
+        try:
+            ramp, finished, ramp_errors = _stop(robot, control, shaper, log, command, (q, v), clock)
         finally:
             if gc_was_enabled:
                 gc.enable()
-        ramp, finished, ramp_errors = _stop(robot, control, shaper, log, command, zeros, clock)
     errors_seen.extend(ramp_errors)
     return LoopOutcome(reason, tuple(dict.fromkeys(errors_seen)), ramp, finished)
 
@@ -246,37 +282,51 @@ def _stop(
     shaper: TorqueShaper,
     log: RunLog,
     command: TorqueCommand,
-    zeros: np.ndarray,
+    buffers: tuple[np.ndarray, np.ndarray],
     clock: Callable[[], float],
 ) -> tuple[int, bool, list[str]]:
     """Ramp the torque to zero at the rate limit, then end the motion; (cycles, finished, errors).
 
-    The ramp's rows are appended to ``log`` (``ramping`` True) while there is room.
-    Where writing fails (the robot ended the motion on an error), ``Robot.stop()``.
+    The ramp's rows are appended to ``log`` (``ramping`` True, the controller's command
+    zero) while there is room; like the loop's, its cycles allocate nothing of ours
+    (``buffers``: the loop's q and q̇ arrays). Where writing fails (the robot ended the
+    motion on an error), ``Robot.stop()``.
     """
     if control is None:  # the motion never started, or the robot has ended it
         return 0, False, []
+    q, v = buffers
     errors: list[str] = []
     cycles = 0
+    zeros = np.zeros(shaper.size)
+    sent_values, zero_values = shaper.last.data, zeros.data
+    # the log's row of each ramp cycle (None past its capacity), made before the ramp:
+    # fed zeros, the shaper reaches zero in cycles_to_zero() cycles
+    first = log.count
+    ramp_rows = [
+        k if k < log.capacity else None for k in range(first, first + shaper.cycles_to_zero())
+    ]
+    _fill_float_free_list()
     try:
-        while shaper.cycles_to_zero() > 0:
+        for cycles, k in enumerate(ramp_rows, 1):  # noqa: B007 - the cycles sent, after
             state, _duration = control.readOnce()
             now = clock()
-            sent = shaper.shape(zeros)
-            control.writeOnce(command(sent.tolist(), False))
-            cycles += 1
-            k = log.count
-            if k < log.capacity:
-                log.robot_time[k] = np.nan
-                log.q[k] = state.q
-                log.v[k] = state.dq
-                log.sent[k] = sent
-                log.ramping[k] = True
-                log.step_time[k] = clock() - now
-                log.count = k + 1
-            errors.extend(_error_names(state.current_errors))
+            shaper.shape(zeros)
+            command.tau_J = sent_values
+            control.writeOnce(command)
+            if state.current_errors:
+                errors.extend(_error_names(state.current_errors))
+            if k is not None:
+                q[...] = state.q
+                v[...] = state.dq
+                log.store(
+                    k, math.nan, 0.0, q, v, zeros, shaper.last, shaper.limited, None,
+                    state.O_T_EE, math.nan, clock() - now,
+                    float(state.control_command_success_rate), True,
+                )  # fmt: skip
         control.readOnce()
-        control.writeOnce(command(zeros.tolist(), True))
+        command.tau_J = zero_values
+        command.motion_finished = True
+        control.writeOnce(command)
         return cycles, True, errors
     except Exception as error:
         errors.append(f"stop ramp: {type(error).__name__}: {' '.join(str(error).split())}")

@@ -105,16 +105,9 @@ def connect(host: str, realtime: str = "enforce") -> Any:
         ) from error
 
 
-def libfranka_command() -> TorqueCommand:
-    """The command factory of :func:`run_torque_loop` for pylibfranka (``Torques``)."""
-    torques = _pylibfranka().Torques
-
-    def command(values: list[float], finished: bool) -> Any:
-        message = torques(values)
-        if finished:
-            message.motion_finished = True
-        return message
-
+def libfranka_command(joints: int = FRANKA_JOINTS) -> TorqueCommand:
+    """A zero ``pylibfranka.Torques``: the command :func:`run_torque_loop` reuses every cycle."""
+    command: TorqueCommand = _pylibfranka().Torques([0.0] * joints)
     return command
 
 
@@ -343,7 +336,8 @@ def run_on_robot(
     Args:
         robot: a connected ``pylibfranka.Robot`` (or an object with its interface).
         setup: from :func:`prepare`, built from this robot's current configuration.
-        command: the ``writeOnce`` command factory (default pylibfranka's ``Torques``).
+        command: the command object written every cycle (default a new
+            pylibfranka ``Torques``: :func:`libfranka_command`).
         meta: extra entries for the result's ``meta`` and the summary.
 
     Returns:
