@@ -20,7 +20,7 @@ weights, plants and controllers (:mod:`cartesian_lq.studies.comparison`):
 
 Usage::
 
-    python benchmarks/comparison_causes.py --wrist --panda   # about 2 min
+    python benchmarks/comparison_causes.py --wrist --panda --posture   # about 3 min
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ import pinocchio as pin
 
 from cartesian_lq.charts import ChartPolicy
 from cartesian_lq.controller import CartesianLQController, Exact, Warm
+from cartesian_lq.coordinates import extra_from_spec
 from cartesian_lq.references import Waypoints
 from cartesian_lq.simulation import SimulationResult, simulate
 from cartesian_lq.studies import comparison
@@ -167,16 +168,52 @@ def panda_study() -> None:
             print("| " + " | ".join(cells) + " |", flush=True)
 
 
+def posture_study() -> None:
+    """Print ``LQ accelerating`` on the Panda scenarios with each joint as the extra coordinate.
+
+    The Panda's one redundant degree of freedom is held by one extra coordinate (the
+    catalog's: panda_joint3 at its nominal angle); another joint holds another posture
+    of the same tool path, with another gravity load.
+    """
+    print("| scenario | extra coordinate | steady max error [mm] | peak torque [N m] |")
+    print("|---|---|---|---|")
+    cases = {s.name: s for s in comparison.scenarios()}
+    for name in ("panda_circle", "panda_payload"):
+        scenario = cases[name]
+        model = scenario.arm.model
+        for joint in (model.names[i] for i in range(1, model.njoints)):
+            spec = {"kind": "joint_positions", "joints": (joint,)}
+            case = replace(scenario, extra=(extra_from_spec(spec),))
+            controller = comparison.make_controller("LQ accelerating", case)
+            result = simulate(
+                case.arm,
+                controller,
+                case.reference,
+                case.q0,
+                duration=case.duration,
+                plant=case.plant,
+            )
+            steady = result.metrics(case.steady_from, case.axes)
+            error = steady["max_position_error_mm"] if steady["all_finite"] else float("nan")
+            peak = float(np.abs(result.command).max())
+            print(f"| {name} | {joint} | {error:.3g} | {peak:.4f} |", flush=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--wrist", action="store_true", help="the UR5 wrist study")
     parser.add_argument("--panda", action="store_true", help="the Panda peak torque study")
+    parser.add_argument(
+        "--posture", action="store_true", help="the Panda with each joint as extra coordinate"
+    )
     args = parser.parse_args(argv)
     start = time.perf_counter()
     if args.wrist:
         wrist_study()
     if args.panda:
         panda_study()
+    if args.posture:
+        posture_study()
     print(f"# {time.perf_counter() - start:.0f} s")
     return 0
 
