@@ -39,6 +39,7 @@ import numpy as np
 from numba import njit
 
 from .dense import _WITHOUT_RUNTIME, compiled
+from .views import view
 
 __all__ = [
     "FLOATS",
@@ -279,6 +280,8 @@ def _generate(group: Group, kind: str):
     """
     row_group = any(group.size) and all(n == 1 for n in group.ndims) and group is not FLOATS
     lines = [f"    _, {', '.join(SIZES)} = sizes", "    o0 = 0"]
+    if kind == "views" and row_group:
+        lines.append("    columns = array.shape[1]")
     out = []
     for index, form in enumerate(group.forms):
         dims = [_expression(d) for d in form]
@@ -286,13 +289,13 @@ def _generate(group: Group, kind: str):
         lines.append(f"    o{index + 1} = o{index} + d{index}[0] * d{index}[1] * d{index}[2]")
         if kind == "extents":
             out.append(f"(o{index}, d{index}[0], d{index}[1], d{index}[2])")
-        elif row_group:
+        elif row_group:  # a row (1-D) or rows of the matrix
             one_row = form[0] == _form(1) and group.ndims[index] == 1
-            out.append(f"array[o{index}]" if one_row else f"array[o{index} : o{index + 1}]")
+            shape = "(columns,)" if one_row else f"(d{index}[0], columns)"
+            out.append(f"view(array, o{index} * columns, {shape})")
         else:
             shape = ", ".join(f"d{index}[{k}]" for k in range(group.ndims[index]))
-            view = f"array[o{index} : o{index + 1}]"
-            out.append(view if group.ndims[index] == 1 else f"{view}.reshape(({shape},))")
+            out.append(f"view(array, o{index}, ({shape},))")
     total = f"o{len(group.forms)}"
     if kind == "extents":
         lines.append(f"    return ({', '.join(out)},), {total}")
@@ -301,7 +304,7 @@ def _generate(group: Group, kind: str):
         lines.append(f"    return ({', '.join(out)},)")
         header = "def views(array, sizes):"
     source = "\n".join([header, *lines]) + "\n"
-    namespace: dict[str, object] = {}
+    namespace: dict[str, object] = {"view": view}
     exec(compile(source, f"<layout of {type(group.at).__name__}: {kind}>", "exec"), namespace)
     function = namespace["views" if kind == "views" else "extents"]
     function.__doc__ = f"{kind} of the group {type(group.at).__name__} (generated)."

@@ -61,6 +61,7 @@ from .layout import (
 from .orientation import switch_chart
 from .preview import costate_sweep
 from .stages import acceleration_terms, control, coordinates, linear_terms, model, riccati
+from .views import view
 
 NON_FINITE = 1
 """An input (q, v, reference) holds NaN or infinity."""
@@ -190,7 +191,11 @@ def servo_step(H, J_frame, q, v, M, nle, prev, out, chart, cfg_i, ws):
     Xv = rows_x_views(P[L.P_WX], sizes)
     Vv = rows_v_views(P[L.P_WV], sizes)
     Ov = output_views(out, sizes)
-    Pv = output_views(prev, sizes)
+    # of the previous block only what the step reads: the warm start (R, h), and for the
+    # accelerating model g, r2, J_A and the valid flag (the blocks' extents as declared)
+    Oe = output_extents(sizes)[0]
+    prev_R = view(prev, Oe[L.O_R][0], (Oe[L.O_R][1], Oe[L.O_R][2]))
+    prev_h = view(prev, Oe[L.O_h][0], (Oe[L.O_h][1],))
     W3 = P[L.P_W3]
     x1 = P[L.P_x1]
     s_all, c_all = Xv[L.X_s], Xv[L.X_c]
@@ -279,7 +284,11 @@ def servo_step(H, J_frame, q, v, M, nle, prev, out, chart, cfg_i, ws):
         return CHART_SINGULAR
     acceleration = cfg_i[I_ACCELERATION]
     if acceleration != 0:  # the accelerating model (warm mode): a, ds, dc; r2 kept
-        previous = (Pv[L.O_valid][0] == chart + 1, Pv[L.O_r2], Pv[L.O_J_A])
+        previous = (
+            prev[Oe[L.O_valid][0]] == chart + 1,
+            view(prev, Oe[L.O_r2][0], (Oe[L.O_r2][1],)),
+            view(prev, Oe[L.O_J_A][0], (Oe[L.O_J_A][1], Oe[L.O_J_A][2])),
+        )
         acceleration_terms(
             acceleration,
             dt,
@@ -334,8 +343,8 @@ def servo_step(H, J_frame, q, v, M, nle, prev, out, chart, cfg_i, ws):
     status, R_cur, h_cur = riccati(
         (warm_count, sweep_count),
         (zoh, moving, terminal, stationary),
-        Pv[L.O_R],
-        Pv[L.O_h],
+        prev_R,
+        prev_h,
         R_out,
         h_out,
         Ov[L.O_R_sweep],
@@ -353,7 +362,7 @@ def servo_step(H, J_frame, q, v, M, nle, prev, out, chart, cfg_i, ws):
         Xv[L.X_K],
         (
             acceleration != 0,
-            Pv[L.O_g],
+            view(prev, Oe[L.O_g][0], (Oe[L.O_g][1],)),
             Ov[L.O_g],
             Xv[L.X_g_b],
             Xv[L.X_ds],

@@ -1,0 +1,159 @@
+"""Where a warm servo step's time goes, in one or more source trees: kernel against glue.
+
+For each tree (one fresh process each, ``PYTHONPATH`` set to it, in turn, the order
+rotated per round) and each arm: the replayed closed loop of ``ab_trees.py`` (warm,
+2 passes, fast implementation), timed per ``step_reference`` call; the last call's
+arguments of the compiled kernel are recorded (``_kernels.servo_step`` wrapped for one
+call), and then timed alone in a loop (``kernel``, numba's dispatch included), and the
+Pinocchio calls of a step alone (``pinocchio``). ``glue`` is the step's median minus
+both: input checks, copies into the work array, the state and diagnostics objects.
+Figures are the least median over the rounds [us] (the figure least moved by other
+jobs); ratios only mean anything within one run.
+
+Usage::
+
+    python benchmarks/step_split.py /work/wt/old74,. --rounds 3
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+import warnings
+
+import numpy as np
+
+ARMS = {"four_link_planar": "planar", "panda": "pose", "ur5": "pose"}
+
+
+def _controller(cl, arm, coordinates):
+    try:
+        from cartesian_lq.apps.track import run_track
+    except ImportError:  # before the applications package
+        from cartesian_lq.tracking import run_track
+    try:
+        from cartesian_lq.controller import Warm
+
+        scheme: dict[str, object] = {"riccati": Warm(iterations=2)}
+    except ImportError:  # before the typed schemes
+        scheme = {"riccati": "warm", "iterations": 2}
+    run = run_track(arm, coordinates=coordinates, duration=0.3, dt=1e-3)
+    c = run.controller
+    controller = cl.CartesianLQController(
+        arm, coordinates=c.task, dt=c.dt, weights=c.weights, extra=c.coordinates.extra, **scheme
+    )
+    return run, controller
+
+
+def _median_of(call, repeats: int) -> float:
+    clock = time.perf_counter
+    times = np.empty(repeats)
+    for k in range(repeats):
+        start = clock()
+        call()
+        times[k] = clock() - start
+    return float(np.median(times)) * 1e6
+
+
+def child(steps: int) -> None:
+    """Time the step, the kernel and Pinocchio per arm; print {arm: {part: us}}."""
+    warnings.simplefilter("ignore")
+    import pinocchio as pin
+
+    import cartesian_lq as cl
+    from cartesian_lq import _kernels
+    from cartesian_lq.controller import servo_threads
+
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    out = {}
+    with servo_threads(1):
+        for name, coordinates in ARMS.items():
+            arm = cl.load_arm(name)
+            run, controller = _controller(cl, arm, coordinates)
+            q, v = np.ascontiguousarray(run.result.q), np.ascontiguousarray(run.result.v)
+            samples = [run.reference.sample(t) for t in run.result.t]
+            K = q.shape[0]
+            step, clock, times = controller.step_reference, time.perf_counter, []
+            for k in range(steps + 200):
+                i = k % (2 * K - 2)
+                i = i if i < K else 2 * K - 2 - i
+                start = clock()
+                step(q[i], v[i], samples[i])
+                if k >= 200:
+                    times.append(clock() - start)
+            kernel = _kernels.servo_step
+            recorded: list[tuple] = []
+
+            def record(*args, kernel=kernel, recorded=recorded):
+                recorded.append(tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args))
+                return kernel(*args)
+
+            _kernels.servo_step = record
+            try:
+                step(q[K // 2], v[K // 2], samples[K // 2])
+            finally:
+                _kernels.servo_step = kernel
+            args = recorded[-1]
+            for _ in range(200):
+                kernel(*args)
+            model, data, frame = arm.model, arm.create_data(), controller._fast.frame
+            qk, vk = q[K // 2], v[K // 2]
+
+            def pinocchio(model=model, data=data, frame=frame, qk=qk, vk=vk):
+                pin.computeJointJacobians(model, data, qk)
+                pin.updateFramePlacement(model, data, frame).homogeneous  # noqa: B018
+                pin.getFrameJacobian(model, data, frame, lwa)
+                pin.crba(model, data, qk)
+                pin.nonLinearEffects(model, data, qk, vk)
+
+            out[name] = {
+                "step": float(np.median(times)) * 1e6,
+                "kernel": _median_of(lambda args=args, kernel=kernel: kernel(*args), steps),
+                "pinocchio": _median_of(pinocchio, steps),
+            }
+    print(json.dumps(out))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("trees", help="comma-separated source trees")
+    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--steps", type=int, default=3000)
+    parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.child:
+        child(args.steps)
+        return
+    trees = [os.path.abspath(tree) for tree in args.trees.split(",")]
+    best: dict[str, dict[str, dict[str, float]]] = {t: {} for t in trees}
+    for r in range(args.rounds):
+        for tree in trees[r % len(trees) :] + trees[: r % len(trees)]:
+            command = [sys.executable, os.path.abspath(__file__), "-", "--child"]
+            command += ["--steps", str(args.steps)]
+            env = dict(os.environ, PYTHONPATH=tree)
+            done = subprocess.run(command, env=env, capture_output=True, text=True, cwd=tree)
+            if done.returncode:
+                raise RuntimeError(done.stderr[-2000:])
+            for arm, parts in json.loads(done.stdout.splitlines()[-1]).items():
+                for part, value in parts.items():
+                    kept = best[tree].setdefault(arm, {}).get(part, np.inf)
+                    best[tree][arm][part] = min(kept, value)
+        print(f"round {r}: load average {os.getloadavg()[0]:.1f}", flush=True)
+    print("| arm | tree | step | kernel | pinocchio | glue |")
+    print("|---|---|---|---|---|---|")
+    for arm in ARMS:
+        for tree in trees:
+            b = best[tree][arm]
+            glue = b["step"] - b["kernel"] - b["pinocchio"]
+            print(
+                f"| {arm} | {tree} | {b['step']:.2f} | {b['kernel']:.2f} | "
+                f"{b['pinocchio']:.2f} | {glue:.2f} |"
+            )
+
+
+if __name__ == "__main__":
+    main()
