@@ -18,6 +18,7 @@ or safety reflexes.
 from __future__ import annotations
 
 import json
+import os
 import threading
 import time
 from dataclasses import dataclass
@@ -63,8 +64,13 @@ clock's 1 ms and holds our torque over a late cycle of ours (its Coulomb frictio
 the model does not know, is a small part: without it, 6.1 and 7.0 mm)."""
 REHEARSED_MAX_ERROR_MM = 3.0
 PERIOD_RATIO = 1.5
-"""Median loop period over the median period of a bare zero-torque loop on the same server
-in the same run: the controller may cost at most half a cycle more."""
+"""The loop's mean period over a bare zero-torque loop's on the same server in the same
+test (the simulator's own rate): "a mean period under 1.5 ms at the simulator's rate" (the
+issue), 1.5 ms where the server runs at 1 kHz. Both means are over every period of their
+window, first read to last: the run's tracking cycles (the stop ramp's are not tracking),
+the bare loop's :data:`BARE_CYCLES`."""
+BARE_CYCLES = 1000
+"""Cycles of each bare loop, one before the run and one after it (1 s each)."""
 WATCHDOG_SECONDS = 180.0
 """The simulator tests' time budget, after which the server is killed."""
 MISSED_FRACTION = 0.02
@@ -117,8 +123,11 @@ def test_no_robot_is_a_one_line_error_and_exit_code_2(capsys):
     assert error.startswith("cartesian-lq: error: cannot connect") and error.count("\n") == 1
 
 
-def bare_loop_periods(robot, cycles: int = 500) -> np.ndarray:
-    """Wall-clock periods [s] of a zero-torque loop (what the server and libfranka cost)."""
+def bare_loop_periods(robot, cycles: int = BARE_CYCLES) -> np.ndarray:
+    """Wall-clock periods [s] between the reads of a zero-torque loop (the server's rate).
+
+    Stamped as the runner stamps its cycles: right after ``readOnce`` returns.
+    """
     control = robot.start_torque_control()
     zero = pylibfranka.Torques([0.0] * 7)
     stamps = np.empty(cycles)
@@ -131,6 +140,17 @@ def bare_loop_periods(robot, cycles: int = 500) -> np.ndarray:
     finish.motion_finished = True
     control.writeOnce(finish)
     return np.diff(stamps)
+
+
+def load() -> str:
+    """The machine's load average over 1, 5 and 15 min (printed beside every timing)."""
+    return " ".join(f"{value:.2f}" for value in os.getloadavg())
+
+
+def stats_ms(periods: np.ndarray) -> str:
+    """Mean / median / p99 / max of periods [s], in ms."""
+    values = [np.mean(periods), np.median(periods), np.percentile(periods, 99), np.max(periods)]
+    return " / ".join(f"{value * 1e3:.3f}" for value in values)
 
 
 def test_a_5cm_circle_on_the_simulated_fr3(simulator: Simulator) -> None:
@@ -148,17 +168,23 @@ def test_a_5cm_circle_on_the_simulated_fr3(simulator: Simulator) -> None:
         joint_damping=simulator.models["damping"],
         torque_scale=TORQUE_SCALE,
     )
-    before = float(np.median(bare_loop_periods(robot)))
+    before = bare_loop_periods(robot)
     run = run_on_robot(robot, setup)
-    after = float(np.median(bare_loop_periods(robot)))
-    baseline = max(before, after)  # the machine's load may change during the run
+    after = bare_loop_periods(robot)
+    # the server's rate: the slower of the two bare loops (the load may change meanwhile)
+    baseline = max(float(np.mean(before)), float(np.mean(after)))
     summary = run.summary
+    timing = run.timing
     shown = {k: v for k, v in summary.items() if k not in ("q0", "peak_torque_Nm")}
     startup = simulator.server.startup_seconds
-    print(f"venv {simulator.venv_seconds:.1f} s, server start {startup:.1f} s, ", end="")
+    print(f"venv {simulator.venv_seconds:.1f} s, server start {startup:.1f} s, load {load()};")
     print(
-        f"bare loop median {baseline * 1e3:.3f} ms;",
-        "; ".join(f"{k}={v}" for k, v in shown.items()),
+        f"period mean / median / p99 / max [ms]: run {timing.period_mean_ms:.3f} / "
+        f"{timing.period_median_ms:.3f} / {timing.period_p99_ms:.3f} / {timing.period_max_ms:.3f}"
+        f" over {timing.cycles - 1} periods; bare loop before {stats_ms(before)}, after "
+        f"{stats_ms(after)} over {BARE_CYCLES - 1} periods each; missed cycles "
+        f"{timing.missed_cycles} of {timing.cycles}; "
+        + "; ".join(f"{k}={v}" for k, v in shown.items())
     )
 
     # the clean stop, no communication or motion-limit error
@@ -175,11 +201,19 @@ def test_a_5cm_circle_on_the_simulated_fr3(simulator: Simulator) -> None:
     rate = np.abs(np.diff(np.vstack((np.zeros(7), sent)), axis=0)) / 1e-3
     assert rate.max() <= 1000.0 + 1e-6, "the shaper let a torque step above 1000 N m/s through"
 
-    # the loop's rate, against the server's own in the same run
-    timing = run.timing
+    # the loop's rate, against the server's own in the same test; nothing left out of the
+    # mean but the first cycle's period (no read before it) and the stop ramp (not tracking)
+    rows = np.flatnonzero(run.log.tracking())
+    assert rows.size == timing.cycles and run.log.ramping.sum() == run.outcome.ramp_cycles
+    periods = run.log.period[rows]
+    assert np.isnan(periods[0]) and np.all(np.isfinite(periods[1:]))
+    assert timing.period_mean_ms == pytest.approx(np.mean(periods[1:]) * 1e3, rel=1e-12)
     assert timing.cycles >= 0.98 * len(setup.samples) - 1
-    assert timing.period_median_ms * 1e-3 <= PERIOD_RATIO * baseline, (timing, baseline)
+    assert timing.period_mean_ms * 1e-3 <= PERIOD_RATIO * baseline, (timing, baseline)
     assert timing.missed_cycles <= MISSED_FRACTION * timing.cycles, timing
+    # no communication error: libfranka raised nothing (no UDP timeout) and the robot
+    # reported no error (communication_constraints_violation among them), asserted above;
+    # the lowest success rate it reported (commands received of its last 100) is printed
 
     # tracking, against the tolerance the module states, and the model's own prediction
     predicted = rehearse(setup).metrics()

@@ -43,12 +43,13 @@ ROW_ARRAYS = (
 
 @dataclass(frozen=True)
 class LoopTiming:
-    """Timing of the 1 kHz loop over the tracking cycles (the stop ramp excluded).
+    """Timing of the 1 kHz loop over the tracking cycles (the stop ramp's rows excluded).
 
     Attributes:
         cycles: cycles run.
         period_mean_ms, period_median_ms, period_p99_ms, period_max_ms: wall-clock time
-            between consecutive state reads [ms].
+            between consecutive state reads [ms], over every tracking cycle but the
+            first (no read before it): the mean is the window's time over its periods.
         step_median_us, step_p99_us, step_max_us: time from the state read to the
             command written, the Python side of one cycle [us].
         robot_time_s: time the robot's clock advanced over the run [s].
@@ -57,7 +58,8 @@ class LoopTiming:
         late_cycles: reads after which the robot's clock had advanced more than one cycle.
         overruns: cycles whose Python side took longer than one cycle.
         command_success_rate_min: lowest ``control_command_success_rate`` the robot
-            reported (the fraction of the last 100 commands it received), or None.
+            reported (the fraction of the last 100 commands it received) from the second
+            cycle on (the first state comes before any command), or None.
     """
 
     cycles: int
@@ -208,7 +210,7 @@ class RunLog:
         clock = self.robot_time[rows]
         advance = np.diff(clock) / self.dt if clock.size > 1 else np.zeros(0)
         cycles_between = np.rint(advance).astype(np.int64)
-        rates = self.success_rate[rows]
+        rates = self.success_rate[rows[1:]]  # the first read comes before any command
         rates = rates[np.isfinite(rates)]
 
         def stat(values: np.ndarray, fn, scale: float) -> float:
