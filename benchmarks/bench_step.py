@@ -2,7 +2,9 @@
 
 Preview at each horizon twice: the costate sweep (the default: warm passes for R, only
 h swept) and the paper's Riccati sweep from R(N) = 0; the Riccati sweep with horizon 50
-also from the stationary terminal cost. ``vs_warm`` divides the row's median by the
+also from the stationary terminal cost. The warm steps run the library's default
+reference model (``accelerating``; the previews ``moving``), and warm 2 once more with the
+``moving`` model. ``vs_warm`` divides the row's median by the
 arm's compiled warm step with 2 passes (same run).
 
 Each arm first tracks its default trajectory with :func:`cartesian_lq.apps.track.run_track` (a short
@@ -48,7 +50,7 @@ from chain_urdf import write_chain
 
 import cartesian_lq as cl
 from cartesian_lq.apps.track import run_track
-from cartesian_lq.controller import servo_threads
+from cartesian_lq.controller import default_feedforward, servo_threads
 from cartesian_lq.controller.schemes import scheme_from_options
 
 CATALOG_ARMS = {
@@ -202,6 +204,7 @@ def bench_arm(
             "terminal": controller.preview_terminal,
             "sweep": controller.preview_sweep,
             "limits": options.get("limits"),
+            "feedforward": controller.feedforward,
             "driven": replay is not states,
         }
         variants.append((row, Variant(controller, replay, references, steps, 50)))
@@ -216,6 +219,8 @@ def bench_arm(
 
     for passes in () if only_limits else (1, 2, 3):
         add("warm", samples, max(20, int(3000 * scale)), iterations=passes)
+    if not only_limits:  # the default model (accelerating) against the moving one
+        add("warm", samples, max(20, int(3000 * scale)), iterations=2, feedforward="moving")
     if not only_limits:
         add("warm", samples, max(20, int(300 * scale)), iterations=2, implementation="reference")
     for horizon in () if only_limits else (25, 50, 100):
@@ -328,6 +333,10 @@ def markdown(report: dict) -> str:
             mode += f" {row['sweep']}"
         if row.get("terminal") == "stationary" and row.get("sweep") != "costate":
             mode += " + terminal"  # (the costate sweep always has it)
+        if row.get("feedforward", default_feedforward(row["mode"])) != default_feedforward(
+            row["mode"]
+        ):
+            mode += f" {row['feedforward']}"
         if row.get("limits") is not None:
             mode += f" limits={row['limits']}"
             mode += ", driven into a range limit" if row.get("driven") else ", none active"

@@ -128,7 +128,8 @@ def track_rows(
     """The default track circle of each arm, weights tuned for the warm step (or Bryson's)."""
     rows = []
     for name in arms:
-        run = run_track(name, duration=0.2 if quick else 2.0, weights=weights)
+        # the moving model in every row: a preview's window carries the acceleration itself
+        run = run_track(name, duration=0.2 if quick else 2.0, weights=weights, feedforward="moving")
         c = run.controller
         axes = "xy" if c.task.kind == "planar" else "xyz"
         for label, scheme in variants(horizon).items():

@@ -324,7 +324,7 @@ def tune_weights(
     effort_fraction: float = EFFORT_FRACTION,
     scales: tuple[float, ...] = TORQUE_SCALES,
     riccati: str | RiccatiScheme = "warm",
-    feedforward: str = "moving",
+    feedforward: str | None = None,
     progress: bool | Callable[[int, int], None] = False,
     limits: str = "torque",
 ) -> Tuning:

@@ -21,10 +21,17 @@ import scipy.linalg
 
 from cartesian_lq import lq
 from cartesian_lq.apps.track import run_track
-from cartesian_lq.controller import CartesianLQController, Preview, SchemeError, Warm
+from cartesian_lq.controller import (
+    DEFAULT_FEEDFORWARD,
+    CartesianLQController,
+    Preview,
+    SchemeError,
+    Warm,
+    default_feedforward,
+)
 from cartesian_lq.controller.reference_step import _task_acceleration
 from cartesian_lq.controller.state import ServoState
-from cartesian_lq.errors import ParameterError
+from cartesian_lq.errors import CartesianLQDeprecationWarning, ParameterError
 from cartesian_lq.simulation import simulate
 
 
@@ -200,7 +207,9 @@ def test_acceleration_cuts_the_circle_error(circle_run):
 def test_bad_acceleration_options_raise(four_link):
     options = {"coordinates": "planar", "dt": 1e-3, "weights": _weights()}
     with pytest.raises(ParameterError, match="feedforward='accelerating'"):
-        CartesianLQController(four_link, acceleration=("reference",), **options)
+        CartesianLQController(
+            four_link, feedforward="moving", acceleration=("reference",), **options
+        )
     with pytest.raises(ParameterError, match="distinct names"):
         CartesianLQController(
             four_link, feedforward="accelerating", acceleration=("jerk",), **options
@@ -214,7 +223,7 @@ def test_bad_acceleration_options_raise(four_link):
             four_link, feedforward="accelerating", acceleration_time=0.0, **options
         )
     with pytest.raises(ParameterError, match=r"acceleration_time=0\.1 needs"):
-        CartesianLQController(four_link, acceleration_time=0.1, **options)
+        CartesianLQController(four_link, feedforward="paper", acceleration_time=0.1, **options)
     with pytest.raises(SchemeError, match="window already carries"):
         CartesianLQController(
             four_link, feedforward="accelerating", riccati=Preview(horizon=5), **options
@@ -223,3 +232,22 @@ def test_bad_acceleration_options_raise(four_link):
         four_link, feedforward="accelerating", riccati=Warm(costate="stationary"), **options
     )
     assert warm.acceleration == ("reference", "drift")
+
+
+def test_the_default_model_is_accelerating_and_moving_with_a_preview(four_link):
+    """feedforward=None: the accelerating model, except with a preview (its window)."""
+    options = {"coordinates": "planar", "dt": 1e-3, "weights": _weights()}
+    assert CartesianLQController(four_link, **options).feedforward == "accelerating"
+    assert CartesianLQController(four_link, riccati="exact", **options).feedforward == (
+        "accelerating"
+    )
+    preview = CartesianLQController(four_link, riccati=Preview(horizon=5), **options)
+    assert preview.feedforward == "moving"
+    with pytest.warns(CartesianLQDeprecationWarning):
+        legacy = CartesianLQController(four_link, riccati="preview", horizon=5, **options)
+    assert legacy.feedforward == "moving"
+    assert default_feedforward(Warm()) == DEFAULT_FEEDFORWARD == "accelerating"
+    assert default_feedforward("preview") == "moving"
+    explicit = CartesianLQController(four_link, feedforward="moving", **options)
+    assert explicit.feedforward == "moving"
+    assert explicit.with_weights().feedforward == "moving"

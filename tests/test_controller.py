@@ -213,7 +213,15 @@ def test_warm_passes_converge_to_scipy_dare(name):
     arm = cached_arm(name)
     extra = catalog_extra(arm) if extra is None else list(extra)
     rng = np.random.default_rng(sum(map(ord, name)))
-    options = dict(coordinates=coordinates, dt=1e-2, weights=GENERIC_WEIGHTS, extra=extra)
+    # the moving model: the accelerating one's slope g (the jump from q_a to q_b is one
+    # sample's huge acceleration) settles some steps after R, which this test is not about
+    options = dict(
+        coordinates=coordinates,
+        dt=1e-2,
+        weights=GENERIC_WEIGHTS,
+        extra=extra,
+        feedforward="moving",
+    )
     warm = lq_controller(arm, riccati="warm", iterations=3, **options)
     exact = lq_controller(arm, riccati="exact", **options)
     q_nominal = np.asarray(arm.q_nominal)

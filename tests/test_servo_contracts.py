@@ -88,7 +88,8 @@ def test_a_warm_pass_failure_falls_back_to_the_previous_warm_start(monkeypatch, 
     controller.step_reference(q[0], v[0], run.reference.sample(0.0))
     controller.step_reference(q[1], v[1], run.reference.sample(DT))
     R_before = np.array(controller.state.R)
-    monkeypatch.setattr(lq, "warm_passes", fail)
+    monkeypatch.setattr(lq, "warm_passes", fail)  # the moving and paper models' passes
+    monkeypatch.setattr(lq, "accelerating_passes", fail)  # the default model's
     if implementation == "fast":  # the kernel meets the same failure: S not positive definite
         monkeypatch.setattr(_kernels, "servo_step", lambda *a: _kernels.NOT_POSITIVE_DEFINITE)
     command = controller.step_reference(q[2], v[2], run.reference.sample(2 * DT))

@@ -574,6 +574,12 @@ def _add_summary_options(parser: argparse.ArgumentParser, quiet: str) -> None:
     parser.add_argument("--quiet", action="store_true", help=quiet)
 
 
+LIBRARY_FEEDFORWARD = "library"
+"""``feedforward=`` of :func:`_add_scheme_options` for the library's default reference model
+(``--feedforward`` then defaults to None: :func:`cartesian_lq.controller.default_feedforward`
+of the scheme)."""
+
+
 def _add_scheme_options(
     parser: argparse.ArgumentParser, *, node: bool, feedforward: str | None = None
 ) -> None:
@@ -608,12 +614,15 @@ def _add_scheme_options(
         help="warm passes per sample" if node else "warm Riccati passes per sample (default 2)",
     )
     if feedforward is not None:
+        library = feedforward == LIBRARY_FEEDFORWARD
         parser.add_argument(
             "--feedforward",
             choices=("paper", "moving", "accelerating"),
-            default=feedforward,
+            default=None if library else feedforward,
             help="reference model: eq. 8-14 as printed, a moving reference, or one with the "
-            f"task's acceleration (numpy step, slower) (default {feedforward})",
+            "task's acceleration (default "
+            + ("accelerating; moving with --riccati preview" if library else feedforward)
+            + ")",
         )
     parser.add_argument(
         "--horizon",
@@ -707,7 +716,7 @@ def build_parser() -> argparse.ArgumentParser:
         duration=2.0,
         duration_help="simulated time [s] (default 2)",
     )
-    _add_solver_options(track, feedforward="moving")
+    _add_solver_options(track, feedforward=LIBRARY_FEEDFORWARD)
     _add_weights_option(track, "tuned")
     track.add_argument(
         "--target-error",

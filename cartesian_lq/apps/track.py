@@ -164,7 +164,7 @@ def run_track(
     dt: float = 1e-3,
     riccati: str = "warm",
     iterations: int = 2,
-    feedforward: str = "moving",
+    feedforward: str | None = None,
     horizon: int | None = None,
     preview_sweep: str | None = None,
     q0: object | None = None,
@@ -198,7 +198,10 @@ def run_track(
         dt: control period [s], > 0.
         riccati: ``"warm"``, ``"exact"`` or ``"preview"`` (:class:`CartesianLQController`).
         iterations: warm Riccati passes per sample, >= 1.
-        feedforward: ``"moving"`` or ``"paper"`` (:class:`CartesianLQController`).
+        feedforward: ``"accelerating"``, ``"moving"`` or ``"paper"``
+            (:class:`CartesianLQController`); default
+            :func:`~cartesian_lq.controller.default_feedforward` (``"accelerating"``,
+            ``"moving"`` with a preview).
         horizon: preview horizon [samples], with ``riccati="preview"`` only.
         preview_sweep: ``"costate"`` (the default preview) or ``"riccati"`` (the
             paper's finite-horizon sweep from R(N) = 0), with ``riccati="preview"`` only.

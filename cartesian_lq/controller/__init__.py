@@ -19,11 +19,13 @@ Modules:
 from .._kernels import SlowKernelWarning
 from .cartesian import (
     COSTATE_MODES,
+    DEFAULT_FEEDFORWARD,
     FEEDFORWARD_MODES,
     IMPLEMENTATIONS,
     PREVIEW_TERMINALS,
     RICCATI_MODES,
     CartesianLQController,
+    default_feedforward,
 )
 from .diagnostics import StepDiagnostics
 from .schemes import Exact, Preview, RiccatiScheme, SchemeError, Warm, scheme_from_options
@@ -32,6 +34,7 @@ from .threads import servo_threads
 
 __all__ = [
     "COSTATE_MODES",
+    "DEFAULT_FEEDFORWARD",
     "FEEDFORWARD_MODES",
     "IMPLEMENTATIONS",
     "PREVIEW_TERMINALS",
@@ -45,6 +48,7 @@ __all__ = [
     "SlowKernelWarning",
     "StepDiagnostics",
     "Warm",
+    "default_feedforward",
     "scheme_from_options",
     "servo_threads",
 ]

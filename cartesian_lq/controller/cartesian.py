@@ -92,6 +92,9 @@ from .state import ServoConfig, ServoState
 
 RICCATI_MODES = ("warm", "exact", "preview")
 FEEDFORWARD_MODES = ("paper", "moving", "accelerating")
+DEFAULT_FEEDFORWARD = "accelerating"
+"""The reference model when none is given, except with a :class:`Preview` (see
+:func:`default_feedforward`)."""
 ACCELERATION_TERMS = ("reference", "drift")
 ACCELERATION_TIME = 0.02
 """How long the accelerating model expects the task acceleration to persist [s]."""
@@ -119,9 +122,10 @@ class CartesianLQController:
             ``"warm"`` and ``"exact"`` stand for ``Warm()`` and ``Exact()``.
         iterations: deprecated, use ``Warm(iterations=...)`` (``Exact(fallback_iterations
             =...)``, ``Preview(..., terminal=Warm(iterations=...))``).
-        feedforward: reference model, ``"moving"`` (default), ``"accelerating"``
-            (the moving model with the task's acceleration) or ``"paper"`` (eq. 8-14 as
-            printed); see the module docstring.
+        feedforward: reference model, ``"accelerating"`` (the moving model with the
+            task's acceleration), ``"moving"`` or ``"paper"`` (eq. 8-14 as printed); see
+            the module docstring. Default (None): :func:`default_feedforward`, that is
+            ``"accelerating"``, or ``"moving"`` with a :class:`Preview`.
         acceleration: the accelerations the ``"accelerating"`` model includes, a
             subset of ``("reference", "drift")`` (default both; one alone measures its
             share of the error). Only with ``feedforward="accelerating"``.
@@ -185,7 +189,7 @@ class CartesianLQController:
         extra: Sequence[ExtraCoordinate] = (),
         riccati: str | RiccatiScheme = "warm",
         iterations: int | None = None,
-        feedforward: str = "moving",
+        feedforward: str | None = None,
         acceleration: Sequence[str] | None = None,
         acceleration_time: float | None = None,
         horizon: int | None = None,
@@ -207,6 +211,8 @@ class CartesianLQController:
             horizon=horizon,
             preview_terminal=preview_terminal,
         )
+        if feedforward is None:
+            feedforward = default_feedforward(self.scheme)
         self.feedforward = choice("feedforward", feedforward, FEEDFORWARD_MODES)
         self.acceleration = _acceleration_terms(self.feedforward, acceleration, self.scheme)
         self.acceleration_time = _acceleration_time(self.feedforward, acceleration_time)
@@ -476,6 +482,21 @@ def _scheme(
             stacklevel=3,
         )
     return scheme
+
+
+def default_feedforward(riccati: str | RiccatiScheme = "warm") -> str:
+    """The reference model a controller gets when none is given, for its Riccati scheme.
+
+    :data:`DEFAULT_FEEDFORWARD` (``"accelerating"``: the reference's motion and the task's
+    acceleration in the model, the most accurate in ``cartesian-lq compare``), except with
+    a preview (``riccati="preview"`` or a :class:`Preview`), whose window already carries
+    the reference's acceleration: there ``"moving"``.
+
+    Args:
+        riccati: the scheme, as :class:`CartesianLQController` takes it.
+    """
+    preview = riccati == "preview" or isinstance(riccati, Preview)
+    return "moving" if preview else DEFAULT_FEEDFORWARD
 
 
 def _acceleration_terms(

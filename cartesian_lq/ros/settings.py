@@ -20,7 +20,8 @@ dt                     double [s]        control period of the model, = the peri
 riccati                string            ``warm``, ``exact`` or ``preview``
 iterations             integer           warm passes per sample
 horizon                integer           preview horizon [samples]
-feedforward            string            ``moving`` or ``paper``
+feedforward            string            ``accelerating``, ``moving`` or ``paper``
+                                         (default the controller's for the scheme)
 coordinates            string            ``pose``, ``position``, ``planar`` (default
                                          from the arm)
 weights                string            ``bryson`` (the tolerances of
@@ -55,7 +56,7 @@ import numpy as np
 from .._checks import choice, positive_float
 from ..arm import Arm
 from ..catalog import load_arm
-from ..controller import CartesianLQController, scheme_from_options
+from ..controller import FEEDFORWARD_MODES, CartesianLQController, scheme_from_options
 from ..defaults import (
     DEFAULT_PERIOD,
     SIZE_FRACTION,
@@ -170,7 +171,7 @@ class ControllerSettings:
     riccati: str = "warm"
     iterations: int = 2
     horizon: int = 0
-    feedforward: str = "moving"
+    feedforward: str = ""
     coordinates: str = ""
     weights: str = "bryson"
     task_weight: tuple[float, ...] = ()
@@ -193,7 +194,8 @@ class ControllerSettings:
         positive_float("extrapolation", self.extrapolation)
         positive_float("diagnostics_period", self.diagnostics_period)
         choice("riccati", self.riccati, ("warm", "exact", "preview"))
-        choice("feedforward", self.feedforward, ("moving", "paper"))
+        if self.feedforward:
+            choice("feedforward", self.feedforward, FEEDFORWARD_MODES)
         choice("weights", self.weights, WEIGHT_RULES)
         if self.coordinates:
             choice("coordinates", self.coordinates, ("pose", "position", "planar"))
@@ -246,7 +248,7 @@ class ControllerSettings:
                 weights=weights,
                 target_error=self.target_error,
                 riccati=scheme,
-                feedforward=self.feedforward,
+                feedforward=self.feedforward or None,
             )
             weights, tuning = tuned.controller.weights, tuned.as_dict()
         explicit = {
@@ -274,7 +276,7 @@ class ControllerSettings:
             weights=weights,
             extra=extra,
             riccati=scheme,
-            feedforward=self.feedforward,
+            feedforward=self.feedforward or None,
             **options,  # type: ignore[arg-type]
         )
         return Built(arm, controller, joints, tuning)

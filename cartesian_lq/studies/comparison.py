@@ -9,9 +9,10 @@ Controllers:
 * ``LQ warm/paper``: the paper's method as printed (``riccati="warm"``,
   ``feedforward="paper"``);
 * ``LQ moving``: warm Riccati passes with the reference's motion in the model
-  (``feedforward="moving"``, the library's default);
+  (``feedforward="moving"``);
 * ``LQ accelerating``: the same with the task's acceleration in the model
-  (``feedforward="accelerating"``: the reference's acceleration and the J̇q̇ drift);
+  (``feedforward="accelerating"``: the reference's acceleration and the J̇q̇ drift),
+  the library's default controller;
 * ``LQ preview``: finite-horizon preview over the next :data:`PREVIEW_HORIZON`
   samples (``riccati="preview"``, ``feedforward="moving"``), R(N) = 0 as the paper;
 * ``LQ preview+terminal``: the same with the stationary terminal cost

@@ -19,7 +19,7 @@ from typing import Any
 
 from .._checks import choice, positive_float
 from ..apps.track import WEIGHT_CHOICES
-from ..controller import FEEDFORWARD_MODES, RICCATI_MODES
+from ..controller import FEEDFORWARD_MODES, RICCATI_MODES, default_feedforward
 from ..defaults import TRAJECTORIES
 from ..errors import ParameterError
 from ..perturbations import PerturbationModel
@@ -66,7 +66,10 @@ class RunSettings:
         dt: control period [s], > 0.
         riccati: one of :data:`RICCATI`.
         iterations: warm Riccati passes per sample, >= 1.
-        feedforward: one of :data:`FEEDFORWARDS`.
+        feedforward: one of :data:`FEEDFORWARDS`; None (default) for the controller's
+            default for ``riccati``
+            (:func:`~cartesian_lq.controller.default_feedforward`), written into the
+            settings so that the table names it.
         horizon: preview horizon [samples] (``riccati="preview"`` only), else None.
         weights: ``"bryson"`` or ``"tuned"``.
         task_scale: factor on the task weight Q11, > 0.
@@ -93,7 +96,7 @@ class RunSettings:
     dt: float = 1e-3
     riccati: str = "warm"
     iterations: int = 2
-    feedforward: str = "moving"
+    feedforward: str | None = None
     horizon: int | None = None
     weights: str = "bryson"
     task_scale: float = 1.0
@@ -120,7 +123,8 @@ class RunSettings:
             raise ParameterError(f"arm must be a catalog name or a URDF path, got {self.arm!r}")
         choice("trajectory", self.trajectory, TRAJECTORIES)
         choice("riccati", self.riccati, RICCATI)
-        choice("feedforward", self.feedforward, FEEDFORWARDS)
+        feedforward = self.feedforward or default_feedforward(self.riccati)
+        object.__setattr__(self, "feedforward", choice("feedforward", feedforward, FEEDFORWARDS))
         choice("weights", self.weights, WEIGHT_CHOICES)
         if self.coordinates is not None:
             choice("coordinates", self.coordinates, COORDINATES)
