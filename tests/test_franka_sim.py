@@ -243,9 +243,11 @@ def test_the_command_line_dry_run_sends_nothing_and_the_run_completes(simulator,
     assert main([*common, "--dry-run", "--json", str(dry)]) == 0
     simulator.server.ready_for_a_client()
     assert simulator.server.log_text().count("Received Move command") == motions  # none sent
-    assert "nothing was sent" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "nothing was sent" in printed and "step_median_us" in printed
     values = json.loads(dry.read_text())
     assert values["dry_run"] and values["all_finite"]
+    assert 0 < values["step_median_us"] <= values["step_p99_us"] <= values["step_max_us"]
     assert values["predicted_max_position_error_mm"] < REHEARSED_MAX_ERROR_MM
     ran = tmp_path / "run.json"
     cycles = tmp_path / "run.npz"
@@ -253,6 +255,9 @@ def test_the_command_line_dry_run_sends_nothing_and_the_run_completes(simulator,
     summary = json.loads(ran.read_text())
     assert simulator.server.log_text().count("Received Move command") == motions + 1
     assert summary["ok"] and summary["stop_reason"] == COMPLETED and summary["motion_finished"]
+    timing = ["period_mean_ms", "period_median_ms", "period_p99_ms", "period_max_ms"]
+    timing += ["step_median_us", "step_p99_us", "step_max_us", "missed_cycles", "overruns"]
+    assert all(summary[key] >= 0 for key in timing), summary  # the loop's timing is reported
     # the accuracy is the test above's; here: the arm followed the circle (1 s, on the ramp)
     assert summary["cycles"] >= 980 and summary["max_position_error_mm"] < 50.0, summary
     record = np.load(cycles)

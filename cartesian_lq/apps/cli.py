@@ -463,6 +463,20 @@ def _split_ros_args(argv: Sequence[str]) -> tuple[list[str], list[str]]:
     return argv[:index], argv[index:]
 
 
+def _step_statistics(seconds: Any) -> dict[str, float]:
+    """Median, 99th percentile and maximum of step times [s], in µs (the run's key names)."""
+    import numpy as np
+
+    if not len(seconds):
+        return {}
+    micro = np.asarray(seconds) * 1e6
+    return {
+        "step_median_us": float(np.median(micro)),
+        "step_p99_us": float(np.percentile(micro, 99)),
+        "step_max_us": float(np.max(micro)),
+    }
+
+
 def _franka(args: argparse.Namespace) -> int:
     try:
         from ..franka import runner
@@ -504,9 +518,19 @@ def _franka(args: argparse.Namespace) -> int:
             "predicted_peak_torque_Nm": metrics["peak_torque_Nm"],
             "predicted_saturated_fraction": metrics["saturated_fraction"],
             "all_finite": metrics["all_finite"],
+            # the controller's step on this machine (the loop's share of a 1 ms cycle), the
+            # first (it compiles the kernels or loads them) left out; the loop's period and
+            # missed cycles exist only on the robot
+            **_step_statistics(rehearsal.step_time[1:]),
         }
         _say(args.quiet, "dry run: nothing was sent to the robot; the run simulated on the model:")
         _say(args.quiet, paper.format_summary(values))
+        _say(
+            args.quiet,
+            "step_*: the controller's step here, its first (compiling) left out; the loop's "
+            "period, missed cycles and overruns are measured on the robot (a run without "
+            "--dry-run prints them)",
+        )
         _write_json(args.json, values, args.quiet)
         return 0 if metrics["all_finite"] else EXIT_DIVERGED
     _say(
