@@ -187,13 +187,13 @@ def loop_stretches(robot: Any, setup: Any) -> dict[str, Any]:
             RobotProbe(robot, probe), controller, setup.samples, shaper, log, libfranka_command()
         )
     labels, peak, growth = probe.rows()
-    tracking = 5 * int(
-        log.tracking().sum()
-    )  # a tracking cycle's stretches: 4 marks, 5 with the step's end
+    if not outcome.ok:
+        raise RuntimeError(f"the measured run failed: {outcome}")
+    tracking = 4 * int(log.tracking().sum())  # a tracking cycle's stretches: its 4 marks
     labels, peak, growth = labels[:tracking], peak[:tracking], growth[:tracking]
     previous = np.concatenate(([READ], labels[:-1]))
     labels = np.where((labels == WRITE) & (previous == STEPPED), STEPPED * 10, labels)
-    steady = np.arange(labels.size) >= 5 * WARM_CYCLES
+    steady = np.arange(labels.size) >= 4 * WARM_CYCLES
     table = {}
     for label, name in STRETCHES.items():
         chosen = steady & (labels == label)
