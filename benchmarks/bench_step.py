@@ -205,6 +205,7 @@ def bench_arm(
             "sweep": controller.preview_sweep,
             "limits": options.get("limits"),
             "feedforward": controller.feedforward,
+            "limit_barrier": options.get("limit_barrier"),  # None: the default
             "driven": replay is not states,
         }
         variants.append((row, Variant(controller, replay, references, steps, 50)))
@@ -216,6 +217,10 @@ def bench_arm(
     for limits in ("torque", "all"):
         for replay in (states, driven):
             add("warm", samples, max(20, int(3000 * scale)), replay, iterations=2, limits=limits)
+    if run.controller.coordinates.extra_size:  # "all" without the range barrier (its cost)
+        for replay in (states, driven):
+            count = max(20, int(3000 * scale))
+            add("warm", samples, count, replay, iterations=2, limits="all", limit_barrier=0.0)
 
     for passes in () if only_limits else (1, 2, 3):
         add("warm", samples, max(20, int(3000 * scale)), iterations=passes)
@@ -339,6 +344,8 @@ def markdown(report: dict) -> str:
             mode += f" {row['feedforward']}"
         if row.get("limits") is not None:
             mode += f" limits={row['limits']}"
+            if row.get("limit_barrier") is not None:
+                mode += f" limit_barrier={row['limit_barrier']:g}"
             mode += ", driven into a range limit" if row.get("driven") else ", none active"
         if row["mode"] == "exact":
             mode = "exact (scipy DARE)"

@@ -259,6 +259,29 @@ def test_friction_faster_than_the_sample(name, options, ratio):
     replay(run, steps=steps, residual_every=5, actuators=stiff_friction(run, ratio), **options)
 
 
+BARRIER_CASES = [("panda", 0, "upper"), ("panda", 4, "lower"), ("four_link_planar", 2, "lower")]
+
+
+@pytest.mark.parametrize(("name", "joint", "side"), BARRIER_CASES)
+def test_range_barrier_moves_the_extra_reference_alike(name, joint, side):
+    """A joint swept into its range barrier (cartesian_lq.redundancy) and 0.02 past it:
+    the extra coordinates' reference moved the same in both implementations."""
+    run = tracked(name)
+    arm = run.arm
+    q, v = np.array(run.result.q), np.array(run.result.v)
+    depth = np.linspace(0.29, -0.02, q.shape[0])
+    q[:, joint] = (
+        arm.lower_limits[joint] + depth if side == "lower" else arm.upper_limits[joint] - depth
+    )
+    seen = replay(run, states=(q, v), limit_barrier=0.3)
+    cmap, p = run.controller.coordinates, run.controller.config.p
+    moved = 0
+    for k, diagnostics in enumerate(seen):
+        unshifted = cmap.compute(q[k], diagnostics.chart).x1[p:] - cmap.extra_reference
+        moved += bool(np.max(np.abs(unshifted - diagnostics.error[p:])) > 1e-6)
+    assert moved >= len(seen) // 2, f"the barrier must move the reference: {moved} steps"
+
+
 def test_step_input_forms_agree():
     """SE3, (4, 4) and (position, rotation) pair inputs, and lists, give the same torques."""
     run = tracked("panda")

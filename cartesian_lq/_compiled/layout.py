@@ -71,7 +71,8 @@ I_TERMINAL = 15  # preview with the stationary terminal cost (warm passes at the
 I_FRICTION = 16  # joint friction V + C_a: the velocity response of the sample is exact
 I_SWEEP_COSTATE = 17  # the costate-only preview (warm passes at the window's end, h swept)
 I_ACCELERATION = 18  # the accelerating model: 0 off, else 1 + 2 (reference) + 4 (drift)
-I_EXTRA = 19  # 4 ints per extra row: kind (0 relative position, 1 joint), a, b, axis
+I_BARRIER = 19  # the range barrier on the extra coordinates' reference (cartesian_lq.redundancy)
+I_EXTRA = 20  # 4 ints per extra row: kind (0 relative position, 1 joint), a, b, axis
 KIND_POSE, KIND_POSITION, KIND_PLANAR = 0, 1, 2
 EXTRA_RELATIVE, EXTRA_JOINT = 0, 1
 
@@ -169,6 +170,7 @@ FLOATS = _group(
     ("chart_row", 3),  # row 2 of the world -> base rotation (e_z if the base is world)
     ("chart_policy", 2),  # switch_below, return_above of charts.ChartPolicy
     ("decay", 1),  # the accelerating model's λ (the acceleration's persistence per sample)
+    ("barrier", 3, "nv"),  # the range barrier: lower, upper limits (±inf: none), width d0
 )
 """The float configuration ``cfg_f`` (written once by the glue, read every step)."""
 
@@ -240,6 +242,9 @@ PACKED = _group(
     ("position", 3),  # the frame's position in the base frame
     ("angles", 3),
     ("reference_angles", 3),
+    ("barrier_square", 4, "m", "m"),  # the range barrier's scratch: J_A J_Aᵀ, NᵀN, factors,
+    ("barrier_Nt", "m", "nv"),  # Nᵀ,
+    ("barrier_vectors", 4, "nx"),  # ∇Φ and three vectors
 )
 """The work array of :func:`~cartesian_lq._compiled.servo.servo_step`."""
 

@@ -28,10 +28,12 @@ reference implementation, so that errors and fallbacks are exactly the reference
 from __future__ import annotations
 
 from . import layout as L
+from .barrier import barrier_shift
 from .dense import all_finite, compiled
 from .layout import (
     EXTRA_JOINT,
     I_ACCELERATION,
+    I_BARRIER,
     I_EXTRA,
     I_FRAMES,
     I_FRICTION,
@@ -263,6 +265,17 @@ def servo_step(H, J_frame, q, v, M, nle, prev, out, chart, cfg_i, ws):
         z,
     ):
         return CHART_SINGULAR
+    if cfg_i[I_BARRIER] != 0:  # the extra reference moved off the range limits
+        barrier_shift(
+            q,
+            J,
+            cfg_i[I_P],
+            Fv[L.F_barrier],
+            P[L.P_barrier_square],
+            P[L.P_barrier_Nt],
+            P[L.P_barrier_vectors],
+            z,
+        )
 
     # ---- 2. reference velocities in chart coordinates, s and c of every sample
     r2 = P[L.P_r2]

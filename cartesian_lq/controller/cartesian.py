@@ -59,7 +59,7 @@ from typing import cast
 
 import numpy as np
 
-from .. import charts
+from .. import charts, redundancy
 from .. import limits as limit_step
 from .._checks import as_vector, choice, positive_float
 from ..actuators import Actuators
@@ -161,6 +161,12 @@ class CartesianLQController:
             its position ranges with a braking margin; a QP only in the steps where the
             unconstrained command breaks one, :attr:`StepDiagnostics.limited` says
             which), ``"off"`` (the raw command).
+        limit_barrier: width d0 [rad or m] of the soft barrier that moves the extra
+            coordinates' reference away from the range limits, so that the null space
+            keeps a joint off its limit before the limit binds
+            (:mod:`cartesian_lq.redundancy`); 0 turns it off. Default: ``None``,
+            :data:`~cartesian_lq.redundancy.RANGE_BARRIER` with ``limits="all"`` and
+            extra coordinates, else off. Needs extra coordinates.
 
     The deprecated keywords (this release only) are read by
     :func:`~cartesian_lq.controller.schemes.scheme_from_options` with a
@@ -171,7 +177,8 @@ class CartesianLQController:
     :attr:`state` are the caller's; no later step writes into them.
 
     Raises:
-        ParameterError: bad dt or option name, a scheme setting out of range.
+        ParameterError: bad dt or option name, a scheme setting out of range, a
+            ``limit_barrier`` that is not a number >= 0 or without extra coordinates.
         SchemeError: a Riccati option the scheme does not use, or contradictory ones.
         WeightError: weights of the wrong shape or sign.
         NoStationarySolutionError: the coordinates cannot make a well-posed problem
@@ -200,6 +207,7 @@ class CartesianLQController:
         chart_policy: charts.ChartPolicy | None = None,
         implementation: str = "fast",
         limits: str = "torque",
+        limit_barrier: float | None = None,
     ) -> None:
         arm.require_dynamics(actuators)  # issue 11: masses needed, M + J_a regular
         self.arm = arm
@@ -238,6 +246,7 @@ class CartesianLQController:
         Q11, Q22, P, Qe, W = weights.resolve(p, m_extra, nv)
         m = p + m_extra
         _check_well_posed(m, p, nv, W)
+        self.limit_barrier = _limit_barrier(limit_barrier, self.limits, m_extra)
         self._config = ServoConfig(
             arm=arm,
             task=coordinates,
@@ -262,6 +271,9 @@ class CartesianLQController:
             angle_rows=_read_only(np.flatnonzero(self.coordinates.angle_mask)),
             limits=self.limits,
             limit_table=limit_step.limit_table(arm, self.actuators, self.dt),
+            barrier=(
+                redundancy.barrier_table(arm, self.limit_barrier) if self.limit_barrier else None
+            ),
         )
         self._reference = ReferenceStep(self._config)
         self._fast: FastStep | None = None
@@ -294,6 +306,7 @@ class CartesianLQController:
             chart_policy=self.chart_policy,
             implementation=self.implementation,
             limits=self.limits,
+            limit_barrier=self.limit_barrier,
         )
 
     # ------------------------------------------------------------------ state
@@ -543,6 +556,22 @@ def _acceleration_time(feedforward: str, value: float | None) -> float:
         return ACCELERATION_TIME
     if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0.0:
         raise ParameterError(f"acceleration_time must be a number > 0 [s], got {value!r}")
+    return float(value)
+
+
+def _limit_barrier(value: object, limits: str, extra_size: int) -> float:
+    """The barrier width d0 [rad or m] (0: off), checked; see ``limit_barrier``."""
+    if value is None:
+        return redundancy.RANGE_BARRIER if limits == "all" and extra_size else 0.0
+    if isinstance(value, bool) or not isinstance(value, int | float) or not value >= 0.0:
+        raise ParameterError(f"limit_barrier must be a number >= 0 [rad or m], got {value!r}")
+    if value == 0.0:
+        return 0.0
+    if not extra_size:
+        raise ParameterError(
+            f"limit_barrier={value!r} moves the extra coordinates' reference: the "
+            "controller has no extra coordinates (extra=...)"
+        )
     return float(value)
 
 

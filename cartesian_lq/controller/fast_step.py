@@ -132,6 +132,7 @@ def compile_config(config: ServoConfig) -> FastConfig | None:
     cfg_i[K.I_TERMINAL] = terminal
     cfg_i[K.I_SWEEP_COSTATE] = costate_only
     cfg_i[K.I_FRICTION] = config.has_friction
+    cfg_i[K.I_BARRIER] = config.barrier is not None
     frames: list[int] = []
 
     def slot(frame_id: int) -> int:
@@ -171,6 +172,7 @@ def compile_config(config: ServoConfig) -> FastConfig | None:
         "chart_row": (0.0, 0.0, 1.0) if _base_is_world(arm) else rotation_world_to_base[2],
         "chart_policy": (policy.switch_below, policy.return_above),
         "decay": config.acceleration_decay,
+        "barrier": config.barrier if config.barrier is not None else 0.0,
     }
     for name, view in layout.views(cfg_f, layout.FLOATS, sizes).items():
         view[...] = values[name]

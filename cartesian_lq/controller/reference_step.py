@@ -20,7 +20,7 @@ import numpy as np
 import pinocchio as pin
 import scipy.linalg
 
-from .. import charts, limits, lq
+from .. import charts, limits, lq, redundancy
 from ..errors import NoStationarySolutionError, ParameterError
 from ..state_space import discretize
 from .diagnostics import LinearModel, StepDiagnostics, StepResult
@@ -82,6 +82,10 @@ class ReferenceStep:
         values = config.coordinates.evaluate(data, q, chart)
         r1_task, r2_task, fallback = _reference_in_chart(chart, positions, rotations, velocities)
         error = values.x1 - np.concatenate((r1_task, config.coordinates.extra_reference))
+        if config.barrier is not None:  # the extra reference moved off the range limits
+            error[config.p :] -= redundancy.extra_reference_shift(
+                q, values.jacobian, config.p, config.barrier
+            )
         if config.angle_rows.size:
             error[config.angle_rows] = charts.wrap_angle(error[config.angle_rows])
         z = np.concatenate((error, v))

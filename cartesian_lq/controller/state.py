@@ -53,6 +53,8 @@ class ServoConfig:
         limits: ``"off"``, ``"torque"`` or ``"all"`` (:mod:`cartesian_lq.limits`).
         limit_table: what :func:`cartesian_lq.limits.velocity_window` reads, shape
             (TABLE_ROWS, nv).
+        barrier: the range barrier of the extra coordinates' reference
+            (:func:`cartesian_lq.redundancy.barrier_table`, shape (3, nv)), or None: off.
     """
 
     arm: Arm
@@ -78,6 +80,7 @@ class ServoConfig:
     angle_rows: np.ndarray
     limits: str
     limit_table: np.ndarray
+    barrier: np.ndarray | None = None
 
     @property
     def has_friction(self) -> bool:

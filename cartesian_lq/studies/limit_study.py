@@ -1,6 +1,6 @@
 """Limits in the comparison: the clipped and the constrained LQ step beside the baselines.
 
-:func:`run_limit_study` runs four controllers on four scenarios that drive an arm into
+:func:`run_limit_study` runs five controllers on five scenarios that drive an arm into
 its limits, on MuJoCo's plant with its joint range limits switched on (the independent
 plant, :class:`~cartesian_lq.mujoco_plant.MujocoPlant` ``joint_limits=True``: a joint
 driven into its range stops there like a hard stop), and reports per run how near each
@@ -10,7 +10,11 @@ fraction of the URDF's limit, the time at a limit, and the Cartesian error.
 Controllers (the same weights for both LQ rows, :data:`~.comparison.LQ_WEIGHTS`):
 
 * ``LQ clipped``: ``limits="torque"``, the command clipped to ±u_max after the fact;
-* ``LQ limits``: ``limits="all"``, the constrained step of :mod:`cartesian_lq.limits`;
+* ``LQ limits``: ``limits="all"``, the constrained step of :mod:`cartesian_lq.limits`,
+  with the range barrier on the extra coordinates where there are any
+  (:mod:`cartesian_lq.redundancy`: the null space keeps a joint off its limit);
+* ``LQ limits, no barrier``: the same with ``limit_barrier=0`` (only in the scenarios
+  with extra coordinates): what the barrier adds;
 * ``RR+PD``: resolved rate with its usual limit handling: the joint reference's speed
   scaled to the velocity limits, the joint reference clipped to the ranges, the torque
   clipped;
@@ -20,6 +24,9 @@ Scenarios (:func:`limit_scenarios`, references in :mod:`.limit_scenarios`):
 
 * ``panda_joint4``: the Panda's tool sent where its elbow (joint 4) would fold 0.15 rad
   past its lower limit;
+* ``panda_joint1``: the Panda's tool sent where joint 1 would turn 0.15 rad past its
+  upper limit, with the elbow angle held (joint 3, the extra coordinate): a pose that
+  another elbow angle reaches inside the ranges;
 * ``ur5_wrist_speed``: the UR5's tool turned about its last wrist axis at 1.5 × that
   joint's speed limit;
 * ``ur5_out_of_reach``: a UR5 position target 1.3 × the reach from the base;
@@ -46,7 +53,7 @@ from .comparison import DT, LQ_WEIGHTS, QUICK_DURATION, Scenario, runs_table, sc
 
 __all__ = ["LIMIT_CONTROLLERS", "format_limit_table", "limit_scenarios", "run_limit_study"]
 
-LIMIT_CONTROLLERS = ("LQ clipped", "LQ limits", "RR+PD", "OSC")
+LIMIT_CONTROLLERS = ("LQ clipped", "LQ limits", "LQ limits, no barrier", "RR+PD", "OSC")
 """The controllers of the limit study, in table order."""
 
 
@@ -55,7 +62,7 @@ def _extra(arm, coordinates: str, q0: np.ndarray) -> tuple[ExtraCoordinate, ...]
 
 
 def limit_scenarios() -> list[Scenario]:
-    """The four scenarios of the limit study (see the module docstring)."""
+    """The five scenarios of the limit study (see the module docstring)."""
     items = []
     panda = load_arm("panda")
     reference, q0, duration = drives.joint_limit_reference(panda)
@@ -63,6 +70,21 @@ def limit_scenarios() -> list[Scenario]:
         Scenario(
             name="panda_joint4",
             description="Panda tool sent where joint 4 would fold 0.15 rad past its lower limit",
+            arm=panda,
+            coordinates="pose",
+            extra=_extra(panda, "pose", q0),
+            weights=LQ_WEIGHTS,
+            reference=reference,
+            q0=q0,
+            duration=duration,
+            steady_from=0.0,
+        )
+    )
+    reference, q0, duration = drives.joint_limit_reference(panda, 0, side="upper")
+    items.append(
+        Scenario(
+            name="panda_joint1",
+            description="Panda tool sent where joint 1 would turn 0.15 rad past its upper limit",
             arm=panda,
             coordinates="pose",
             extra=_extra(panda, "pose", q0),
@@ -111,7 +133,7 @@ def limit_scenarios() -> list[Scenario]:
 def make_limit_controller(name: str, scenario: Scenario) -> Any:
     """The controller ``name`` (one of :data:`LIMIT_CONTROLLERS`) for ``scenario``."""
     arm, coordinates = scenario.arm, scenario.coordinates
-    if name in ("LQ clipped", "LQ limits"):
+    if name in ("LQ clipped", "LQ limits", "LQ limits, no barrier"):
         return CartesianLQController(
             arm,
             coordinates=coordinates,
@@ -120,6 +142,7 @@ def make_limit_controller(name: str, scenario: Scenario) -> Any:
             extra=scenario.extra,
             riccati=Warm(),
             limits="torque" if name == "LQ clipped" else "all",
+            limit_barrier=0.0 if name == "LQ limits, no barrier" else None,
         )
     if name == "RR+PD":
         return ResolvedRateController(arm, coordinates=coordinates, dt=DT, limit_joint_range=True)
@@ -134,6 +157,20 @@ def _plant(scenario: Scenario, mujoco: bool):
     from ..mujoco_plant import MujocoPlant
 
     return MujocoPlant(scenario.arm, joint_limits=True)
+
+
+class _LimitedSteps:
+    """A :func:`simulate` progress callback that counts the steps with a limit active.
+
+    A limit active at the command: :attr:`StepDiagnostics.limited` nonzero (for the
+    clipped step: the command clipped).
+    """
+
+    def __init__(self, controller: Any) -> None:
+        self.controller, self.count = controller, 0
+
+    def __call__(self, k: int, total: int) -> None:
+        self.count += bool(np.any(self.controller.diagnostics.limited))
 
 
 def _summary(scenario: Scenario, result: SimulationResult) -> dict[str, object]:
@@ -188,8 +225,15 @@ def run_limit_study(
         start = time.perf_counter()
         runs: dict[str, object] = {}
         for name in LIMIT_CONTROLLERS:
+            if name == "LQ limits, no barrier" and not scenario.extra:
+                continue  # no extra coordinates: the same run as "LQ limits"
             try:
                 controller = make_limit_controller(name, scenario)
+                limited = (
+                    _LimitedSteps(controller)
+                    if isinstance(controller, CartesianLQController)
+                    else None
+                )
                 result = simulate(
                     scenario.arm,
                     controller,
@@ -197,11 +241,15 @@ def run_limit_study(
                     scenario.q0,
                     duration=duration,
                     plant=_plant(scenario, mujoco),
+                    progress=limited or False,
                 )
             except (CartesianLQError, np.linalg.LinAlgError, FloatingPointError) as error:
                 runs[name] = {"error": f"{type(error).__name__}: {error}"}
                 continue
-            runs[name] = _summary(scenario, result)
+            runs[name] = {
+                **_summary(scenario, result),
+                "limited_steps": None if limited is None else limited.count,
+            }
         out["scenarios"][scenario.name] = {
             "description": scenario.description,
             "duration": duration,
@@ -218,6 +266,7 @@ _COLUMNS = (
     ("closest_range_margin_rad", "closest to range [rad]", "{:+.3g}"),
     ("peak_speed_ratio", "peak q̇ / limit", "{:.3g}"),
     ("time_at_limit_s", "at a limit [s]", "{:.3g}"),
+    ("limited_steps", "steps limited", "{:d}"),
     ("peak_torque_fraction", "peak τ / limit", "{:.3g}"),
     ("step_time_us_median", "step [µs]", "{:.0f}"),
 )
@@ -228,8 +277,9 @@ def format_limit_table(summary: dict[str, object]) -> str:
 
     Columns: max and final position error [mm], the closest approach of any joint to
     its range (negative: past it) [rad or m], the peak speed over the limit, the time
-    some joint was at a range or speed limit [s], the peak torque over its limit, the
-    median step [µs].
+    some joint was at a range or speed limit [s], the LQ steps with a limit active at
+    the command (the constrained step's QP bound; the clipped step clipped), the peak
+    torque over its limit, the median step [µs].
     """
     return runs_table(summary, [(key, title, fmt.format) for key, title, fmt in _COLUMNS])
 
