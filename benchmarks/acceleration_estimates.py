@@ -1,0 +1,158 @@
+"""The accelerating model's estimate of a = ṙ2 − J̇q̇: today's against three alternatives.
+
+The controller takes (r1, r2) only, so it estimates the task acceleration from the
+samples it has seen (:func:`cartesian_lq.controller.reference_step._task_acceleration`).
+Estimates compared, each from the same samples r2(k), J(k) and the current q̇(k):
+
+* ``backward`` (the controller's): (r2(k) − r2(k−1))/dt − (J(k) − J(k−1)) q̇(k)/dt,
+  first order (it is the acceleration at k − 1/2);
+* ``bdf2``: the second-order backward difference (3 x(k) − 4 x(k−1) + x(k−2))/(2 dt)
+  of r2 and of J, the acceleration at k to O(dt²);
+* ``minmod``: per component the smaller of the last two ``backward`` estimates where
+  they agree in sign, else 0 (a slope limiter: a one-sample step of r2 is not
+  carried over the horizon);
+* ``median3``: per component the median of the last three ``backward`` estimates.
+
+Each starts like the controller: a = 0 on the first sample and the one after a chart
+switch, ``backward`` until it has the samples it needs. Runs: ``LQ accelerating`` on the
+comparison's scenarios (their weights, plants, steady windows), with the numpy step
+(``implementation="reference"``, whose estimate this script swaps; the compiled step has
+only ``backward``), and ``ur5_splined``, the UR5 scenario's earlier reference whose
+angular velocity steps at both ends (``benchmarks/comparison_causes.py``). Per run: the
+steady maximum position error [mm], the peak torque [N m] and the time at the torque
+limit [s].
+
+Usage::
+
+    python benchmarks/acceleration_estimates.py [--scenarios paper macro_mini ...]   # ~10 min
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import time
+import warnings
+from collections.abc import Callable, Iterator
+from dataclasses import replace
+
+import numpy as np
+
+from cartesian_lq.controller import CartesianLQController, Warm, reference_step
+from cartesian_lq.simulation import simulate
+from cartesian_lq.studies import comparison
+
+ESTIMATES = ("backward", "bdf2", "minmod", "median3")
+SCENARIOS = ("paper", "four_link_stretch", "macro_mini", "ur5_wrist", "ur5_splined", "panda_circle")
+
+
+def _estimator(kind: str) -> Callable[..., np.ndarray]:
+    """A replacement of ``_task_acceleration`` computing the estimate ``kind``."""
+    backward = reference_step._task_acceleration
+    samples: list[tuple[np.ndarray, np.ndarray]] = []  # (r2, J) of this chart, oldest first
+    estimates: list[np.ndarray] = []  # the backward estimates of this chart, oldest first
+
+    def estimate(config, state, switched, r2, J_task, v):
+        a = backward(config, state, switched, r2, J_task, v)
+        if state.previous is None or switched:  # no previous sample in this chart
+            samples.clear()
+            estimates.clear()
+        samples.append((np.array(r2), np.array(J_task)))
+        del samples[:-3]
+        if state.previous is not None and not switched:
+            estimates.append(a)
+            del estimates[:-3]
+        if kind == "backward" or not estimates:
+            return a
+        if kind == "bdf2":
+            if len(samples) < 3:
+                return a
+            (r_2, J_2), (r_1, J_1), (r_0, J_0) = samples
+            reference = (3.0 * r_0 - 4.0 * r_1 + r_2) / (2.0 * config.dt)
+            drift = ((3.0 * J_0 - 4.0 * J_1 + J_2) @ v) / (2.0 * config.dt)
+            out = np.zeros(config.p)
+            if "reference" in config.acceleration:
+                out += reference
+            if "drift" in config.acceleration:
+                out -= drift
+            return out
+        if kind == "minmod":
+            if len(estimates) < 2:
+                return a
+            x, y = estimates[-2], estimates[-1]
+            return np.where(x * y > 0.0, np.sign(y) * np.minimum(abs(x), abs(y)), 0.0)
+        if len(estimates) < 3:  # median3
+            return a
+        return np.median(np.array(estimates), axis=0)
+
+    return estimate
+
+
+@contextlib.contextmanager
+def _estimate(kind: str) -> Iterator[None]:
+    """The numpy step with the estimate ``kind`` (restored on exit)."""
+    original = reference_step._task_acceleration
+    reference_step._task_acceleration = _estimator(kind)  # type: ignore[assignment]
+    try:
+        yield
+    finally:
+        reference_step._task_acceleration = original  # type: ignore[assignment]
+
+
+def _scenario(name: str) -> comparison.Scenario:
+    from comparison_causes import splined_reference
+
+    by_name = {s.name: s for s in comparison.scenarios()}
+    if name == "ur5_splined":
+        base = by_name["ur5_wrist"]
+        return replace(base, name=name, reference=splined_reference(base))
+    return by_name[name]
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenarios", nargs="*", default=list(SCENARIOS), choices=SCENARIOS)
+    args = parser.parse_args(argv)
+    print("| scenario | " + " | ".join(ESTIMATES) + " |")
+    print("|---|" + "---|" * len(ESTIMATES))
+    start = time.perf_counter()
+    for name in args.scenarios:
+        scenario = _scenario(name)
+        cells = [name]
+        for kind in ESTIMATES:
+            controller = CartesianLQController(
+                scenario.arm,
+                coordinates=scenario.coordinates,
+                dt=comparison.DT,
+                weights=scenario.weights,
+                extra=scenario.extra,
+                riccati=Warm(),
+                feedforward="accelerating",
+                implementation="reference",
+            )
+            with _estimate(kind), warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # the numpy step's slow-path warning
+                result = simulate(
+                    scenario.arm,
+                    controller,
+                    scenario.reference,
+                    scenario.q0,
+                    duration=scenario.duration,
+                    plant=scenario.plant,
+                )
+            steady = result.metrics(scenario.steady_from, scenario.axes)
+            limits = np.asarray(scenario.arm.effort_limits)
+            at_limit = np.any(np.abs(result.command) >= limits * (1.0 - 1e-9), axis=1)
+            text = (
+                f"{steady['max_position_error_mm']:.3g} mm, {np.abs(result.command).max():.4g} N m"
+            )
+            if at_limit.any():
+                text += f", sat. {np.count_nonzero(at_limit) * result.dt:.3g} s"
+            cells.append(text)
+        print("| " + " | ".join(cells) + " |", flush=True)
+    print(f"# {time.perf_counter() - start:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
