@@ -24,7 +24,9 @@ command is clipped (the ``"torque"`` behaviour) and the result says so.
 
 The mode of a controller (``limits=``): ``"off"`` (the raw command, no clipping),
 ``"torque"`` (the command clipped to ±u_max after the fact, the library's default),
-``"all"`` (this constrained step).
+``"all"`` (this constrained step; on a redundant arm also the range barrier of
+:mod:`cartesian_lq.redundancy`, which moves the null space off a limit before the
+limit binds here).
 """
 
 from __future__ import annotations

@@ -183,7 +183,8 @@ def test_compiled_shift_equals_numpy(name, coordinates):
     config = run.controller.config
     assert config.barrier is not None, "limits='all' with extra coordinates: barrier on"
     m, p, nv = config.m, config.p, run.arm.nv
-    square, Nt, vectors = np.zeros((4, m, m)), np.zeros((m, nv)), np.zeros((4, m + nv))
+    square, small = np.zeros((2, m, m)), np.zeros((2, m - p, m - p))
+    Nt, vectors = np.zeros((m - p, nv)), np.zeros((4, m + nv))
     rng = np.random.default_rng(11)
     shifted = 0
     for q in near_limits(run.arm, rng, 25):
@@ -192,7 +193,9 @@ def test_compiled_shift_equals_numpy(name, coordinates):
         shift = redundancy.extra_reference_shift(q, J_A, p, config.barrier)
         expected = z.copy()
         expected[p:m] -= shift
-        moved = compiled_barrier.barrier_shift(q, J_A, p, config.barrier, square, Nt, vectors, z)
+        moved = compiled_barrier.barrier_shift(
+            q, J_A, p, config.barrier, square, small, Nt, vectors, z
+        )
         assert moved == bool(np.any(shift)), (q, shift)
         np.testing.assert_allclose(z, expected, rtol=1e-10, atol=1e-12, err_msg=f"{name} at {q}")
         shifted += moved

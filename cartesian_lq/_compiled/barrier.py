@@ -37,7 +37,7 @@ def _side(d, d0):
 
 
 @compiled
-def barrier_shift(q, J, p, table, square, Nt, vectors, z):
+def barrier_shift(q, J, p, table, square, small, Nt, vectors, z):
     """z[p:m] −= Δ; False (z unchanged) if no joint is within its d0 of a limit.
 
     z is also unchanged where J_A J_Aᵀ or NᵀN is not positive definite (a singular
@@ -48,8 +48,9 @@ def barrier_shift(q, J, p, table, square, Nt, vectors, z):
         J: J_A, (m, nv), the p task rows first.
         p: number of task coordinates.
         table: the barrier table (3, nv): lower, upper limits (±inf: none), d0.
-        square: scratch (4, m, m): J_A J_Aᵀ, its factor, NᵀN, its factor.
-        Nt: scratch (m, nv): Nᵀ in its first m − p rows.
+        square: scratch (2, m, m): J_A J_Aᵀ and its factor.
+        small: scratch (2, m − p, m − p): NᵀN and its factor.
+        Nt: scratch (m − p, nv): Nᵀ.
         vectors: scratch (4, nx): ∇Φ (nv), then three vectors of m.
         z: the step's error [x1A − r1, q̇], (nx,).
     """
@@ -68,7 +69,7 @@ def barrier_shift(q, J, p, table, square, Nt, vectors, z):
             inside = True
     if not inside or extra == 0:
         return False
-    G, L, B, LB = square[0], square[1], square[2, :extra, :extra], square[3, :extra, :extra]
+    G, L, B, LB = square[0], square[1], small[0], small[1]
     b, t, y = vectors[1, :m], vectors[2, :m], vectors[3, :m]
     # N = J_Aᵀ (J_A J_Aᵀ)⁻¹ [0; I], column r as row r of Nt
     for i in range(m):

@@ -242,8 +242,9 @@ PACKED = _group(
     ("position", 3),  # the frame's position in the base frame
     ("angles", 3),
     ("reference_angles", 3),
-    ("barrier_square", 4, "m", "m"),  # the range barrier's scratch: J_A J_Aᵀ, NᵀN, factors,
-    ("barrier_Nt", "m", "nv"),  # Nᵀ,
+    ("barrier_square", 2, "m", "m"),  # the range barrier's scratch: J_A J_Aᵀ and its factor,
+    ("barrier_extra", 2, "m - p", "m - p"),  # NᵀN and its factor,
+    ("barrier_Nt", "m - p", "nv"),  # Nᵀ,
     ("barrier_vectors", 4, "nx"),  # ∇Φ and three vectors
 )
 """The work array of :func:`~cartesian_lq._compiled.servo.servo_step`."""

@@ -272,6 +272,7 @@ def servo_step(H, J_frame, q, v, M, nle, prev, out, chart, cfg_i, ws):
             cfg_i[I_P],
             Fv[L.F_barrier],
             P[L.P_barrier_square],
+            P[L.P_barrier_extra],
             P[L.P_barrier_Nt],
             P[L.P_barrier_vectors],
             z,
