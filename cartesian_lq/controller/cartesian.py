@@ -55,7 +55,6 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Sequence
-from typing import cast
 
 import numpy as np
 
@@ -418,9 +417,12 @@ class CartesianLQController:
         if fast is not None and (state.warm or not fast.keeps_warm_start) and fast.plain(q, v):
             parsed = fast.parse(r1, r2)
             if parsed is not None:
-                q_plain, v_plain = cast(np.ndarray, q), cast(np.ndarray, v)  # fast.plain(q, v)
+                # fast.plain(q, v): both are float64 vectors (no typing.cast: a call per step)
                 command, self._state, self._diagnostics = fast.step(
-                    state, q_plain, v_plain, *parsed
+                    state,
+                    q,  # type: ignore[arg-type]
+                    v,  # type: ignore[arg-type]
+                    *parsed,
                 )
                 return command
         q = as_vector("q", q, self.arm.nq)
@@ -445,9 +447,12 @@ class CartesianLQController:
         if fast is not None and (state.warm or not fast.keeps_warm_start) and fast.plain(q, v):
             parsed = fast.parse_reference(reference)
             if parsed is not None:
-                q_plain, v_plain = cast(np.ndarray, q), cast(np.ndarray, v)  # fast.plain(q, v)
+                # fast.plain(q, v): both are float64 vectors (no typing.cast: a call per step)
                 command, self._state, self._diagnostics = fast.step(
-                    state, q_plain, v_plain, *parsed
+                    state,
+                    q,  # type: ignore[arg-type]
+                    v,  # type: ignore[arg-type]
+                    *parsed,
                 )
                 return command
         return self.step(q, v, *sample_inputs(self._config, reference))

@@ -42,6 +42,7 @@ _NDARRAY = np.ndarray
 _FLOAT64 = np.dtype(np.float64)
 _UNIT_STRIDE = (8,)
 _REDO = _kernels.NON_FINITE | _kernels.CHART_SINGULAR | _kernels.NOT_POSITIVE_DEFINITE
+_REDO_OR_WRONG = _REDO | _kernels.WRONG_SIZES
 _KINDS = {
     "pose": _kernels.KIND_POSE,
     "position": _kernels.KIND_POSITION,
@@ -217,6 +218,7 @@ class FastStep:
         "at",
         "base_is_world",
         "block_size",
+        "build_model",
         "cfg_i",
         "chart_fixed",
         "config",
@@ -268,6 +270,7 @@ class FastStep:
                 for start, shape in (blocks[name] for name in ("g", "r2", "J_A", "valid"))
             )
         self.sizes = (m, nv, fast.passes)
+        self.build_model = self._linear_model  # bound once (the diagnostics' builder)
         self.chart_fixed = 0 if fast.plain_policy else K.CHART_FIXED
         self.q_shape, self.v_shape = (arm.nq,), (nv,)
         self.model, self.frame = arm.model, config.frame_id
@@ -463,7 +466,7 @@ class FastStep:
         status = _kernels.servo_step(
             H, J_frame, q, v, M, nle, prev, block, chart, self.cfg_i, self.ws
         )
-        if status & _kernels.CHART_SWITCH:  # call again in the other chart, fixed
+        if status and status & _kernels.CHART_SWITCH:  # call again in the other chart, fixed
             new = "rpy" if state.chart == "zyz" else "zyz"
             state = carry_warm_start(self.config, state, self._base_rotation(H), new)
             switched = True
@@ -472,9 +475,11 @@ class FastStep:
             status = _kernels.servo_step(
                 H, J_frame, q, v, M, nle, prev, block, chart, self.cfg_i, self.ws
             )
-        if status & _kernels.WRONG_SIZES:
-            raise RuntimeError("cartesian_lq internal error: the fast path's buffers do not fit")
-        if status & _REDO:
+        if status and status & _REDO_OR_WRONG:  # (status 0: nothing unusual, no test)
+            if status & _kernels.WRONG_SIZES:
+                raise RuntimeError(
+                    "cartesian_lq internal error: the fast path's buffers do not fit"
+                )
             if status & _kernels.NON_FINITE:
                 raise_non_finite(self.config, q, v, positions, rotations, velocities)
             command, new_state, diagnostics = self.reference.step(
@@ -503,11 +508,11 @@ class FastStep:
             ):
                 limited, limit_fallback = self._constrain(q, v, nle, block)
         diagnostics = FastDiagnostics(
-            self.sizes, state.chart, block, (self._linear_model, M, block), limited
+            self.sizes, state.chart, block, (self.build_model, M, block), limited
         )
         if switched:
             diagnostics.chart_switched = True
-        if status & _kernels.COSTATE_SINGULAR:
+        if status and status & _kernels.COSTATE_SINGULAR:
             diagnostics.fallback = "singular: costate from passes"
         if limit_fallback is not None:
             before = diagnostics.fallback
