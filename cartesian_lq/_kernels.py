@@ -11,33 +11,9 @@ that a test can replace the kernel in one place.
 
 from __future__ import annotations
 
+from ._compiled import layout as _layout
 from ._compiled.dense import _WITHOUT_RUNTIME, SlowKernelWarning, _runtime_switch
-from ._compiled.layout import (
-    EXTRA_JOINT,
-    EXTRA_RELATIVE,
-    I_ACCELERATION,
-    I_BARRIER,
-    I_COMPONENTS,
-    I_EXTRA,
-    I_FRAMES,
-    I_FRICTION,
-    I_ITERATIONS,
-    I_KIND,
-    I_M,
-    I_MOVING,
-    I_NV,
-    I_P,
-    I_PREFERRED,
-    I_PREVIEW,
-    I_SAMPLES,
-    I_STATIONARY,
-    I_SWEEP_COSTATE,
-    I_TERMINAL,
-    I_ZOH,
-    KIND_PLANAR,
-    KIND_POSE,
-    KIND_POSITION,
-)
+from ._compiled.layout import *  # noqa: F403  (the layout's names: its __all__ is the one list)
 from ._compiled.limits import admissible, fast_qp_terms
 from ._compiled.servo import (
     CHART_FIXED,
@@ -55,30 +31,6 @@ __all__ = [
     "CHART_SINGULAR",
     "CHART_SWITCH",
     "COSTATE_SINGULAR",
-    "EXTRA_JOINT",
-    "EXTRA_RELATIVE",
-    "I_ACCELERATION",
-    "I_BARRIER",
-    "I_COMPONENTS",
-    "I_EXTRA",
-    "I_FRAMES",
-    "I_FRICTION",
-    "I_ITERATIONS",
-    "I_KIND",
-    "I_M",
-    "I_MOVING",
-    "I_NV",
-    "I_P",
-    "I_PREFERRED",
-    "I_PREVIEW",
-    "I_SAMPLES",
-    "I_STATIONARY",
-    "I_SWEEP_COSTATE",
-    "I_TERMINAL",
-    "I_ZOH",
-    "KIND_PLANAR",
-    "KIND_POSE",
-    "KIND_POSITION",
     "NON_FINITE",
     "NOT_POSITIVE_DEFINITE",
     "WRONG_SIZES",
@@ -88,4 +40,5 @@ __all__ = [
     "admissible",
     "fast_qp_terms",
     "servo_step",
+    *_layout.__all__,
 ]

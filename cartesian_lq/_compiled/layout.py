@@ -41,8 +41,32 @@ from numba import njit
 from .dense import _WITHOUT_RUNTIME, compiled
 from .views import view
 
-__all__ = [
+__all__ = [  # the facade cartesian_lq._kernels re-exports these (its one list of them)
+    "EXTRA_JOINT",
+    "EXTRA_RELATIVE",
     "FLOATS",
+    "I_ACCELERATION",
+    "I_BARRIER",
+    "I_COMPONENTS",
+    "I_EXTRA",
+    "I_FRAMES",
+    "I_FRICTION",
+    "I_ITERATIONS",
+    "I_KIND",
+    "I_M",
+    "I_MOVING",
+    "I_NV",
+    "I_P",
+    "I_PREFERRED",
+    "I_PREVIEW",
+    "I_SAMPLES",
+    "I_STATIONARY",
+    "I_SWEEP_COSTATE",
+    "I_TERMINAL",
+    "I_ZOH",
+    "KIND_PLANAR",
+    "KIND_POSE",
+    "KIND_POSITION",
     "OUTPUT",
     "PACKED",
     "ROWS_V",
