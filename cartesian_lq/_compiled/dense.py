@@ -35,7 +35,6 @@ __all__ = [
     "gemm_t",
     "kernel_source_stamp",
     "kernel_sources",
-    "lu_solve",
     "lu_solve_many",
     "product",
     "vecmat",
@@ -324,42 +323,6 @@ def backward_vector(C, b, x):
         for k in range(i + 1, n):
             t -= C[k, i] * x[k]
         x[i] = t / C[i, i]
-
-
-@compiled
-def lu_solve(A, b, x):
-    """Solve A x = b by LU with partial pivoting (A, b overwritten); False if exactly singular."""
-    n = A.shape[0]
-    for j in range(n):
-        pivot = j
-        big = abs(A[j, j])
-        for i in range(j + 1, n):
-            if abs(A[i, j]) > big:
-                big = abs(A[i, j])
-                pivot = i
-        if big == 0.0:
-            return False
-        if pivot != j:
-            for k in range(n):
-                t = A[j, k]
-                A[j, k] = A[pivot, k]
-                A[pivot, k] = t
-            t = b[j]
-            b[j] = b[pivot]
-            b[pivot] = t
-        d = 1.0 / A[j, j]
-        for i in range(j + 1, n):
-            f = A[i, j] * d
-            if f != 0.0:
-                for k in range(j + 1, n):
-                    A[i, k] -= f * A[j, k]
-                b[i] -= f * b[j]
-    for i in range(n - 1, -1, -1):
-        t = b[i]
-        for k in range(i + 1, n):
-            t -= A[i, k] * x[k]
-        x[i] = t / A[i, i]
-    return True
 
 
 @compiled

@@ -18,9 +18,10 @@ from .dense import (
     forward_vector,
     gemm,
     gemm_t,
-    lu_solve,
+    lu_solve_many,
     vecmat,
 )
+from .views import view
 
 
 @compiled
@@ -182,7 +183,7 @@ def stationary_costate(R, Jd, G1, zoh, s, c, has_c, h, work, vectors, K, A):
     m, nv = Jd.shape
     nx = m + nv
     C, X = work[3], work[4]
-    w, g, y, b, rhs, h2 = vectors[0], vectors[1], vectors[2], vectors[3], vectors[4], vectors[5]
+    w, g, y, b, h2 = vectors[0], vectors[1], vectors[2], vectors[3], vectors[5]
     backward(C, X, K)  # K = S'⁻¹ Γ'ᵀ R Φ
     zero = vectors[6]
     for i in range(nx):
@@ -194,17 +195,17 @@ def stationary_costate(R, Jd, G1, zoh, s, c, has_c, h, work, vectors, K, A):
         for i in range(nv):
             for j in range(nv):
                 A1[i, j] = K[j, i]
-            rhs[i] = b[i]
-        if not lu_solve(A1, rhs, h2):
+            h2[i] = b[i]
+        if not lu_solve_many(A1, view(h2, 0, (nv, 1))):  # h2 = K1⁻ᵀ b1, in place
             return False
         for i in range(nv):
             t = -b[m + i]
             for k in range(nv):
                 t += K[k, m + i] * h2[k]
-            rhs[i] = t
+            h[i] = t
             for j in range(m):
                 A1[i, j] = Jd[j, i]
-        if not lu_solve(A1, rhs, h):  # h1 into h[:m]
+        if not lu_solve_many(A1, view(h, 0, (nv, 1))):  # h1 into h[:m], in place
             return False
         for i in range(nv):
             h[m + i] = h2[i]
@@ -226,7 +227,9 @@ def stationary_costate(R, Jd, G1, zoh, s, c, has_c, h, work, vectors, K, A):
                 for k in range(nv):
                     t += G1[r, k] * K[k, i]
                 A[i, r] += t
-    return lu_solve(A, b, h)
+    for i in range(nx):
+        h[i] = b[i]
+    return lu_solve_many(A, view(h, 0, (nx, 1)))
 
 
 # ---------------------------------------------------------------------- the step
