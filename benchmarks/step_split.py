@@ -2,13 +2,17 @@
 
 For each tree (one fresh process each, ``PYTHONPATH`` set to it, in turn, the order
 rotated per round) and each arm: the replayed closed loop of ``ab_trees.py`` (warm,
-2 passes, fast implementation), timed per ``step_reference`` call; the last call's
-arguments of the compiled kernel are recorded (``_kernels.servo_step`` wrapped for one
-call), and then timed alone in a loop (``kernel``, numba's dispatch included), and the
-Pinocchio calls of a step alone (``pinocchio``). ``glue`` is the step's median minus
-both: input checks, copies into the work array, the state and diagnostics objects.
-Figures are the least median over the rounds [us] (the figure least moved by other
-jobs); ratios only mean anything within one run.
+2 passes, fast implementation), timed per ``step_reference`` call; the arguments of
+one call of the compiled kernel are recorded (``_kernels.servo_step`` wrapped for one
+call) and the kernel is timed alone on them in a loop (``kernel``, numba's dispatch
+included), then with the friction model switched off in its configuration (``kernel
+without friction``: what the friction model costs where the arm has joint friction;
+trees before the friction model have none); and the Pinocchio calls of a step alone
+(``pinocchio``). ``glue`` is the step minus kernel and Pinocchio: input checks, copies
+into the work array, the state and diagnostics objects. Every figure is the least
+mean over batches (100 consecutive steps; 20 consecutive kernel or Pinocchio calls)
+over all rounds [us]: on a shared machine the least figures are those least moved by
+other jobs. Ratios only mean anything within one run.
 
 Usage::
 
@@ -49,14 +53,21 @@ def _controller(cl, arm, coordinates):
     return run, controller
 
 
-def _median_of(call, repeats: int) -> float:
+def _least_of(call, repeats: int, batch: int = 20) -> float:
+    """The least mean of ``batch`` consecutive calls over ``repeats`` calls [us]."""
     clock = time.perf_counter
-    times = np.empty(repeats)
-    for k in range(repeats):
+    best = np.inf
+    for _ in range(repeats // batch):
         start = clock()
-        call()
-        times[k] = clock() - start
-    return float(np.median(times)) * 1e6
+        for _ in range(batch):
+            call()
+        best = min(best, (clock() - start) / batch)
+    return float(best) * 1e6
+
+
+def _least_batch_mean(times: list[float], batch: int = 100) -> float:
+    batches = np.array(times[: len(times) // batch * batch]).reshape(-1, batch)
+    return float(batches.mean(axis=1).min()) * 1e6
 
 
 def child(steps: int) -> None:
@@ -110,10 +121,19 @@ def child(steps: int) -> None:
                 pin.crba(model, data, qk)
                 pin.nonLinearEffects(model, data, qk, vk)
 
+            without = list(args)
+            friction = getattr(_kernels, "I_FRICTION", None)
+            if friction is not None:  # the configuration is the argument before ws
+                cfg_i = np.array(without[-2])
+                cfg_i[friction] = 0
+                without[-2] = cfg_i
             out[name] = {
-                "step": float(np.median(times)) * 1e6,
-                "kernel": _median_of(lambda args=args, kernel=kernel: kernel(*args), steps),
-                "pinocchio": _median_of(pinocchio, steps),
+                "step": _least_batch_mean(times),
+                "kernel": _least_of(lambda args=args, kernel=kernel: kernel(*args), steps),
+                "kernel without friction": _least_of(
+                    lambda args=without, kernel=kernel: kernel(*args), steps
+                ),
+                "pinocchio": _least_of(pinocchio, steps),
             }
     print(json.dumps(out))
 
@@ -143,15 +163,15 @@ def main() -> None:
                     kept = best[tree].setdefault(arm, {}).get(part, np.inf)
                     best[tree][arm][part] = min(kept, value)
         print(f"round {r}: load average {os.getloadavg()[0]:.1f}", flush=True)
-    print("| arm | tree | step | kernel | pinocchio | glue |")
-    print("|---|---|---|---|---|---|")
+    print("| arm | tree | step | kernel | kernel without friction | pinocchio | glue |")
+    print("|---|---|---|---|---|---|---|")
     for arm in ARMS:
         for tree in trees:
             b = best[tree][arm]
             glue = b["step"] - b["kernel"] - b["pinocchio"]
             print(
                 f"| {arm} | {tree} | {b['step']:.2f} | {b['kernel']:.2f} | "
-                f"{b['pinocchio']:.2f} | {glue:.2f} |"
+                f"{b['kernel without friction']:.2f} | {b['pinocchio']:.2f} | {glue:.2f} |"
             )
 
 
