@@ -254,6 +254,8 @@ def test_a_failed_write_during_the_ramp_calls_stop(setup):
     assert outcome.reason == "robot error: joint_reflex"
     assert robot.stopped and not outcome.finished
     assert any(error.startswith("stop ramp: RuntimeError") for error in outcome.robot_errors)
+    # reads 41 and 42 were the ramp's: its first write went through, its second raised
+    assert outcome.ramp_cycles == 1 and len(robot.written) == 40 + 1
 
 
 def test_ctrl_c_stops_at_the_next_cycle_and_restores_the_handler(setup):

@@ -296,7 +296,7 @@ def _stop(
         return 0, False, []
     q, v = buffers
     errors: list[str] = []
-    cycles = 0
+    sent = 0  # ramp cycles written (rebound to enumerate's numbers: no new int)
     zeros = np.zeros(shaper.size)
     sent_values, zero_values = shaper.last.data, zeros.data
     # the log's row of each ramp cycle (None past its capacity), made before the ramp:
@@ -307,12 +307,13 @@ def _stop(
     ]
     _fill_float_free_list()
     try:
-        for cycles, k in enumerate(ramp_rows, 1):  # noqa: B007 - the cycles sent, after
+        for cycle, k in enumerate(ramp_rows, 1):
             state, _duration = control.readOnce()
             now = clock()
             shaper.shape(zeros)
             command.tau_J = sent_values
             control.writeOnce(command)
+            sent = cycle
             if state.current_errors:
                 errors.extend(_error_names(state.current_errors))
             if k is not None:
@@ -327,11 +328,11 @@ def _stop(
         command.tau_J = zero_values
         command.motion_finished = True
         control.writeOnce(command)
-        return cycles, True, errors
+        return sent, True, errors
     except Exception as error:
         errors.append(f"stop ramp: {type(error).__name__}: {' '.join(str(error).split())}")
         try:
             robot.stop()
         except Exception as stop_error:
             errors.append(f"stop: {type(stop_error).__name__}: {stop_error}")
-        return cycles, False, errors
+        return sent, False, errors
