@@ -327,6 +327,7 @@ def tune_weights(
     feedforward: str | None = None,
     progress: bool | Callable[[int, int], None] = False,
     limits: str = "torque",
+    limit_barrier: float | None = None,
 ) -> Tuning:
     """The least-torque weights that track ``reference`` within ``target_error``.
 
@@ -365,6 +366,8 @@ def tune_weights(
         feedforward: the controller's reference model.
         progress: passed to each rehearsal's :func:`simulate`.
         limits: the rehearsals' ``limits`` (:class:`CartesianLQController`).
+        limit_barrier: the rehearsals' ``limit_barrier`` (the range barrier on the
+            extra coordinates, :mod:`cartesian_lq.redundancy`; None: its default).
 
     Returns:
         The :class:`Tuning`; its ``controller`` and ``result`` are the chosen rung's
@@ -409,6 +412,7 @@ def tune_weights(
             riccati=riccati,
             feedforward=feedforward,
             limits=limits,
+            limit_barrier=limit_barrier,
         )
         result = simulate(arm, controller, reference, q0, duration=duration, progress=progress)
         metrics = result.metrics(axes=axes)

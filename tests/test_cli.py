@@ -140,6 +140,8 @@ def test_track_writes_figures_and_json(tmp_path, capsys):
             str(out),
             "--json",
             str(summary),
+            "--limit-barrier",
+            "0.2",
             "--quiet",
         ]
     )
@@ -158,6 +160,7 @@ def test_track_writes_figures_and_json(tmp_path, capsys):
     ):
         assert key in values, key
     assert values["all_finite"] is True
+    assert values["limit_barrier"] == 0.2  # --limit-barrier reaches the controller
 
 
 def test_compare_is_wired_to_the_comparison_module(tmp_path, capsys, monkeypatch):

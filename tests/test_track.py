@@ -510,7 +510,12 @@ def test_make_trajectory_rejects_bad_inputs(ur5):
 
 @pytest.mark.parametrize(
     "options",
-    [{"riccati": "exact"}, {"riccati": "preview", "horizon": 10}, {"feedforward": "paper"}],
+    [
+        {"riccati": "exact"},
+        {"riccati": "preview", "horizon": 10},
+        {"feedforward": "paper"},
+        {"limit_barrier": 0.0},  # the range barrier off (cartesian_lq.redundancy)
+    ],
 )
 def test_controller_options_are_forwarded(options):
     run = run_track("four_link_planar", duration=0.2, dt=DT, **options)

@@ -227,6 +227,7 @@ def _track(args: argparse.Namespace) -> int:
         target_error=TARGET_ERROR if args.target_error is None else args.target_error * 1e-3,
         progress=not args.quiet,
         limits=args.limits,
+        limit_barrier=args.limit_barrier,
     )
     if not run.summary["all_finite"]:
         _write_json(args.json, run.summary, True)
@@ -757,6 +758,15 @@ def build_parser() -> argparse.ArgumentParser:
         default="all",
         help="torque, speed and range limits inside the step (all, default), the command "
         "clipped (torque) or none (off): cartesian_lq.limits",
+    )
+    track.add_argument(
+        "--limit-barrier",
+        type=float,
+        default=None,
+        metavar="D0",
+        help="width [rad or m] of the range barrier that moves the null space off the "
+        "joint limits (cartesian_lq.redundancy); 0: off; default 0.3 with --limits all "
+        "on an arm with extra coordinates",
     )
     _add_output_options(track, "out/track")
     track.set_defaults(handler=_track)

@@ -172,6 +172,7 @@ def run_track(
     target_error: float = TARGET_ERROR,
     progress: bool = False,
     limits: str = "all",
+    limit_barrier: float | None = None,
 ) -> TrackRun:
     """Track a standard trajectory with any arm, every setting defaulted from the arm.
 
@@ -212,6 +213,9 @@ def run_track(
         progress: show a progress bar (of each rehearsal when tuning).
         limits: ``"all"`` (default: torque, speed and range limits kept inside the step),
             ``"torque"`` (the command clipped) or ``"off"`` (:mod:`cartesian_lq.limits`).
+        limit_barrier: width [rad or m] of the range barrier on the extra coordinates
+            (:mod:`cartesian_lq.redundancy`), 0: off; default (None) 0.3 with
+            ``limits="all"`` on an arm with extra coordinates.
 
     Returns:
         A :class:`TrackRun`. Its ``summary`` holds ``arm``, ``nv``, ``coordinates``,
@@ -274,6 +278,7 @@ def run_track(
             feedforward=feedforward,
             progress=progress,
             limits=limits,
+            limit_barrier=limit_barrier,
         )
         controller, result, margins = tuning.controller, tuning.result, tuning.chosen.margins
     else:
@@ -286,6 +291,7 @@ def run_track(
             riccati=scheme,
             feedforward=feedforward,
             limits=limits,
+            limit_barrier=limit_barrier,
         )
         result = simulate(arm, controller, reference, start, duration=duration, progress=progress)
         margins = start_margins(controller, start, reference)
@@ -314,6 +320,7 @@ def run_track(
         "feedforward": controller.feedforward,
         "horizon": controller.horizon,
         "limits": controller.limits,
+        "limit_barrier": controller.limit_barrier,
         "q0": start.tolist(),
         "max_position_error_mm": metrics["max_position_error_mm"],
         "rms_position_error_mm": metrics["rms_position_error_mm"],
