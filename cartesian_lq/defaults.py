@@ -111,6 +111,17 @@ DEFAULT_PERIOD = 2.0
 RAMP_FRACTION = 0.25
 """Fade-in time of the periodic trajectories, as a fraction of the period."""
 
+SPEED_FRACTION = 0.5
+"""The default period keeps every joint's speed along the trajectory within this fraction
+of its URDF speed limit (:func:`default_period`; the rest is for the feedback)."""
+
+_PREIMAGE_SAMPLES = 100
+"""Instants of the kinematic preimage of :func:`joint_speed_ratio` over its duration."""
+_PREIMAGE_DAMPING = 1e-6
+"""λ² of the preimage's damped least squares (linear rows over the reach, as the angular)."""
+_PREIMAGE_GAIN = 0.5
+"""Fraction of the preimage's pose error corrected per instant."""
+
 LIMIT_MARGIN = 0.1
 """A start keeps at least this fraction of each bounded joint's range from its limits."""
 
@@ -692,6 +703,90 @@ class _StrokeThereAndBack(Reference):
         return self.start + shape[:, None] * self.offset, rate[:, None] * self.offset, None, None
 
 
+def joint_speed_ratio(
+    arm: Arm,
+    q0: object,
+    reference: Reference,
+    coordinates: str | TaskCoordinates | None = None,
+    duration: float = DEFAULT_PERIOD,
+) -> float:
+    """Largest |q̇_i| / v_max,i along ``reference`` from q0, by a kinematic preimage.
+
+    A tool for the defaults, not the controller: the joint path is the damped
+    least-squares preimage of the reference's velocity (the tip Jacobian's task rows,
+    linear ones over :func:`arm_reach`, damping λ² = 1e-6), with half the pose error
+    corrected per instant, at 100 instants over ``duration``. Joints without a speed
+    limit do not count.
+
+    Args:
+        arm: the arm.
+        q0: start configuration, shape (nq,) [rad], on the reference's start.
+        reference: the trajectory, in the base frame.
+        coordinates: task coordinates; default :func:`default_coordinates`.
+        duration: time span [s], > 0.
+
+    Returns:
+        The ratio (0 if no joint has a speed limit); above 1, a joint would have to
+        exceed its limit to follow the reference.
+    """
+    task = task_coordinates(arm, coordinates)
+    q = arm.check_configuration(q0, "q0").copy()
+    duration = positive_float("duration", duration)
+    limits = arm.velocity_limits
+    limited = np.isfinite(limits)
+    if not limited.any():
+        return 0.0
+    scale = arm_reach(arm)
+    rows = slice(None) if task.has_orientation else list(TASK_KINDS[task.kind])
+    times = np.linspace(0.0, duration, _PREIMAGE_SAMPLES + 1)
+    dt = times[1] - times[0]
+    peak = 0.0
+    for t in times[:-1]:
+        sample = reference.sample(t)
+        placement = arm.frame_placement(q, task.frame)
+        velocity = np.concatenate((sample.velocity / scale, np.zeros(3)))
+        error = np.concatenate(((sample.position - placement.translation) / scale, np.zeros(3)))
+        if task.has_orientation and sample.rotation is not None:
+            velocity[3:] = sample.angular_velocity
+            error[3:] = pin.log3(sample.rotation @ placement.rotation.T)
+        J = _task_jacobian(arm, q, task, scale)
+        # the path's joint speed (the reference velocity alone) and the step taken
+        # (with the correction of the error)
+        rates = np.column_stack((velocity[rows], (velocity + _PREIMAGE_GAIN * error / dt)[rows]))
+        damped = J @ J.T + _PREIMAGE_DAMPING * np.eye(J.shape[0])
+        speed, step = (J.T @ np.linalg.solve(damped, rates)).T
+        peak = max(peak, float(np.max(np.abs(speed[limited]) / limits[limited])))
+        q = pin.integrate(arm.model, q, step * dt)
+    return peak
+
+
+def default_period(
+    kind: str,
+    arm: Arm,
+    q0: object,
+    coordinates: str | TaskCoordinates | None = None,
+    size: float | None = None,
+) -> float:
+    """The default period [s] of a standard trajectory: 2 s, or longer for a slow arm.
+
+    :data:`DEFAULT_PERIOD`, stretched by r / :data:`SPEED_FRACTION` when the trajectory
+    at that period asks some joint for a speed ratio r > :data:`SPEED_FRACTION` of its
+    URDF limit (:func:`joint_speed_ratio` over one period and the fade-in); the joint
+    path keeps its shape, so its speeds fall as 1/period.
+
+    Args:
+        kind: one of :data:`TRAJECTORIES`.
+        arm: the arm.
+        q0: start configuration, shape (nq,) [rad].
+        coordinates: task coordinates; default :func:`default_coordinates`.
+        size: trajectory size [m]; default 5 % of the reach.
+    """
+    reference = make_trajectory(kind, arm, q0, coordinates, size, DEFAULT_PERIOD)
+    span = DEFAULT_PERIOD * (1.0 + RAMP_FRACTION)
+    ratio = joint_speed_ratio(arm, q0, reference, coordinates, span)
+    return DEFAULT_PERIOD * max(1.0, ratio / SPEED_FRACTION)
+
+
 def make_trajectory(
     kind: str,
     arm: Arm,
@@ -723,7 +818,8 @@ def make_trajectory(
         q0: start configuration, shape (nq,) [rad].
         coordinates: task coordinates; default :func:`default_coordinates`.
         size: s [m], > 0; default 5 % of :func:`arm_reach`.
-        period: T [s], > 0; default 2 s.
+        period: T [s], > 0; default :func:`default_period` (2 s unless a joint's speed
+            limit asks for longer).
 
     Raises:
         ParameterError: unknown kind, size or period not positive.
@@ -732,7 +828,9 @@ def make_trajectory(
     task = task_coordinates(arm, coordinates)
     q0 = arm.check_configuration(q0, "q0")
     size = SIZE_FRACTION * arm_reach(arm) if size is None else positive_float("size", size)
-    period = DEFAULT_PERIOD if period is None else positive_float("period", period)
+    if period is None:
+        period = default_period(kind, arm, q0, task, size)
+    period = positive_float("period", period)
     placement = arm.frame_placement(q0, task.frame)
     p0 = placement.translation.copy()
     u, v, _ = trajectory_plane(arm, q0, task)

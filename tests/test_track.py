@@ -37,13 +37,17 @@ from cartesian_lq import (
 from cartesian_lq.apps.track import run_track
 from cartesian_lq.coordinates import CoordinateMap, TaskCoordinates
 from cartesian_lq.defaults import (
+    DEFAULT_PERIOD,
     LIMIT_MARGIN,
+    SPEED_FRACTION,
     TORQUE_FRACTION,
     TRAJECTORIES,
     arm_reach,
     default_coordinates,
     default_extra,
+    default_period,
     default_weights,
+    joint_speed_ratio,
     make_trajectory,
     srdf_state,
     start_configuration,
@@ -106,21 +110,17 @@ def _check_tracking(run, label: str) -> None:
 
 
 SPEED_LIMITED = {"kinova"}
-"""Arms whose default circle (at DT) asks a joint for more than its URDF speed limit: the
-Kinova's base joint turns at 2.2 x its 0.63 rad/s in the clipped run. With the limits
-(track's default) the run keeps them and cannot track within the bound; the bound is
-checked on the clipped run."""
+"""Arms whose circle at the 2 s period asks a joint for more than half its URDF speed
+limit (the Kinova's base joint: 2.2 x its 0.63 rad/s), so that the default period is
+longer (:func:`~cartesian_lq.defaults.default_period`)."""
 
 
 @pytest.mark.parametrize("name", list(CATALOG))
 def test_every_catalog_arm_tracks_the_default_circle(name):
     run = run_track(name, duration=DURATION, dt=DT)
-    if name in SPEED_LIMITED:
-        assert run.summary["limits"] == "all"
-        assert run.result.metrics()["peak_speed_ratio"] <= 1.0 + 1e-3
-        clipped = run_track(name, duration=DURATION, dt=DT, limits="torque")
-        assert clipped.result.metrics()["peak_speed_ratio"] > 1.5  # why it is listed
-        run = clipped
+    assert run.summary["limits"] == "all"
+    assert (run.summary["period"] > DEFAULT_PERIOD) == (name in SPEED_LIMITED)
+    assert run.result.metrics()["peak_speed_ratio"] <= SPEED_FRACTION + 0.05
     _check_tracking(run, name)
     s = run.summary
     assert SUMMARY_KEYS <= set(s), f"missing keys {SUMMARY_KEYS - set(s)}"
@@ -134,6 +134,38 @@ def test_every_catalog_arm_tracks_the_default_circle(name):
     np.testing.assert_allclose(run.result.coordinate_error[0], 0.0, atol=3e-5)
     p = run.controller.coordinates.task_size
     np.testing.assert_allclose(run.result.coordinate_error[0, :p], 0.0, atol=1e-12)
+
+
+def test_the_speed_ratio_predicts_the_closed_loop_s_and_sets_the_default_period():
+    """joint_speed_ratio (a kinematic preimage) against the clipped closed loop at 2 s.
+
+    The clipped loop (``limits="torque"``) follows the circle at whatever joint speed it
+    needs; its measured peak speed ratio over one fade-in and turn must match the
+    prediction to 5 %. The default period stretches the circle to half the limit.
+    """
+    arm = load_arm("kinova")
+    task = default_coordinates(arm)
+    q0 = start_configuration(arm, task)
+    reference = make_trajectory("circle", arm, q0, task, period=DEFAULT_PERIOD)
+    span = 1.25 * DEFAULT_PERIOD
+    predicted = joint_speed_ratio(arm, q0, reference, task, span)
+    clipped = run_track(
+        arm, period=DEFAULT_PERIOD, duration=span, dt=DT, weights="bryson", limits="torque"
+    )
+    measured = clipped.result.metrics()["peak_speed_ratio"]
+    assert predicted == pytest.approx(measured, rel=0.05), (predicted, measured)
+    assert predicted > 1.5  # the 2 s circle is beyond the Kinova's speed limits
+    period = default_period("circle", arm, q0, task)
+    assert period == pytest.approx(DEFAULT_PERIOD * predicted / SPEED_FRACTION, rel=1e-12)
+    slower = make_trajectory("circle", arm, q0, task, period=period)
+    stretched = joint_speed_ratio(arm, q0, slower, task, 1.25 * period)
+    assert stretched == pytest.approx(SPEED_FRACTION, rel=0.01)  # speeds fall as 1/period
+    np.testing.assert_array_equal(  # make_trajectory's default period is that one
+        make_trajectory("circle", arm, q0, task).window(0.0, period / 6, 6).positions,
+        slower.window(0.0, period / 6, 6).positions,
+    )
+    panda = load_arm("panda")
+    assert default_period("circle", panda, panda.q_nominal) == DEFAULT_PERIOD
 
 
 def test_catalog_extra_coordinates_are_the_catalogs():

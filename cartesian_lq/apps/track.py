@@ -18,12 +18,12 @@ from ..catalog import load_arm
 from ..controller import CartesianLQController, scheme_from_options
 from ..coordinates import ExtraCoordinate, TaskCoordinates
 from ..defaults import (
-    DEFAULT_PERIOD,
     RAMP_FRACTION,
     SIZE_FRACTION,
     TRAJECTORIES,
     arm_reach,
     default_extra,
+    default_period,
     default_weights,
     make_trajectory,
     start_configuration,
@@ -146,7 +146,7 @@ def setup_track(
     extra = tuple(default_extra(arm, task, q0=start))
     bryson = default_weights(arm, task, extra)
     size = SIZE_FRACTION * arm_reach(arm) if size is None else size
-    period = DEFAULT_PERIOD if period is None else period
+    period = default_period(kind, arm, start, task, size) if period is None else period
     reference = make_trajectory(kind, arm, start, task, size, period)
     return TrackSetup(arm, task, start, extra, bryson, kind, size, period, reference)
 
@@ -194,7 +194,9 @@ def run_track(
             :func:`~cartesian_lq.defaults.default_coordinates`.
         trajectory: one of :data:`~cartesian_lq.defaults.TRAJECTORIES`.
         size: trajectory size [m]; default 5 % of the reach.
-        period: trajectory period [s]; default 2 s.
+        period: trajectory period [s]; default
+            :func:`~cartesian_lq.defaults.default_period` (2 s, longer where a joint
+            would need more than half its speed limit).
         duration: simulated time [s], > 0.
         dt: control period [s], > 0.
         riccati: ``"warm"``, ``"exact"`` or ``"preview"`` (:class:`CartesianLQController`).
