@@ -98,7 +98,7 @@ def test_table_formats_rows_and_failures():
     ]
     text = menagerie.table(rows).splitlines()
     assert text[0].startswith("| arm | joints | max position error [mm]")
-    assert text[2] == "| A | 6 | 0.100 | 0.50 | 0.25 | no | 0.105 | 5.0 % |"
+    assert text[2] == "| A | 6 | 0.10 | 0.50 | 0.25 | no | 0.10 | +5.0 |"
     assert text[3].startswith("| B | – | fails: URDFError: bad |")
 
 

@@ -542,11 +542,19 @@ def _number(value: object, digits: int = 3) -> str:
     return f"{value:.{digits}f}" if abs(value) < 1e4 else f"{value:.2e}"
 
 
+def _significant(value: object, digits: int = 2) -> str:
+    """``value`` with ``digits`` significant digits (errors span four decades here)."""
+    if value is None:
+        return "–"
+    value = float(value)  # type: ignore[arg-type]
+    return f"{value:#.{digits}g}" if math.isfinite(value) else str(value)
+
+
 def table(rows: Sequence[Mapping[str, Any]]) -> str:
     """The Markdown table of :func:`measure` rows."""
     lines = [
         "| arm | joints | max position error [mm] | max orientation error [mrad] "
-        "| peak torque / limit | saturated | MuJoCo max error [mm] | agreement |",
+        "| peak torque / limit | saturated | MuJoCo max error [mm] | MuJoCo − own [µm] |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for row in rows:
@@ -558,15 +566,15 @@ def table(rows: Sequence[Mapping[str, Any]]) -> str:
         if row.get("mujoco_error"):
             mujoco = "fails: " + str(row["mujoco_error"]).splitlines()[0][:80]
         else:
-            mujoco = _number(row["mujoco_max_position_error_mm"])
+            mujoco = _significant(row["mujoco_max_position_error_mm"])
         own_mm = row["max_position_error_mm"]
         other_mm = row.get("mujoco_max_position_error_mm")
-        if row.get("agrees"):
-            agreement = f"{100 * abs(float(other_mm) / float(own_mm) - 1):.1f} %"  # type: ignore[arg-type]
-        else:
-            agreement = "NO"
+        difference = 1e3 * (float(other_mm) - float(own_mm)) if other_mm is not None else None  # type: ignore[arg-type]
+        agreement = f"{difference:+#.2g}" if difference is not None else "–"
+        if not row.get("agrees"):
+            agreement += " (NO)"
         lines.append(
-            f"| {row['robot']} | {row['nv']} | {_number(own_mm)} "
+            f"| {row['robot']} | {row['nv']} | {_significant(own_mm)} "
             f"| {_number(row['max_orientation_error_mrad'], 2)} "
             f"| {_number(row['peak_torque_fraction'], 2)} "
             f"| {'no' if saturated == 0.0 else f'{100 * saturated:.1f} %'} | {mujoco} "
