@@ -569,7 +569,7 @@ def table(rows: Sequence[Mapping[str, Any]]) -> str:
             mujoco = _significant(row["mujoco_max_position_error_mm"])
         own_mm = row["max_position_error_mm"]
         other_mm = row.get("mujoco_max_position_error_mm")
-        difference = 1e3 * (float(other_mm) - float(own_mm)) if other_mm is not None else None  # type: ignore[arg-type]
+        difference = 1e3 * (float(other_mm) - float(own_mm)) if other_mm is not None else None
         agreement = f"{difference:+#.2g}" if difference is not None else "–"
         if not row.get("agrees"):
             agreement += " (NO)"
