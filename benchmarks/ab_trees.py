@@ -2,12 +2,13 @@
 
 Each round runs one fresh process per tree (``PYTHONPATH`` set to the tree), in turn,
 the order rotated per round; each process replays a short closed-loop run of every arm
-through a warm controller (2 passes, fast implementation) and times each
-``step_reference`` call. The medians pool the rounds; the per-round medians show how
-much the machine's load moved them; the least mean of 100 consecutive steps (over all
-rounds) is the figure least moved by other jobs on a loaded machine. A tree's kernels
-must be compiled first (its ``__pycache__``, or ``tree=CACHE_DIR`` to point
-``NUMBA_CACHE_DIR`` at a cache).
+through a warm controller (2 passes, the ``"moving"`` reference model, the default
+before the accelerating one, so that every tree runs the same model; fast
+implementation) and times each ``step_reference`` call. The medians pool the rounds; the
+per-round medians show how much the machine's load moved them; the least mean of 100
+consecutive steps (over all rounds) is the figure least moved by other jobs on a loaded
+machine. A tree's kernels must be compiled first (its ``__pycache__``, or
+``tree=CACHE_DIR`` to point ``NUMBA_CACHE_DIR`` at a cache).
 
 Usage::
 
@@ -59,6 +60,7 @@ def child(steps: int) -> None:
                 dt=c.dt,
                 weights=c.weights,
                 extra=c.coordinates.extra,
+                feedforward="moving",  # the default before 5c27f91: the same model in every tree
                 **scheme,
             )
             q, v = np.ascontiguousarray(run.result.q), np.ascontiguousarray(run.result.v)

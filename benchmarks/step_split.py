@@ -1,18 +1,18 @@
 """Where a warm servo step's time goes, in one or more source trees: kernel against glue.
 
 For each tree (one fresh process each, ``PYTHONPATH`` set to it, in turn, the order
-rotated per round) and each arm: the replayed closed loop of ``ab_trees.py`` (warm,
-2 passes, fast implementation), timed per ``step_reference`` call; the arguments of
-one call of the compiled kernel are recorded (``_kernels.servo_step`` wrapped for one
-call) and the kernel is timed alone on them in a loop (``kernel``, numba's dispatch
-included), then with the friction model switched off in its configuration (``kernel
-without friction``: what the friction model costs where the arm has joint friction;
-trees before the friction model have none); and the Pinocchio calls of a step alone
-(``pinocchio``). ``glue`` is the step minus kernel and Pinocchio: input checks, copies
-into the work array, the state and diagnostics objects. Every figure is the least
-mean over batches (100 consecutive steps; 20 consecutive kernel or Pinocchio calls)
-over all rounds [us]: on a shared machine the least figures are those least moved by
-other jobs. Ratios only mean anything within one run.
+rotated per round) and each arm: the replayed closed loop of ``ab_trees.py`` (warm, 2
+passes, the ``"moving"`` model, fast implementation), timed per ``step_reference`` call;
+the arguments of one call of the compiled kernel are recorded (``_kernels.servo_step``
+wrapped for one call) and the kernel is timed alone on them in a loop (``kernel``,
+numba's dispatch included), then with the friction model switched off in its
+configuration (``kernel without friction``: what the friction model costs where the arm
+has joint friction; trees before the friction model have none); and the Pinocchio calls
+of a step alone (``pinocchio``). ``glue`` is the step minus kernel and Pinocchio: input
+checks, copies into the work array, the state and diagnostics objects. Every figure is
+the least mean over batches (100 consecutive steps; 20 consecutive kernel or Pinocchio
+calls) over all rounds [us]: on a shared machine the least figures are those least moved
+by other jobs. Ratios only mean anything within one run.
 
 Usage::
 
@@ -48,7 +48,13 @@ def _controller(cl, arm, coordinates):
     run = run_track(arm, coordinates=coordinates, duration=0.3, dt=1e-3)
     c = run.controller
     controller = cl.CartesianLQController(
-        arm, coordinates=c.task, dt=c.dt, weights=c.weights, extra=c.coordinates.extra, **scheme
+        arm,
+        coordinates=c.task,
+        dt=c.dt,
+        weights=c.weights,
+        extra=c.coordinates.extra,
+        feedforward="moving",  # the default before 5c27f91: the same model in every tree
+        **scheme,
     )
     return run, controller
 
