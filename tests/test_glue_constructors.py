@@ -29,3 +29,13 @@ def test_state_of_block_is_the_keyword_state():
     np.testing.assert_array_equal(fast.h, plain.h)
     assert not fast.R.flags.writeable and not fast.h.flags.writeable
     assert fast.R.base is block.base or fast.R.base is block  # a view, not a copy
+
+
+def test_state_of_block_carries_the_accelerating_model_as_the_keyword_state():
+    m, p, nv, at = 7, 6, 7, 40
+    block = _block(m, nv, at)
+    slope, previous = block[:13], (block[13:19], block[19 : 19 + p * nv].reshape(p, nv))
+    fast = ServoState.of_block("zyz", block, at, m + nv, slope, previous)
+    plain = ServoState("zyz", block=block, at=at, nx=m + nv, slope=slope, previous=previous)
+    for name in ServoState.__slots__:
+        assert getattr(fast, name) is getattr(plain, name), name

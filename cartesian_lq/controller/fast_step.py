@@ -245,6 +245,7 @@ class FastStep:
         "saturated_at",
         "sizes",
         "slope_blocks",
+        "slope_state",
         "v_shape",
         "velocity",
         "window",
@@ -263,12 +264,17 @@ class FastStep:
         self.keeps_warm_start = fast.keeps_warm_start
         self.block_size, self.at = fast.block_size, fast.at
         self.slope_blocks: tuple[tuple[int, int, tuple[int, ...]], ...] | None = None
+        self.slope_state = (0, 0, 0, 0, 0, 0, (0, 0))
         if config.feedforward == "accelerating":  # g, r2, J_A, valid of the output block
             blocks = layout.blocks(layout.OUTPUT, fast.sizes)
             self.slope_blocks = tuple(
                 (start, start + math.prod(shape), shape)
                 for start, shape in (blocks[name] for name in ("g", "r2", "J_A", "valid"))
             )
+            # what the next state reads: g, r2 and the task rows of J_A (p, nv), as
+            # (g start, stop, r2 start, stop, J_A start, stop of its p rows, (p, nv))
+            (g, g_end, _), (r2, r2_end, _), (J_A, _, _), _ = self.slope_blocks
+            self.slope_state = (g, g_end, r2, r2_end, J_A, J_A + p * nv, (p, nv))
         self.sizes = (m, nv, fast.passes)
         self.build_model = self._linear_model  # bound once (the diagnostics' builder)
         self.chart_fixed = 0 if fast.plain_policy else K.CHART_FIXED
@@ -579,11 +585,14 @@ class FastStep:
         return [block[start:stop].reshape(shape) for start, stop, shape in blocks]
 
     def _accelerating_state(self, chart: str, block: np.ndarray) -> ServoState:
-        """The state after a compiled step of the accelerating model (views of ``block``)."""
-        g, r2, J, _valid = self._slope_views(block)
-        return ServoState(
-            chart, block=block, at=self.at, nx=self.nx, slope=g, previous=(r2, J[: self.p])
-        )
+        """The state after a compiled step of the accelerating model (views of ``block``).
+
+        Three views (g, r2 and J_A's task rows), cut directly: the accelerating model
+        is the default, so this runs every step.
+        """
+        g, g_end, r2, r2_end, J_A, J_A_end, task_rows = self.slope_state
+        previous = (block[r2:r2_end], block[J_A:J_A_end].reshape(task_rows))
+        return ServoState.of_block(chart, block, self.at, self.nx, block[g:g_end], previous)
 
     def _base_rotation(self, H: np.ndarray) -> np.ndarray:
         """The tracked frame's rotation in the base frame, (3, 3)."""

@@ -177,16 +177,25 @@ class ServoState:
         self.nx = nx
 
     @classmethod
-    def of_block(cls, chart: str, block: np.ndarray, at: int, nx: int) -> ServoState:
-        """``ServoState(chart, block=block, at=at, nx=nx)``, built without the keyword call.
+    def of_block(
+        cls,
+        chart: str,
+        block: np.ndarray,
+        at: int,
+        nx: int,
+        slope: np.ndarray | None = None,
+        previous: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> ServoState:
+        """The keyword-built state of a compiled step, built without the keyword call.
 
+        ``ServoState(chart, block=block, at=at, nx=nx, slope=slope, previous=previous)``.
         The compiled path makes one state per step; this costs about half the keyword
         construction (``benchmarks/README.md``, "Step time against 74dca25").
         """
         state = _new(cls)
         state.chart = chart
-        state.slope = None
-        state.previous = None
+        state.slope = slope
+        state.previous = previous
         state._R = None
         state._h = None
         state.block = block
