@@ -33,6 +33,7 @@ from cartesian_lq.franka import (
     run_torque_loop,
 )
 from cartesian_lq.franka.log import ROW_ARRAYS
+from cartesian_lq.franka.runner import warm_up
 from cartesian_lq.simulation import Plant
 
 DURATION = 0.25
@@ -574,3 +575,23 @@ def test_the_allocation_probe_sees_one_list_per_cycle(setup):
     labels, peak, _growth = probe.rows()
     steps = peak[labels == COMMAND][: int(log.tracking().sum())]
     np.testing.assert_array_equal(steps, 56.0)  # a list object: 40 B and the collector's 16
+
+
+def test_a_controller_that_does_not_command_every_joint_is_refused_before_the_loop(setup):
+    """warm_up checks the command's shape: the loop's buffer copy would broadcast a scalar."""
+
+    class Scalar:
+        def step_reference(self, q, v, sample):
+            return 1.0
+
+        def reset(self):
+            pass
+
+    class NotFinite(Scalar):
+        def step_reference(self, q, v, sample):
+            return np.full(7, np.nan)
+
+    for controller, shape in ((Scalar(), r"shape \(\)"), (NotFinite(), r"shape \(7,\)")):
+        with pytest.raises(ParameterError, match=shape):
+            warm_up(controller, setup)
+    warm_up(setup.controller, setup)  # the runner's own controller passes

@@ -282,6 +282,10 @@ def warm_up(controller: Any, setup: FrankaSetup) -> None:
     """Step ``controller`` at rest at q0 a few times, then reset it, and compile the shaper.
 
     Nothing compiles inside the loop afterwards.
+
+    Raises:
+        ParameterError: the controller's command is not ``nv`` finite torques (a scalar
+            would be broadcast to every joint by the loop's buffer copy).
     """
     v = np.zeros(setup.arm.nv)
     window = bool(getattr(controller, "needs_window", False))
@@ -289,7 +293,12 @@ def warm_up(controller: Any, setup: FrankaSetup) -> None:
     count = min(WARM_UP_STEPS, max(1, len(setup.samples) - horizon))
     for k in range(count):
         target = setup.samples.segment(k, horizon) if window else setup.samples[k]
-        controller.step_reference(setup.q0, v, target)
+        command = np.asarray(controller.step_reference(setup.q0, v, target))
+        if command.shape != (setup.arm.nv,) or not np.all(np.isfinite(command)):
+            raise ParameterError(  # the loop copies it into the command buffer unchecked
+                f"the controller's command at rest at q0 must be {setup.arm.nv} finite "
+                f"torques, got shape {command.shape}: {command!r}"
+            )
     controller.reset()
     setup.shaper.warm_up()
 
