@@ -65,36 +65,23 @@ def limit_scenarios() -> list[Scenario]:
     """The five scenarios of the limit study (see the module docstring)."""
     items = []
     panda = load_arm("panda")
-    reference, q0, duration = drives.joint_limit_reference(panda)
-    items.append(
-        Scenario(
-            name="panda_joint4",
-            description="Panda tool sent where joint 4 would fold 0.15 rad past its lower limit",
-            arm=panda,
-            coordinates="pose",
-            extra=_extra(panda, "pose", q0),
-            weights=LQ_WEIGHTS,
-            reference=reference,
-            q0=q0,
-            duration=duration,
-            steady_from=0.0,
+    for joint, side, motion in ((3, "lower", "fold"), (0, "upper", "turn")):
+        reference, q0, duration = drives.joint_limit_reference(panda, joint, side=side)
+        items.append(
+            Scenario(
+                name=f"panda_joint{joint + 1}",
+                description=f"Panda tool sent where joint {joint + 1} would {motion} 0.15 rad "
+                f"past its {side} limit",
+                arm=panda,
+                coordinates="pose",
+                extra=_extra(panda, "pose", q0),
+                weights=LQ_WEIGHTS,
+                reference=reference,
+                q0=q0,
+                duration=duration,
+                steady_from=0.0,
+            )
         )
-    )
-    reference, q0, duration = drives.joint_limit_reference(panda, 0, side="upper")
-    items.append(
-        Scenario(
-            name="panda_joint1",
-            description="Panda tool sent where joint 1 would turn 0.15 rad past its upper limit",
-            arm=panda,
-            coordinates="pose",
-            extra=_extra(panda, "pose", q0),
-            weights=LQ_WEIGHTS,
-            reference=reference,
-            q0=q0,
-            duration=duration,
-            steady_from=0.0,
-        )
-    )
     ur5 = load_arm("ur5")
     reference, q0, duration = drives.speed_limit_reference(ur5)
     items.append(
