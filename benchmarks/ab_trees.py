@@ -31,11 +31,12 @@ import numpy as np
 ARMS = {"four_link_planar": "planar", "panda": "pose", "ur5": "pose"}
 
 
-def child(steps: int) -> None:
-    """Time ``steps`` calls per arm in this process's tree; print {arm: [seconds]}."""
-    warnings.simplefilter("ignore")  # an older tree's deprecations
-    import cartesian_lq as cl
+def tracked_controller(cl, arm, coordinates: str):
+    """A short default track run of ``arm`` and a warm controller with its settings.
 
+    Warm, 2 passes, the ``"moving"`` model (the default before 5c27f91: the same model
+    in every tree), fast implementation; the imports fall back to older trees' names.
+    """
     try:
         from cartesian_lq.apps.track import run_track
     except ImportError:  # before the applications package
@@ -46,35 +47,69 @@ def child(steps: int) -> None:
         scheme: dict[str, object] = {"riccati": Warm(iterations=2)}
     except ImportError:  # before the typed schemes
         scheme = {"riccati": "warm", "iterations": 2}
+    run = run_track(arm, coordinates=coordinates, duration=0.3, dt=1e-3)
+    c = run.controller
+    controller = cl.CartesianLQController(
+        arm,
+        coordinates=c.task,
+        dt=c.dt,
+        weights=c.weights,
+        extra=c.coordinates.extra,
+        feedforward="moving",
+        **scheme,
+    )
+    return run, controller
+
+
+def replay(controller, run, steps: int, warmup: int = 200):
+    """Time ``steps`` ``step_reference`` calls replaying ``run`` back and forth.
+
+    Returns:
+        (times [s] after ``warmup`` calls, q, v, the reference samples).
+    """
+    q, v = np.ascontiguousarray(run.result.q), np.ascontiguousarray(run.result.v)
+    samples = [run.reference.sample(t) for t in run.result.t]
+    K = q.shape[0]
+    step, clock, times = controller.step_reference, time.perf_counter, []
+    for k in range(steps + warmup):
+        i = k % (2 * K - 2)
+        i = i if i < K else 2 * K - 2 - i
+        start = clock()
+        step(q[i], v[i], samples[i])
+        if k >= warmup:
+            times.append(clock() - start)
+    return times, q, v, samples
+
+
+def least_batch_mean(times: list[float], batch: int = 100) -> float:
+    """The least mean of ``batch`` consecutive times [us]."""
+    batches = np.array(times[: len(times) // batch * batch]).reshape(-1, batch)
+    return float(batches.mean(axis=1).min()) * 1e6
+
+
+def run_child(script: str, tree: str, steps: int, cache: str | None = None) -> dict:
+    """``script --child`` in a fresh process on ``tree``; its last line, parsed."""
+    env = dict(os.environ, PYTHONPATH=tree)
+    if cache:
+        env["NUMBA_CACHE_DIR"] = cache
+    command = [sys.executable, os.path.abspath(script), "-", "--child", "--steps", str(steps)]
+    done = subprocess.run(command, env=env, capture_output=True, text=True, cwd=tree)
+    if done.returncode:
+        raise RuntimeError(done.stderr[-2000:])
+    return json.loads(done.stdout.splitlines()[-1])
+
+
+def child(steps: int) -> None:
+    """Time ``steps`` calls per arm in this process's tree; print {arm: [seconds]}."""
+    warnings.simplefilter("ignore")  # an older tree's deprecations
+    import cartesian_lq as cl
     from cartesian_lq.controller import servo_threads
 
     out = {}
     with servo_threads(1):
         for name, coordinates in ARMS.items():
-            arm = cl.load_arm(name)
-            run = run_track(arm, coordinates=coordinates, duration=0.3, dt=1e-3)
-            c = run.controller
-            controller = cl.CartesianLQController(
-                arm,
-                coordinates=c.task,
-                dt=c.dt,
-                weights=c.weights,
-                extra=c.coordinates.extra,
-                feedforward="moving",  # the default before 5c27f91: the same model in every tree
-                **scheme,
-            )
-            q, v = np.ascontiguousarray(run.result.q), np.ascontiguousarray(run.result.v)
-            samples = [run.reference.sample(t) for t in run.result.t]
-            K = q.shape[0]
-            step, clock, times = controller.step_reference, time.perf_counter, []
-            for k in range(steps + 200):
-                i = k % (2 * K - 2)
-                i = i if i < K else 2 * K - 2 - i
-                start = clock()
-                step(q[i], v[i], samples[i])
-                if k >= 200:
-                    times.append(clock() - start)
-            out[name] = times
+            run, controller = tracked_controller(cl, cl.load_arm(name), coordinates)
+            out[name] = replay(controller, run, steps)[0]
     print(json.dumps(out))
 
 
@@ -98,19 +133,10 @@ def main() -> None:
     least: dict[str, dict[str, float]] = {t: {} for t in trees}
     for r in range(args.rounds):
         for tree in trees[r % len(trees) :] + trees[: r % len(trees)]:
-            env = dict(os.environ, PYTHONPATH=tree)
-            if caches[tree]:
-                env["NUMBA_CACHE_DIR"] = caches[tree]
-            command = [sys.executable, os.path.abspath(__file__), "-", "--child"]
-            command += ["--steps", str(args.steps)]
-            done = subprocess.run(command, env=env, capture_output=True, text=True, cwd=tree)
-            if done.returncode:
-                raise RuntimeError(done.stderr[-2000:])
-            for arm, times in json.loads(done.stdout.splitlines()[-1]).items():
+            for arm, times in run_child(__file__, tree, args.steps, caches[tree]).items():
                 pooled[tree].setdefault(arm, []).extend(times)
                 rounds[tree].setdefault(arm, []).append(float(np.median(times)) * 1e6)
-                batches = np.array(times[: len(times) // 100 * 100]).reshape(-1, 100)
-                best = float(batches.mean(axis=1).min()) * 1e6
+                best = least_batch_mean(times)
                 least[tree][arm] = min(least[tree].get(arm, np.inf), best)
         print(f"round {r}: load average {os.getloadavg()[0]:.1f}", flush=True)
     print("| arm | " + " | ".join(trees) + " | ratio last / first |")

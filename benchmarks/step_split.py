@@ -24,39 +24,11 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import subprocess
-import sys
 import time
 import warnings
 
 import numpy as np
-
-ARMS = {"four_link_planar": "planar", "panda": "pose", "ur5": "pose"}
-
-
-def _controller(cl, arm, coordinates):
-    try:
-        from cartesian_lq.apps.track import run_track
-    except ImportError:  # before the applications package
-        from cartesian_lq.tracking import run_track
-    try:
-        from cartesian_lq.controller import Warm
-
-        scheme: dict[str, object] = {"riccati": Warm(iterations=2)}
-    except ImportError:  # before the typed schemes
-        scheme = {"riccati": "warm", "iterations": 2}
-    run = run_track(arm, coordinates=coordinates, duration=0.3, dt=1e-3)
-    c = run.controller
-    controller = cl.CartesianLQController(
-        arm,
-        coordinates=c.task,
-        dt=c.dt,
-        weights=c.weights,
-        extra=c.coordinates.extra,
-        feedforward="moving",  # the default before 5c27f91: the same model in every tree
-        **scheme,
-    )
-    return run, controller
+from ab_trees import ARMS, least_batch_mean, replay, run_child, tracked_controller
 
 
 def _least_of(call, repeats: int, batch: int = 20) -> float:
@@ -69,11 +41,6 @@ def _least_of(call, repeats: int, batch: int = 20) -> float:
             call()
         best = min(best, (clock() - start) / batch)
     return float(best) * 1e6
-
-
-def _least_batch_mean(times: list[float], batch: int = 100) -> float:
-    batches = np.array(times[: len(times) // batch * batch]).reshape(-1, batch)
-    return float(batches.mean(axis=1).min()) * 1e6
 
 
 def child(steps: int) -> None:
@@ -90,18 +57,9 @@ def child(steps: int) -> None:
     with servo_threads(1):
         for name, coordinates in ARMS.items():
             arm = cl.load_arm(name)
-            run, controller = _controller(cl, arm, coordinates)
-            q, v = np.ascontiguousarray(run.result.q), np.ascontiguousarray(run.result.v)
-            samples = [run.reference.sample(t) for t in run.result.t]
-            K = q.shape[0]
-            step, clock, times = controller.step_reference, time.perf_counter, []
-            for k in range(steps + 200):
-                i = k % (2 * K - 2)
-                i = i if i < K else 2 * K - 2 - i
-                start = clock()
-                step(q[i], v[i], samples[i])
-                if k >= 200:
-                    times.append(clock() - start)
+            run, controller = tracked_controller(cl, arm, coordinates)
+            times, q, v, samples = replay(controller, run, steps)
+            K, step = q.shape[0], controller.step_reference
             kernel = _kernels.servo_step
             recorded: list[tuple] = []
 
@@ -134,7 +92,7 @@ def child(steps: int) -> None:
                 cfg_i[friction] = 0
                 without[-2] = cfg_i
             out[name] = {
-                "step": _least_batch_mean(times),
+                "step": least_batch_mean(times),
                 "kernel": _least_of(lambda args=args, kernel=kernel: kernel(*args), steps),
                 "kernel without friction": _least_of(
                     lambda args=without, kernel=kernel: kernel(*args), steps
@@ -158,13 +116,7 @@ def main() -> None:
     best: dict[str, dict[str, dict[str, float]]] = {t: {} for t in trees}
     for r in range(args.rounds):
         for tree in trees[r % len(trees) :] + trees[: r % len(trees)]:
-            command = [sys.executable, os.path.abspath(__file__), "-", "--child"]
-            command += ["--steps", str(args.steps)]
-            env = dict(os.environ, PYTHONPATH=tree)
-            done = subprocess.run(command, env=env, capture_output=True, text=True, cwd=tree)
-            if done.returncode:
-                raise RuntimeError(done.stderr[-2000:])
-            for arm, parts in json.loads(done.stdout.splitlines()[-1]).items():
+            for arm, parts in run_child(__file__, tree, args.steps).items():
                 for part, value in parts.items():
                     kept = best[tree].setdefault(arm, {}).get(part, np.inf)
                     best[tree][arm][part] = min(kept, value)
