@@ -39,7 +39,6 @@ from dataclasses import replace
 import numpy as np
 
 from cartesian_lq.controller import CartesianLQController, Warm, reference_step
-from cartesian_lq.simulation import simulate
 from cartesian_lq.studies import comparison
 
 ESTIMATES = ("backward", "bdf2", "minmod", "median3")
@@ -132,14 +131,7 @@ def main(argv: list[str] | None = None) -> int:
             )
             with _estimate(kind), warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # the numpy step's slow-path warning
-                result = simulate(
-                    scenario.arm,
-                    controller,
-                    scenario.reference,
-                    scenario.q0,
-                    duration=scenario.duration,
-                    plant=scenario.plant,
-                )
+                result = scenario.run(controller)
             steady = result.metrics(scenario.steady_from, scenario.axes)
             limits = np.asarray(scenario.arm.effort_limits)
             at_limit = np.any(np.abs(result.command) >= limits * (1.0 - 1e-9), axis=1)

@@ -139,14 +139,7 @@ def panda_study() -> None:
         data = plant.create_data()
         for controller_name in ("LQ moving", "LQ accelerating", "RR+PD", "OSC"):
             controller = comparison.make_controller(controller_name, scenario)
-            result = simulate(
-                scenario.arm,
-                controller,
-                scenario.reference,
-                scenario.q0,
-                duration=scenario.duration,
-                plant=scenario.plant,
-            )
+            result = scenario.run(controller)
             gravity = np.array(
                 [pin.computeGeneralizedGravity(plant.model, data, q) for q in result.q]
             )
@@ -184,15 +177,7 @@ def posture_study() -> None:
         for joint in (model.names[i] for i in range(1, model.njoints)):
             spec = {"kind": "joint_positions", "joints": (joint,)}
             case = replace(scenario, extra=(extra_from_spec(spec),))
-            controller = comparison.make_controller("LQ accelerating", case)
-            result = simulate(
-                case.arm,
-                controller,
-                case.reference,
-                case.q0,
-                duration=case.duration,
-                plant=case.plant,
-            )
+            result = case.run(comparison.make_controller("LQ accelerating", case))
             steady = result.metrics(case.steady_from, case.axes)
             error = steady["max_position_error_mm"] if steady["all_finite"] else float("nan")
             peak = float(np.abs(result.command).max())

@@ -165,6 +165,33 @@ class Scenario:
     fast_period: float | None = None
     plant: Arm | None = None
 
+    def run(
+        self,
+        controller: object,
+        *,
+        duration: float | None = None,
+        plant: object | None = None,
+        progress: object = False,
+    ) -> SimulationResult:
+        """``controller`` from rest at q0 along the reference, in :func:`simulate`.
+
+        Args:
+            controller: any controller of :func:`simulate`'s protocol.
+            duration: simulated time [s]; default the scenario's.
+            plant: the simulated arm or plant; default the scenario's ``plant`` (the
+                model ``arm`` when that is None).
+            progress: :func:`simulate`'s ``progress``.
+        """
+        return simulate(
+            self.arm,
+            controller,  # type: ignore[arg-type]
+            self.reference,
+            self.q0,
+            duration=self.duration if duration is None else duration,
+            plant=self.plant if plant is None else plant,  # type: ignore[arg-type]
+            progress=progress,  # type: ignore[arg-type]
+        )
+
 
 class _SumReference(Reference):
     """Sum of position references (their orientations are ignored)."""
@@ -511,15 +538,8 @@ def run_scenario(
     for name in controllers:
         start = time.perf_counter()
         try:
-            controller = make_controller(name, scenario)
-            result = simulate(
-                scenario.arm,
-                controller,
-                scenario.reference,
-                scenario.q0,
-                duration=duration,
-                plant=scenario.plant,
-                progress=progress,
+            result = scenario.run(
+                make_controller(name, scenario), duration=duration, progress=progress
             )
         except (CartesianLQError, np.linalg.LinAlgError, FloatingPointError) as error:
             summaries[name] = {"error": f"{type(error).__name__}: {error}"}

@@ -46,7 +46,7 @@ from ..controller import CartesianLQController, Warm
 from ..coordinates import ExtraCoordinate
 from ..defaults import default_extra, task_coordinates
 from ..errors import CartesianLQError
-from ..simulation import SimulationResult, simulate
+from ..simulation import SimulationResult
 from . import limit_scenarios as drives
 from .baselines import OperationalSpaceController, ResolvedRateController
 from .comparison import DT, LQ_WEIGHTS, QUICK_DURATION, Scenario, runs_table, scenarios
@@ -221,11 +221,8 @@ def run_limit_study(
                     if isinstance(controller, CartesianLQController)
                     else None
                 )
-                result = simulate(
-                    scenario.arm,
+                result = scenario.run(
                     controller,
-                    scenario.reference,
-                    scenario.q0,
                     duration=duration,
                     plant=_plant(scenario, mujoco),
                     progress=limited or False,
