@@ -57,7 +57,7 @@ import numpy as np
 from . import lq
 from ._checks import positive_float
 from .arm import Arm
-from .controller import CartesianLQController, RiccatiScheme
+from .controller import AccelerationEstimate, CartesianLQController, RiccatiScheme
 from .coordinates import ExtraCoordinate, TaskCoordinates
 from .defaults import default_weights, effort_scale, task_coordinates
 from .errors import CartesianLQError, ParameterError
@@ -325,6 +325,7 @@ def tune_weights(
     scales: tuple[float, ...] = TORQUE_SCALES,
     riccati: str | RiccatiScheme = "warm",
     feedforward: str | None = None,
+    acceleration_estimate: AccelerationEstimate | None = None,
     progress: bool | Callable[[int, int], None] = False,
     limits: str = "torque",
     limit_barrier: float | None = None,
@@ -364,6 +365,8 @@ def tune_weights(
         scales: the ladder: positive factors on P, strictly decreasing.
         riccati: the controller's Riccati scheme (:class:`CartesianLQController`).
         feedforward: the controller's reference model.
+        acceleration_estimate: the accelerating model's estimate
+            (:class:`CartesianLQController`; None: its default).
         progress: passed to each rehearsal's :func:`simulate`.
         limits: the rehearsals' ``limits`` (:class:`CartesianLQController`).
         limit_barrier: the rehearsals' ``limit_barrier`` (the range barrier on the
@@ -411,6 +414,7 @@ def tune_weights(
             extra=extra,
             riccati=riccati,
             feedforward=feedforward,
+            acceleration_estimate=acceleration_estimate,
             limits=limits,
             limit_barrier=limit_barrier,
         )

@@ -4,7 +4,8 @@
   :func:`~cartesian_lq.lq.stationary_accelerating_costate` against a long backward
   recursion of (14) with linearly growing s(j), c(j) (an independent computation);
 * the controller's backward differences against Pinocchio's classical acceleration
-  (J̇q̇) and an analytic reference;
+  (J̇q̇) and an analytic reference; the second-order estimate's error falls as dt²
+  (the first-order one's as dt), and its start rule;
 * with no acceleration term the accelerating model is the moving model, step by step;
 * closed loop: the error of a short circle falls, at the same peak torque.
 """
@@ -31,6 +32,7 @@ from cartesian_lq.controller import (
 )
 from cartesian_lq.controller.reference_step import _task_acceleration
 from cartesian_lq.controller.state import ServoState
+from cartesian_lq.defaults import default_extra, default_weights
 from cartesian_lq.errors import CartesianLQDeprecationWarning, ParameterError
 from cartesian_lq.simulation import simulate
 
@@ -156,6 +158,123 @@ def test_reference_acceleration_is_the_backward_difference_of_r2(panda):
     assert np.array_equal(_task_acceleration(config, first, False, now, J, np.ones(7)), 0 * a)
 
 
+def _smooth_path(arm, seed: int = 5):
+    """An analytic joint path q(t), q̇(t) and task reference r2(t), ṙ2(t) [m/s, m/s²]."""
+    rng = np.random.default_rng(seed)
+    nv = arm.nv
+    amplitude = 0.3 * rng.uniform(0.5, 1.0, nv)
+    rate = 2.0 * np.pi * rng.uniform(0.5, 1.5, nv)
+    phase = rng.uniform(0.0, 2.0 * np.pi, nv)
+    q0 = np.array(arm.q_nominal)
+    c, omega = np.array([0.1, -0.05, 0.08]), np.array([3.0, 5.0, 7.0])
+    return (
+        lambda t: q0 + amplitude * np.sin(rate * t + phase),
+        lambda t: amplitude * rate * np.cos(rate * t + phase),
+        lambda t: c * np.sin(omega * t),
+        lambda t: c * omega * np.cos(omega * t),
+    )
+
+
+def _estimate_error(arm, estimate: str, dt: float, t: float = 0.37) -> tuple[float, float]:
+    """(max |a − a_exact| [m/s²], max |a_exact|) of the estimate from samples at t − 2dt..t.
+
+    a_exact = ṙ2(t) − J̇q̇ with J̇ from Pinocchio's ``getFrameJacobianTimeVariation``.
+    """
+    q, v, r2, r2_rate = _smooth_path(arm)
+    controller = CartesianLQController(
+        arm,
+        coordinates="position",
+        dt=dt,
+        weights=_weights(),
+        extra=(),
+        implementation="reference",
+        acceleration_estimate=estimate,
+    )
+
+    def J(s: float) -> np.ndarray:
+        return arm.frame_jacobian(q(s))[:3]
+
+    state = ServoState(
+        "zyz", previous=(r2(t - dt), J(t - dt)), before=(r2(t - 2 * dt), J(t - 2 * dt))
+    )
+    a = _task_acceleration(controller.config, state, False, r2(t), J(t), v(t))
+    model, data = arm.model, arm.create_data()
+    pin.computeJointJacobiansTimeVariation(model, data, q(t), v(t))
+    J_rate = pin.getFrameJacobianTimeVariation(
+        model, data, arm.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
+    )[:3]
+    exact = r2_rate(t) - J_rate @ v(t)  # the catalog Panda's base is Pinocchio's world
+    return float(np.abs(a - exact).max()), float(np.abs(exact).max())
+
+
+def test_second_order_estimate_error_falls_as_dt_squared(panda):
+    """Halving dt quarters the second-order error and halves the first-order one.
+
+    Measured (Panda, analytic path, t = 0.37 s, |a| = 2.5 m/s²): second order 1.4e-3,
+    3.4e-4, 8.4e-5, 2.1e-5 m/s² at dt = 4, 2, 1, 0.5 ms (ratios 4.02, 4.01, 4.01);
+    first order 3.1e-2 ... 3.9e-3 (ratios 2.01, 2.00, 2.00).
+    """
+    steps = (4e-3, 2e-3, 1e-3, 5e-4)
+    second = np.array([_estimate_error(panda, "second_order", dt)[0] for dt in steps])
+    first = np.array([_estimate_error(panda, "first_order", dt)[0] for dt in steps])
+    scale = _estimate_error(panda, "second_order", 1e-3)[1]
+    assert np.all(np.abs(second[:-1] / second[1:] - 4.0) <= 0.05), second
+    assert np.all(np.abs(first[:-1] / first[1:] - 2.0) <= 0.02), first
+    assert second[2] <= 5e-5 * scale, (second[2], scale)  # 3.4e-5 relative at 1 ms
+
+
+def test_second_order_estimate_starts_like_the_first_order_one(panda):
+    """a = 0 with no sample of this chart before; first order with one; second with two."""
+    controller = _position_controller(panda)
+    config = controller.config
+    assert controller.acceleration_estimate == config.acceleration_estimate == "second_order"
+    rng = np.random.default_rng(8)
+    r2, r2_1, r2_2 = rng.standard_normal((3, 3))
+    J, J_1, J_2 = rng.standard_normal((3, 3, panda.nv))
+    v = rng.standard_normal(panda.nv)
+    dt = config.dt
+    first = (r2 - r2_1) / dt - (J - J_1) @ v / dt
+    second = (3 * r2 - 4 * r2_1 + r2_2) / (2 * dt) - (3 * J - 4 * J_1 + J_2) @ v / (2 * dt)
+    one = ServoState("zyz", previous=(r2_1, J_1))
+    two = ServoState("zyz", previous=(r2_1, J_1), before=(r2_2, J_2))
+    tolerance = 1e-12 * np.abs(second).max()
+    assert np.array_equal(_task_acceleration(config, ServoState("zyz"), False, r2, J, v), 0 * r2)
+    assert np.abs(_task_acceleration(config, one, False, r2, J, v) - first).max() <= tolerance
+    assert np.abs(_task_acceleration(config, two, False, r2, J, v) - second).max() <= tolerance
+    assert np.array_equal(_task_acceleration(config, two, True, r2, J, v), 0 * r2)  # switched
+    first_order = _position_controller(panda, acceleration_estimate="first_order").config
+    a = _task_acceleration(first_order, two, False, r2, J, v)
+    assert np.abs(a - first).max() <= tolerance
+
+
+@pytest.mark.parametrize("implementation", ["reference", "fast"])
+def test_the_state_carries_the_last_two_samples(circle_run, implementation):
+    """After a step: previous = this sample's (r2, J), before = the last step's previous."""
+    base = circle_run.controller
+    controller = CartesianLQController(
+        circle_run.arm,
+        coordinates=base.task,
+        dt=base.dt,
+        weights=base.weights,
+        extra=base.coordinates.extra,
+        implementation=implementation,
+    )
+    result, reference = circle_run.result, circle_run.reference
+    kept = []
+    for k in range(4):
+        controller.step_reference(result.q[k], result.v[k], reference.sample(result.t[k]))
+        state = controller.state
+        kept.append(tuple(np.array(x) for x in state.previous))
+        if k == 0:
+            assert state.before is None, "the first step has no sample before it"
+        else:
+            for x, y in zip(state.before, kept[k - 1], strict=True):
+                np.testing.assert_array_equal(x, y)
+        np.testing.assert_array_equal(kept[k][0], reference.sample(result.t[k]).velocity[:2])
+    controller.reset()
+    assert controller.state.previous is None and controller.state.before is None
+
+
 @pytest.fixture(scope="module")
 def circle_run():
     with warnings.catch_warnings():
@@ -224,6 +343,12 @@ def test_bad_acceleration_options_raise(four_link):
         )
     with pytest.raises(ParameterError, match=r"acceleration_time=0\.1 needs"):
         CartesianLQController(four_link, feedforward="paper", acceleration_time=0.1, **options)
+    with pytest.raises(ParameterError, match="acceleration_estimate must be one of"):
+        CartesianLQController(four_link, acceleration_estimate="bdf3", **options)  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="acceleration_estimate='first_order' needs"):
+        CartesianLQController(
+            four_link, feedforward="moving", acceleration_estimate="first_order", **options
+        )
     with pytest.raises(SchemeError, match="window already carries"):
         CartesianLQController(
             four_link, feedforward="accelerating", riccati=Preview(horizon=5), **options
@@ -251,3 +376,37 @@ def test_the_default_model_is_accelerating_and_moving_with_a_preview(four_link):
     explicit = CartesianLQController(four_link, feedforward="moving", **options)
     assert explicit.feedforward == "moving"
     assert explicit.with_weights().feedforward == "moving"
+
+
+@pytest.mark.parametrize("estimate", ["second_order", "first_order"])
+def test_a_reference_that_jumps_every_sample_gives_finite_equal_torques(panda, estimate):
+    """r2 alternating ±2 m/s, ±20 rad/s each sample: the estimate is huge, never non-finite.
+
+    Both implementations (the compiled one from its second step) return finite torques,
+    within the limits (clipped), equal to 1e-9 of the step's largest.
+    """
+    extra = default_extra(panda, "pose")
+    options = dict(
+        coordinates="pose",
+        dt=1e-3,
+        weights=default_weights(panda, "pose", extra),
+        extra=extra,
+        acceleration_estimate=estimate,
+    )
+    fast = CartesianLQController(panda, implementation="fast", **options)
+    reference = CartesianLQController(panda, implementation="reference", **options)
+    q = np.array(panda.q_nominal)
+    q[5] += 0.4  # away from the Z-Y-Z singularity of the nominal tool pose
+    v = np.zeros(panda.nv)
+    pose = panda.frame_placement(q)
+    limits = np.asarray(panda.effort_limits)
+    for k in range(12):
+        sign = 1.0 if k % 2 else -1.0
+        r2 = sign * np.array([2.0, -2.0, 2.0, 20.0, -20.0, 20.0])
+        u_fast = fast.step(q, v, pose, r2)
+        u_reference = reference.step(q, v, pose, r2)
+        assert np.all(np.isfinite(u_fast)) and np.all(np.isfinite(u_reference)), k
+        assert np.all(np.abs(u_fast) <= limits * (1 + 1e-12)), (k, u_fast)
+        scale = np.abs(u_reference).max()
+        assert np.abs(u_fast - u_reference).max() <= 1e-9 * scale, (k, u_fast, u_reference)
+    assert fast.compiled and type(fast.diagnostics).__name__ == "FastDiagnostics"

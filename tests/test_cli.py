@@ -101,6 +101,18 @@ def test_paper_prints_the_claims_table_and_passes_the_options(tmp_path, capsys, 
         (["track", "four_link_planar", "--tip", "nosuchframe", "--quiet"], ["nosuchframe"]),
         (["track", "four_link_planar", "--duration", "-2", "--quiet"], ["duration"]),
         (["track", "/no/such/arm.urdf", "--quiet"], ["/no/such/arm.urdf"]),
+        (
+            [
+                "track",
+                "four_link_planar",
+                "--riccati",
+                "preview",
+                "--acceleration-estimate",
+                "first_order",
+                "--quiet",
+            ],
+            ["acceleration_estimate", "accelerating"],
+        ),
     ],
 )
 def test_user_mistakes_exit_2_with_one_line(argv, words, capsys, tmp_path):
@@ -113,6 +125,7 @@ def test_user_mistakes_exit_2_with_one_line(argv, words, capsys, tmp_path):
         ["paper", "--riccati", "psychic"],
         ["paper", "--duration", "soon"],
         ["track", "four_link_planar", "--q0", "a,b"],
+        ["track", "four_link_planar", "--acceleration-estimate", "third_order"],
         ["track"],
         ["nosuchcommand"],
         [],
@@ -142,6 +155,8 @@ def test_track_writes_figures_and_json(tmp_path, capsys):
             str(summary),
             "--limit-barrier",
             "0.2",
+            "--acceleration-estimate",
+            "first_order",
             "--quiet",
         ]
     )
@@ -161,6 +176,7 @@ def test_track_writes_figures_and_json(tmp_path, capsys):
         assert key in values, key
     assert values["all_finite"] is True
     assert values["limit_barrier"] == 0.2  # --limit-barrier reaches the controller
+    assert values["acceleration_estimate"] == "first_order"  # and so does this
 
 
 def test_compare_is_wired_to_the_comparison_module(tmp_path, capsys, monkeypatch):
@@ -189,6 +205,16 @@ def test_compare_is_wired_to_the_comparison_module(tmp_path, capsys, monkeypatch
     assert saved["limits"]["plant"] == "fake"
     code = cli.main(["compare", "--quick", "--no-limits", "--out", str(tmp_path)])
     assert code == 0 and "LIMITS" not in capsys.readouterr().out
+
+
+def test_the_acceleration_estimate_choices_are_the_controllers():
+    from cartesian_lq.controller import ACCELERATION_ESTIMATES
+
+    parser = cli.build_parser()
+    for estimate in ACCELERATION_ESTIMATES:
+        argv = ["track", "panda", "--acceleration-estimate", estimate]
+        assert parser.parse_args(argv).acceleration_estimate == estimate
+    assert parser.parse_args(["track", "panda"]).acceleration_estimate is None  # the library's
 
 
 def test_console_script_help():

@@ -86,8 +86,18 @@ def compare_step(fast, reference, u_fast, u_reference, where: str) -> None:
     close(d.correction, e.correction, TORQUE_RTOL, f"correction at {where}", scale=torque)
 
 
-def replay(run, steps: int = STEPS, states=None, residual_every: int = 10, **options) -> list:
-    """Step both implementations along the run's states; returns the reference diagnostics."""
+def replay(
+    run,
+    steps: int = STEPS,
+    states=None,
+    residual_every: int = 10,
+    restart_at: int | None = None,
+    **options,
+) -> list:
+    """Step both implementations along the run's states; returns the reference diagnostics.
+
+    ``restart_at``: both controllers are reset before that step (a fresh start mid-run).
+    """
     fast = controller(run, "fast", **options)
     reference = controller(run, "reference", **options)
     assert fast.compiled == (not isinstance(options.get("riccati"), Exact))
@@ -103,10 +113,13 @@ def replay(run, steps: int = STEPS, states=None, residual_every: int = 10, **opt
             if horizon is None
             else run.reference.window(t, run.controller.dt, horizon)
         )
+        if k == restart_at:
+            fast.reset()
+            reference.reset()
         u_fast = fast.step_reference(q[k], v[k], target)
         u_reference = reference.step_reference(q[k], v[k], target)
         where = f"{run.arm.name} step {k} {options}"
-        if fast.compiled and k > 0:  # the first step starts from the exact solution
+        if fast.compiled and k not in (0, restart_at):  # a start is the exact solution
             assert type(fast.diagnostics).__name__ == "FastDiagnostics", f"not compiled: {where}"
         compare_step(fast, reference, u_fast, u_reference, where)
         if k % residual_every == residual_every - 1:
@@ -135,6 +148,7 @@ WARM_VARIANTS = [
     dict(riccati=Warm(iterations=2), feedforward="accelerating"),
     dict(riccati=Warm(iterations=1), feedforward="accelerating", acceleration=("reference",)),
     dict(riccati=Warm(iterations=3), feedforward="accelerating", discretization="zoh"),
+    dict(riccati=Warm(iterations=2), acceleration_estimate="first_order"),
 ]
 
 
@@ -209,6 +223,39 @@ def test_accelerating_model_across_chart_switches():
     v = np.gradient(q, 1e-3, axis=0)
     seen = replay(run, steps=tilt.size, states=(q, v), feedforward="accelerating")
     assert sum(d.chart_switched for d in seen) >= 2, "the path must switch charts both ways"
+
+
+@pytest.mark.parametrize("name", ["panda", "macro_mini_spatial"])
+def test_accelerating_model_across_a_restart(name):
+    """reset() drops both samples: a = 0, then first order, then second order again."""
+    replay(tracked(name), restart_at=STEPS // 2)
+
+
+def test_a_reference_state_with_two_samples_enters_the_kernel():
+    """A state the numpy step made (previous and before as arrays) packed for the kernel.
+
+    The fast path's first step is the reference's; here three reference steps make a
+    state with both samples, which the compiled step then takes at the fourth sample.
+    """
+    run = tracked("panda")
+    config = controller(run, "fast").config
+    reference = ReferenceStep(config)
+    path = FastStep(config, compile_config(config), ReferenceStep(config))
+    result = run.result
+    state = cl.controller.ServoState(config.chart_policy.preferred)
+    arrays = None
+    for k in range(4):
+        arrays = path.parse_reference(run.reference.sample(result.t[k]))
+        assert arrays is not None
+        if k < 3:
+            state = reference.step(state, result.q[k], result.v[k], *arrays)[1]
+    assert state.before is not None and state.block is None
+    u_fast, fast_state, diagnostics = path.step(state, result.q[3], result.v[3], *arrays)
+    u_reference, reference_state, _ = reference.step(state, result.q[3], result.v[3], *arrays)
+    assert type(diagnostics).__name__ == "FastDiagnostics", "the kernel took the step"
+    close(u_fast, u_reference, TORQUE_RTOL, "torque after a packed reference state")
+    for x, y in zip(fast_state.before, reference_state.before, strict=True):
+        close(x, y, 1e-15, "the sample before, carried")
 
 
 def test_accelerating_model_with_the_stationary_costate_runs_the_reference():
@@ -378,8 +425,9 @@ def test_the_kernel_refuses_buffers_and_configurations_that_do_not_fit():
         assert call(**change) == _kernels.WRONG_SIZES, what
     m, nv, p = config.m, run.arm.nv, config.p
     nx = m + nv
-    # u_a, u, saturated; error; J_A; R; h; the accelerating model's g, r2 and valid flag
-    assert layout.block_size == 3 * nv + m + m * nv + nx * nx + nx + nx + p + 1
+    # u_a, u, saturated; error; J_A; R; h; the accelerating model's g, the last two
+    # samples' r2, the task rows of J_A before and the two valid flags
+    assert layout.block_size == 3 * nv + m + m * nv + nx * nx + nx + nx + 2 * p + p * nv + 2
     assert layout.block_size == kernel_layout.total(kernel_layout.OUTPUT, layout.sizes)
 
 

@@ -94,7 +94,7 @@ I_PREFERRED = 14  # the chart policy's preferred chart (0 Z-Y-Z, 1 roll-pitch-ya
 I_TERMINAL = 15  # preview with the stationary terminal cost (warm passes at the window's end)
 I_FRICTION = 16  # joint friction V + C_a: the velocity response of the sample is exact
 I_SWEEP_COSTATE = 17  # the costate-only preview (warm passes at the window's end, h swept)
-I_ACCELERATION = 18  # the accelerating model: 0 off, else 1 + 2 (reference) + 4 (drift)
+I_ACCELERATION = 18  # accelerating model: 0 off, else 1 + 2 reference + 4 drift + 8 second order
 I_BARRIER = 19  # the range barrier on the extra coordinates' reference (cartesian_lq.redundancy)
 I_EXTRA = 20  # 4 ints per extra row: kind (0 relative position, 1 joint), a, b, axis
 KIND_POSE, KIND_POSITION, KIND_PLANAR = 0, 1, 2
@@ -285,7 +285,9 @@ OUTPUT = _group(
     ("h", "nx"),  # the new h
     ("g", "nx"),  # the accelerating model: the costate's slope along the horizon,
     ("r2", "p"),  # the sample's r2 in chart coordinates (the next step's previous r2),
-    ("valid", 1),  # 1 + chart of the step that wrote r2 and J_A (0: none)
+    ("r2_before", "p"),  # the r2 of the sample before it (the next step's second-last),
+    ("J_before", "p", "nv"),  # and that sample's task rows of J_A,
+    ("valid", 2),  # 1 + chart of this sample (r2, J_A) and of the one before (0: none)
 )
 """A step's output block (the caller's: the command, the diagnostics, the next state)."""
 

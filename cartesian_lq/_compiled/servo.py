@@ -62,7 +62,15 @@ from .layout import (
 )
 from .orientation import switch_chart
 from .preview import costate_sweep
-from .stages import acceleration_terms, control, coordinates, linear_terms, model, riccati
+from .stages import (
+    acceleration_terms,
+    control,
+    coordinates,
+    keep_samples,
+    linear_terms,
+    model,
+    riccati,
+)
 from .views import view
 
 NON_FINITE = 1
@@ -194,7 +202,7 @@ def servo_step(H, J_frame, q, v, M, nle, prev, out, chart, cfg_i, ws):
     Vv = rows_v_views(P[L.P_WV], sizes)
     Ov = output_views(out, sizes)
     # of the previous block only what the step reads: the warm start (R, h), and for the
-    # accelerating model g, r2, J_A and the valid flag (the blocks' extents as declared)
+    # accelerating model g, the last two samples and their valid flags (the extents as declared)
     Oe = output_extents(sizes)[0]
     prev_R = view(prev, Oe[L.O_R][0], (Oe[L.O_R][1], Oe[L.O_R][2]))
     prev_h = view(prev, Oe[L.O_h][0], (Oe[L.O_h][1],))
@@ -297,12 +305,16 @@ def servo_step(H, J_frame, q, v, M, nle, prev, out, chart, cfg_i, ws):
     ):
         return CHART_SINGULAR
     acceleration = cfg_i[I_ACCELERATION]
-    if acceleration != 0:  # the accelerating model (warm mode): a, ds, dc; r2 kept
-        previous = (
-            prev[Oe[L.O_valid][0]] == chart + 1,
-            view(prev, Oe[L.O_r2][0], (Oe[L.O_r2][1],)),
-            view(prev, Oe[L.O_J_A][0], (Oe[L.O_J_A][1], Oe[L.O_J_A][2])),
-        )
+    if acceleration != 0:  # the accelerating model (warm mode): a, ds, dc; r2, J kept
+        # the samples of this chart before this one: the previous block's (r2, J_A) if
+        # it was written in this chart, and its own previous sample if that was too
+        valid = Oe[L.O_valid][0]
+        count = 0
+        if prev[valid] == chart + 1:
+            count = 2 if prev[valid + 1] == chart + 1 else 1
+        r2_1 = view(prev, Oe[L.O_r2][0], (Oe[L.O_r2][1],))
+        J_1 = view(prev, Oe[L.O_J_A][0], (Oe[L.O_J_A][1], Oe[L.O_J_A][2]))
+        J_2 = view(prev, Oe[L.O_J_before][0], (Oe[L.O_J_before][1], Oe[L.O_J_before][2]))
         acceleration_terms(
             acceleration,
             dt,
@@ -310,17 +322,20 @@ def servo_step(H, J_frame, q, v, M, nle, prev, out, chart, cfg_i, ws):
             J,
             v,
             r2,
-            previous,
+            (count, r2_1, J_1, view(prev, Oe[L.O_r2_before][0], (Oe[L.O_r2_before][1],)), J_2),
             zoh,
             Xv[L.X_ds],
             Xv[L.X_dc],
             c_all[0],
             Xv[L.X_spare],
         )
-        r2_out = Ov[L.O_r2]
-        for i in range(r2_out.shape[0]):
-            r2_out[i] = r2[0, i]
-        Ov[L.O_valid][0] = chart + 1.0
+        keep_samples(
+            chart,
+            count,
+            r2,
+            (r2_1, J_1),
+            (Ov[L.O_r2], Ov[L.O_r2_before], Ov[L.O_J_before], Ov[L.O_valid]),
+        )
 
     # ---- 3. model: Jd, G1, P', Qbar (the friction model)
     floats = (

@@ -158,25 +158,36 @@ def linear_terms(ref_velocity, ref_rotation, chart, pose, moving, dt, Q22, J, E,
 def acceleration_terms(flags, dt, Q22, J, v, r2, previous, zoh, ds, dc, c0, a):
     """The accelerating model's a = ṙ2 − J̇q̇, its growth terms ds, dc, and c0's dt²/2 a.
 
-    ``flags`` = I_ACCELERATION's bits (2: the reference's acceleration, 4: the drift);
-    ``previous`` = (has a previous sample in this chart, its r2 (p,), its J_A (m, nv)).
-    ṙ2 ≈ (r2(k) − r2(k−1))/dt and J̇q̇ ≈ (J(k) − J(k−1)) q̇/dt over the task rows
+    ``flags`` = I_ACCELERATION's bits (2: the reference's acceleration, 4: the drift, 8:
+    the second-order estimate); ``previous`` = (the samples of this chart before this
+    one: 0, 1 or 2, the last one's r2 (p,) and J_A (m, nv), the one before's r2 (p,)
+    and task rows of J_A (p, nv)). With x = r2 and J over the task rows, ẋ(k) ≈
+    (3 x(k) − 4 x(k−1) + x(k−2)) / (2 dt) (second order, with bit 8 and two samples),
+    else (x(k) − x(k−1)) / dt; J̇q̇ ≈ J̇ q̇(k)
     (:func:`cartesian_lq.controller.reference_step._task_acceleration`); a = 0 without a
     previous sample. ds = −[0; dt Jᵀ Q22 a], dc = −[dt² a; 0]; with the zero-order hold
     c0 −= dt²/2 a (:func:`~cartesian_lq.controller.reference_step._slope_terms`).
     """
-    has_previous, r2_previous, J_previous = previous
+    count, r2_1, J_1, r2_2, J_2 = previous
     m, nv = J.shape
     p = Q22.shape[0]
+    second = count >= 2 and (flags & 8) != 0
     for i in range(p):
         t = 0.0
-        if has_previous:
+        if count >= 1:
             if flags & 2:
-                t += (r2[0, i] - r2_previous[i]) / dt
+                if second:
+                    t += (1.5 * r2[0, i] - 2.0 * r2_1[i] + 0.5 * r2_2[i]) / dt
+                else:
+                    t += (r2[0, i] - r2_1[i]) / dt
             if flags & 4:
                 d = 0.0
-                for j in range(nv):
-                    d += (J[i, j] - J_previous[i, j]) * v[j]
+                if second:
+                    for j in range(nv):
+                        d += (1.5 * J[i, j] - 2.0 * J_1[i, j] + 0.5 * J_2[i, j]) * v[j]
+                else:
+                    for j in range(nv):
+                        d += (J[i, j] - J_1[i, j]) * v[j]
                 t -= d / dt
         a[i] = t
     for i in range(m + nv):
@@ -189,6 +200,32 @@ def acceleration_terms(flags, dt, Q22, J, v, r2, previous, zoh, ds, dc, c0, a):
         dc[i] = -(dt * dt) * a[i]
         if zoh:
             c0[i] -= (0.5 * dt * dt) * a[i]
+
+
+@compiled(inline="always")
+def keep_samples(chart, count, r2, previous, out):
+    """This sample's r2 and J_A, and the last one's, into the output block (the next step's).
+
+    ``previous`` = (its r2 (p,), its J_A (m, nv)); ``out`` = (r2, r2_before, J_before,
+    valid) of the output block: r2(k), r2(k−1), the task rows of J(k−1) (J(k) is the
+    block's J_A) and valid = [1 + chart, 1 + chart if there is a sample k−1 in this
+    chart, else 0] (``count`` >= 1; the sample k−1 zero without one).
+    """
+    r2_1, J_1 = previous
+    r2_out, r2_before, J_before, valid = out
+    p, nv = J_before.shape
+    for i in range(p):
+        if count >= 1:
+            r2_before[i] = r2_1[i]
+            for j in range(nv):
+                J_before[i, j] = J_1[i, j]
+        else:
+            r2_before[i] = 0.0
+            for j in range(nv):
+                J_before[i, j] = 0.0
+        r2_out[i] = r2[0, i]
+    valid[0] = chart + 1.0
+    valid[1] = chart + 1.0 if count >= 1 else 0.0
 
 
 @compiled(inline="always")

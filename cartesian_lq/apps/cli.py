@@ -220,6 +220,7 @@ def _track(args: argparse.Namespace) -> int:
         riccati=args.riccati,
         iterations=args.iterations,
         feedforward=args.feedforward,
+        acceleration_estimate=args.acceleration_estimate,
         horizon=_horizon(args.riccati, args.horizon),
         preview_sweep=args.preview_sweep,
         q0=args.q0,
@@ -742,6 +743,13 @@ def build_parser() -> argparse.ArgumentParser:
         duration_help="simulated time [s] (default 2)",
     )
     _add_solver_options(track, feedforward=LIBRARY_FEEDFORWARD)
+    track.add_argument(
+        "--acceleration-estimate",
+        choices=("second_order", "first_order"),
+        default=None,
+        help="accelerating model only: the task acceleration by the second-order backward "
+        "difference of the samples (default) or the first-order one (less noise gain)",
+    )
     _add_weights_option(track, "tuned")
     track.add_argument(
         "--target-error",

@@ -15,7 +15,7 @@ import numpy as np
 from .._checks import choice, positive_float
 from ..arm import Arm
 from ..catalog import load_arm
-from ..controller import CartesianLQController, scheme_from_options
+from ..controller import AccelerationEstimate, CartesianLQController, scheme_from_options
 from ..coordinates import ExtraCoordinate, TaskCoordinates
 from ..defaults import (
     RAMP_FRACTION,
@@ -165,6 +165,7 @@ def run_track(
     riccati: str = "warm",
     iterations: int = 2,
     feedforward: str | None = None,
+    acceleration_estimate: AccelerationEstimate | None = None,
     horizon: int | None = None,
     preview_sweep: str | None = None,
     q0: object | None = None,
@@ -205,6 +206,9 @@ def run_track(
             (:class:`CartesianLQController`); default
             :func:`~cartesian_lq.controller.default_feedforward` (``"accelerating"``,
             ``"moving"`` with a preview).
+        acceleration_estimate: ``"second_order"`` or ``"first_order"``, how the
+            accelerating model estimates the task acceleration
+            (:class:`CartesianLQController`); default (None) ``"second_order"``.
         horizon: preview horizon [samples], with ``riccati="preview"`` only.
         preview_sweep: ``"costate"`` (the default preview) or ``"riccati"`` (the
             paper's finite-horizon sweep from R(N) = 0), with ``riccati="preview"`` only.
@@ -223,7 +227,8 @@ def run_track(
         A :class:`TrackRun`. Its ``summary`` holds ``arm``, ``nv``, ``coordinates``,
         ``extra`` (labels), ``trajectory``, ``size`` [m], ``period`` [s],
         ``ramp_time`` [s], ``duration`` [s], ``dt`` [s], ``riccati``, ``iterations``,
-        ``feedforward``, ``horizon``, ``q0`` [rad], ``max_position_error_mm``,
+        ``feedforward``, ``acceleration_estimate`` (None for the other models),
+        ``horizon``, ``q0`` [rad], ``max_position_error_mm``,
         ``rms_position_error_mm`` (over the tracked axes: x, y for planar),
         ``max_orientation_error_rad`` (None without orientation),
         ``peak_torque_Nm`` and ``effort_limit_Nm`` (per joint, None if unlimited),
@@ -278,6 +283,7 @@ def run_track(
             target_error=target_error,
             riccati=scheme,
             feedforward=feedforward,
+            acceleration_estimate=acceleration_estimate,
             progress=progress,
             limits=limits,
             limit_barrier=limit_barrier,
@@ -292,6 +298,7 @@ def run_track(
             extra=extra,
             riccati=scheme,
             feedforward=feedforward,
+            acceleration_estimate=acceleration_estimate,
             limits=limits,
             limit_barrier=limit_barrier,
         )
@@ -320,6 +327,9 @@ def run_track(
         "riccati": controller.riccati,
         "iterations": controller.iterations,
         "feedforward": controller.feedforward,
+        "acceleration_estimate": (
+            controller.acceleration_estimate if controller.feedforward == "accelerating" else None
+        ),
         "horizon": controller.horizon,
         "limits": controller.limits,
         "limit_barrier": controller.limit_barrier,

@@ -18,12 +18,14 @@ Modules:
 
 from .._kernels import SlowKernelWarning
 from .cartesian import (
+    ACCELERATION_ESTIMATES,
     COSTATE_MODES,
     DEFAULT_FEEDFORWARD,
     FEEDFORWARD_MODES,
     IMPLEMENTATIONS,
     PREVIEW_TERMINALS,
     RICCATI_MODES,
+    AccelerationEstimate,
     CartesianLQController,
     default_feedforward,
 )
@@ -33,12 +35,14 @@ from .state import ServoState
 from .threads import servo_threads
 
 __all__ = [
+    "ACCELERATION_ESTIMATES",
     "COSTATE_MODES",
     "DEFAULT_FEEDFORWARD",
     "FEEDFORWARD_MODES",
     "IMPLEMENTATIONS",
     "PREVIEW_TERMINALS",
     "RICCATI_MODES",
+    "AccelerationEstimate",
     "CartesianLQController",
     "Exact",
     "Preview",

@@ -36,9 +36,13 @@ Two reference models (``feedforward``):
   no Jacobian inverted). A constant acceleration (τ = inf) is exact for a slow
   reference but, on an arm whose slowest closed-loop modes (a redundant arm's null
   space) outlast the reference's period, asks for a velocity ramp that never comes.
-  Both accelerations are backward differences over one sample, (r2(k) − r2(k−1))/dt
-  and (J(k) − J(k−1)) q̇(k)/dt, so the controller takes the same (r1, r2) as the
-  others; the first step and the step after a chart switch use a = 0. With
+  Both accelerations are second-order backward differences of the samples the
+  controller has seen, ṙ2 ≈ (3 r2(k) − 4 r2(k−1) + r2(k−2))/(2 dt) and J̇q̇ ≈
+  (3 J(k) − 4 J(k−1) + J(k−2)) q̇(k)/(2 dt) (``acceleration_estimate="second_order"``;
+  ``"first_order"``: (x(k) − x(k−1))/dt, the derivative at k − 1/2, which amplifies
+  noise in the samples less), so the controller takes the same (r1, r2) as the
+  others; the first step and the step after a chart switch use a = 0, the next one
+  the first-order difference. With
   ``discretization="zoh"`` the drift of the sample is also exact to second order,
   c = [−dt r2 − dt²/2 a; 0].
 
@@ -55,6 +59,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Sequence
+from typing import Literal
 
 import numpy as np
 
@@ -97,6 +102,10 @@ DEFAULT_FEEDFORWARD = "accelerating"
 ACCELERATION_TERMS = ("reference", "drift")
 ACCELERATION_TIME = 0.02
 """How long the accelerating model expects the task acceleration to persist [s]."""
+AccelerationEstimate = Literal["second_order", "first_order"]
+"""The backward difference the accelerating model estimates the task acceleration by."""
+ACCELERATION_ESTIMATES: tuple[AccelerationEstimate, ...] = ("second_order", "first_order")
+DEFAULT_ACCELERATION_ESTIMATE: AccelerationEstimate = "second_order"
 COSTATE_MODES = ("passes", "stationary")
 PREVIEW_TERMINALS = ("zero", "stationary")
 IMPLEMENTATIONS = ("fast", "reference")
@@ -131,6 +140,12 @@ class CartesianLQController:
         acceleration_time: τ [s], > 0 (``math.inf``: constant), how long the
             accelerating model expects the task acceleration to persist; default
             :data:`ACCELERATION_TIME`. Only with ``feedforward="accelerating"``.
+        acceleration_estimate: how the ``"accelerating"`` model estimates the task
+            acceleration from the samples: ``"second_order"`` (default: the backward
+            difference (3 x(k) − 4 x(k−1) + x(k−2)) / (2 dt), exact to O(dt²) at the
+            sample) or ``"first_order"`` ((x(k) − x(k−1)) / dt, the derivative at
+            k − 1/2, for noisy samples: its gain on white noise is √2 / dt against
+            √26 / (2 dt) ≈ 2.5 / dt). Only with ``feedforward="accelerating"``.
         horizon: deprecated, use ``riccati=Preview(horizon)``.
         preview_terminal: deprecated, use ``Preview(horizon, terminal=...)``.
         actuators: actuator model (eq. 2); default ideal torque sources with the
@@ -198,6 +213,7 @@ class CartesianLQController:
         feedforward: str | None = None,
         acceleration: Sequence[str] | None = None,
         acceleration_time: float | None = None,
+        acceleration_estimate: AccelerationEstimate | None = None,
         horizon: int | None = None,
         preview_terminal: str | None = None,
         actuators: Actuators | None = None,
@@ -223,6 +239,7 @@ class CartesianLQController:
         self.feedforward = choice("feedforward", feedforward, FEEDFORWARD_MODES)
         self.acceleration = _acceleration_terms(self.feedforward, acceleration, self.scheme)
         self.acceleration_time = _acceleration_time(self.feedforward, acceleration_time)
+        self.acceleration_estimate = _acceleration_estimate(self.feedforward, acceleration_estimate)
         self.discretization = choice("discretization", discretization, DISCRETIZATION_METHODS)
         self.implementation = choice("implementation", implementation, IMPLEMENTATIONS)
         self.limits = limit_step.limit_mode(limits)
@@ -255,6 +272,7 @@ class CartesianLQController:
             feedforward=self.feedforward,
             acceleration=self.acceleration,
             acceleration_decay=math.exp(-self.dt / self.acceleration_time),
+            acceleration_estimate=self.acceleration_estimate,
             discretization=self.discretization,
             actuators=self.actuators,
             chart_policy=self.chart_policy,
@@ -299,6 +317,9 @@ class CartesianLQController:
             acceleration=self.acceleration if self.feedforward == "accelerating" else None,
             acceleration_time=(
                 self.acceleration_time if self.feedforward == "accelerating" else None
+            ),
+            acceleration_estimate=(
+                self.acceleration_estimate if self.feedforward == "accelerating" else None
             ),
             actuators=self.actuators,
             discretization=self.discretization,
@@ -562,6 +583,23 @@ def _acceleration_time(feedforward: str, value: float | None) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0.0:
         raise ParameterError(f"acceleration_time must be a number > 0 [s], got {value!r}")
     return float(value)
+
+
+def _acceleration_estimate(feedforward: str, value: object) -> AccelerationEstimate:
+    """The accelerating model's estimate (the default for the other models), checked."""
+    if feedforward != "accelerating":
+        if value is not None:
+            raise ParameterError(
+                f"acceleration_estimate={value!r} needs feedforward='accelerating', "
+                f"got feedforward={feedforward!r}"
+            )
+        return DEFAULT_ACCELERATION_ESTIMATE
+    if value is None:
+        return DEFAULT_ACCELERATION_ESTIMATE
+    if not isinstance(value, str) or value not in ACCELERATION_ESTIMATES:
+        allowed = ", ".join(map(repr, ACCELERATION_ESTIMATES))
+        raise ParameterError(f"acceleration_estimate must be one of {allowed}, got {value!r}")
+    return "first_order" if value == "first_order" else "second_order"
 
 
 def _limit_barrier(value: object, limits: str, extra_size: int) -> float:

@@ -49,6 +49,10 @@ _KINDS = {
     "planar": _kernels.KIND_PLANAR,
 }
 _EXTRA_KINDS = {"joint": _kernels.EXTRA_JOINT, "relative": _kernels.EXTRA_RELATIVE}
+_SAMPLE_BLOCKS = ("g", "r2", "r2_before", "J_A", "J_before", "valid")
+"""The output blocks of the accelerating model's state: the costate's slope, then the
+last two samples (r2, J_A) and their valid flags (:data:`~cartesian_lq._compiled.layout.
+OUTPUT`)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -126,7 +130,10 @@ def compile_config(config: ServoConfig) -> FastConfig | None:
     cfg_i[K.I_MOVING] = config.feedforward in ("moving", "accelerating")
     if accelerating:
         terms = config.acceleration
-        cfg_i[K.I_ACCELERATION] = 1 + 2 * ("reference" in terms) + 4 * ("drift" in terms)
+        second_order = config.acceleration_estimate == "second_order"
+        cfg_i[K.I_ACCELERATION] = (
+            1 + 2 * ("reference" in terms) + 4 * ("drift" in terms) + 8 * second_order
+        )
     cfg_i[K.I_STATIONARY] = isinstance(scheme, Warm) and scheme.costate == "stationary"
     cfg_i[K.I_ITERATIONS] = warm.iterations if warm is not None else 2
     cfg_i[K.I_PREVIEW] = window
@@ -264,17 +271,18 @@ class FastStep:
         self.keeps_warm_start = fast.keeps_warm_start
         self.block_size, self.at = fast.block_size, fast.at
         self.slope_blocks: tuple[tuple[int, int, tuple[int, ...]], ...] | None = None
-        self.slope_state = (0, 0, 0, 0, 0, 0, (0, 0))
-        if config.feedforward == "accelerating":  # g, r2, J_A, valid of the output block
+        self.slope_state: tuple[int, int, tuple[int, ...]] = (0, 0, ())
+        if config.feedforward == "accelerating":  # g, the samples, valid of the block
             blocks = layout.blocks(layout.OUTPUT, fast.sizes)
             self.slope_blocks = tuple(
                 (start, start + math.prod(shape), shape)
-                for start, shape in (blocks[name] for name in ("g", "r2", "J_A", "valid"))
+                for start, shape in (blocks[name] for name in _SAMPLE_BLOCKS)
             )
-            # what the next state reads: g, r2 and the task rows of J_A (p, nv), as
-            # (g start, stop, r2 start, stop, J_A start, stop of its p rows, (p, nv))
-            (g, g_end, _), (r2, r2_end, _), (J_A, _, _), _ = self.slope_blocks
-            self.slope_state = (g, g_end, r2, r2_end, J_A, J_A + p * nv, (p, nv))
+            # what the next state reads: g (start, stop) and the samples' offsets in
+            # the block (ServoState's history: r2, r2 before, J_A, J before, valid, p, nv)
+            g = blocks["g"][0]
+            offsets = tuple(blocks[name][0] for name in _SAMPLE_BLOCKS[1:])
+            self.slope_state = (g, g + self.nx, (*offsets, p, nv))
         self.sizes = (m, nv, fast.passes)
         self.build_model = self._linear_model  # bound once (the diagnostics' builder)
         self.chart_fixed = 0 if fast.plain_policy else K.CHART_FIXED
@@ -568,31 +576,34 @@ class FastStep:
         prev[at : at + nx * nx] = np.asarray(state.R).ravel()
         prev[at + nx * nx : at + nx * nx + nx] = state.h
         if self.slope_blocks is not None:
-            g, r2_view, J_view, valid = self._slope_views(prev)
+            g, r2_view, r2_before, J_view, J_before, valid = self._slope_views(prev)
             g[:] = 0.0 if state.slope is None else state.slope
-            valid[0] = 0.0
+            valid[:] = 0.0
             if state.previous is not None:
                 r2, J = state.previous
                 r2_view[:] = r2
                 J_view[: self.p] = J
                 valid[0] = 1.0 + (0 if state.chart == "zyz" else 1)
+                if state.before is not None:
+                    r2_before[:], J_before[:] = state.before
+                    valid[1] = valid[0]
         return prev
 
     def _slope_views(self, block: np.ndarray) -> list[np.ndarray]:
-        """The accelerating model's views of an output block: [g, r2, J_A, valid]."""
+        """The accelerating model's views of an output block (:data:`_SAMPLE_BLOCKS`)."""
         blocks = self.slope_blocks
         assert blocks is not None, "an accelerating configuration"
         return [block[start:stop].reshape(shape) for start, stop, shape in blocks]
 
     def _accelerating_state(self, chart: str, block: np.ndarray) -> ServoState:
-        """The state after a compiled step of the accelerating model (views of ``block``).
+        """The state after a compiled step of the accelerating model (of ``block``).
 
-        Three views (g, r2 and J_A's task rows), cut directly: the accelerating model
-        is the default, so this runs every step.
+        One view (g); the samples are read from the block only if the state's
+        ``previous`` is (``history``): the accelerating model is the default, so this
+        runs every step.
         """
-        g, g_end, r2, r2_end, J_A, J_A_end, task_rows = self.slope_state
-        previous = (block[r2:r2_end], block[J_A:J_A_end].reshape(task_rows))
-        return ServoState.of_block(chart, block, self.at, self.nx, block[g:g_end], previous)
+        g, g_end, history = self.slope_state
+        return ServoState.of_block(chart, block, self.at, self.nx, block[g:g_end], history)
 
     def _base_rotation(self, H: np.ndarray) -> np.ndarray:
         """The tracked frame's rotation in the base frame, (3, 3)."""

@@ -114,8 +114,10 @@ class ReferenceStep:
         R, h, passes, new_state, scheme_fallback = self._riccati(
             state, Phi, Gamma, Qbar, s_all, c_all, slope
         )
-        if slope is not None:
+        if slope is not None:  # this sample, and the last one if it is of this chart
             new_state.previous = (r2_task[0].copy(), J_task.copy())
+            last = None if switched else state.previous
+            new_state.before = None if last is None else (last[0].copy(), last[1].copy())
         fallback = _join(fallback, scheme_fallback)
         c0 = None if c_all is None else c_all[0]
         try:
@@ -532,19 +534,31 @@ def _task_acceleration(
 ) -> np.ndarray:
     """The task acceleration a = ṙ2 − J̇q̇ in the chart's coordinates, shape (p,).
 
-    By backward differences, ṙ2 ≈ (r2(k) − r2(k−1))/dt and J̇q̇ ≈ (J(k) − J(k−1))
-    q̇(k)/dt, each only if it is in ``config.acceleration``; zero at the first sample
-    and right after a chart switch (no previous sample in this chart).
+    By backward differences of x = r2 and x = J over the last samples of this chart
+    (``state.previous``, ``state.before``): ẋ(k) ≈ (3 x(k) − 4 x(k−1) + x(k−2)) / (2 dt),
+    second order, with ``config.acceleration_estimate == "second_order"`` and two
+    samples before this one; else (x(k) − x(k−1)) / dt, the derivative at k − 1/2.
+    J̇q̇ ≈ J̇ q̇(k). Each term only if it is in ``config.acceleration``; zero at the
+    first sample and right after a chart switch (no previous sample in this chart).
     """
     a = np.zeros(config.p)
     previous = state.previous
     if previous is None or switched:
         return a
-    r2_previous, J_previous = previous
+    r2_1, J_1 = previous
+    before = state.before if config.acceleration_estimate == "second_order" else None
+    dt = config.dt
+    if before is None:
+        r2_rate = (r2 - r2_1) / dt
+        J_rate = (J_task - J_1) / dt
+    else:
+        r2_2, J_2 = before
+        r2_rate = (1.5 * r2 - 2.0 * r2_1 + 0.5 * r2_2) / dt
+        J_rate = (1.5 * J_task - 2.0 * J_1 + 0.5 * J_2) / dt
     if "reference" in config.acceleration:
-        a += (r2 - r2_previous) / config.dt
+        a += r2_rate
     if "drift" in config.acceleration:
-        a -= ((J_task - J_previous) @ v) / config.dt
+        a -= J_rate @ v
     return a
 
 

@@ -37,6 +37,8 @@ class ServoConfig:
             a subset of ``("reference", "drift")`` (empty for the other models).
         acceleration_decay: λ = exp(−dt / acceleration_time), the acceleration's
             persistence per sample over the model's horizon (1: constant).
+        acceleration_estimate: ``"second_order"`` or ``"first_order"``, the backward
+            difference the ``"accelerating"`` model estimates the task acceleration by.
         discretization: ``"euler"`` or ``"zoh"``.
         actuators: the actuator model (eq. 2).
         chart_policy: when to switch between Z-Y-Z and roll-pitch-yaw.
@@ -65,6 +67,7 @@ class ServoConfig:
     feedforward: str
     acceleration: tuple[str, ...]
     acceleration_decay: float
+    acceleration_estimate: str
     discretization: str
     actuators: Actuators
     chart_policy: charts.ChartPolicy
@@ -130,16 +133,16 @@ class ServoState:
     """The warm start (R, h) and the orientation chart carried from one step to the next.
 
     With the ``"accelerating"`` reference model it also carries the costate's slope
-    ``g`` (:func:`cartesian_lq.lq.accelerating_passes`) and the previous sample's task
-    reference velocity and task Jacobian, from which the step takes the reference's
-    acceleration and the J̇q̇ drift by backward differences.
+    ``g`` (:func:`cartesian_lq.lq.accelerating_passes`) and the task reference velocity
+    and task Jacobian of the last two samples in this chart, from which the step takes
+    the reference's acceleration and the J̇q̇ drift by backward differences.
 
     Immutable by rule: an implementation returns a new state and never writes into the
     one it was given, so a state read from :attr:`CartesianLQController.state` stays
     what it was. R and h are None before the first step (and after a reset); a state
     made by the compiled path holds them in its output block (:attr:`block`, as
     ``block[at : at + nx²]`` and the next nx floats) and forms the (read-only) arrays
-    only when they are read.
+    only when they are read; so too the samples (``history``).
 
     Args:
         chart: ``"zyz"`` or ``"rpy"``.
@@ -151,9 +154,25 @@ class ServoState:
         slope: the costate's slope g along the horizon, shape (nx,), or None.
         previous: (r2 in the chart's coordinates, shape (p,), task Jacobian J_A of the
             task rows, shape (p, nv)) of the previous sample in this chart, or None.
+        before: the same of the sample before that one (in this chart), or None.
+        history: instead of ``previous`` and ``before``, where ``block`` holds them:
+            (r2, r2 before, J_A, J_A's task rows before, valid flags, p, nv) offsets
+            and sizes of the compiled block (:data:`cartesian_lq._compiled.layout.
+            OUTPUT`; ``before`` is None unless both valid flags are equal).
     """
 
-    __slots__ = ("_R", "_h", "at", "block", "chart", "nx", "previous", "slope")
+    __slots__ = (
+        "_R",
+        "_before",
+        "_h",
+        "_previous",
+        "at",
+        "block",
+        "chart",
+        "history",
+        "nx",
+        "slope",
+    )
 
     def __init__(
         self,
@@ -166,10 +185,14 @@ class ServoState:
         nx: int = 0,
         slope: np.ndarray | None = None,
         previous: tuple[np.ndarray, np.ndarray] | None = None,
+        before: tuple[np.ndarray, np.ndarray] | None = None,
+        history: tuple[int, ...] | None = None,
     ) -> None:
         self.chart = chart
         self.slope = slope
-        self.previous = previous
+        self._previous = previous
+        self._before = before
+        self.history = history
         self._R = R
         self._h = h
         self.block = block
@@ -184,24 +207,60 @@ class ServoState:
         at: int,
         nx: int,
         slope: np.ndarray | None = None,
-        previous: tuple[np.ndarray, np.ndarray] | None = None,
+        history: tuple[int, ...] | None = None,
     ) -> ServoState:
         """The keyword-built state of a compiled step, built without the keyword call.
 
-        ``ServoState(chart, block=block, at=at, nx=nx, slope=slope, previous=previous)``.
+        ``ServoState(chart, block=block, at=at, nx=nx, slope=slope, history=history)``.
         The compiled path makes one state per step; this costs about half the keyword
         construction (``benchmarks/README.md``, "Step time against 74dca25").
         """
         state = _new(cls)
         state.chart = chart
         state.slope = slope
-        state.previous = previous
+        state._previous = None
+        state._before = None
+        state.history = history
         state._R = None
         state._h = None
         state.block = block
         state.at = at
         state.nx = nx
         return state
+
+    @property
+    def previous(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(r2 (p,), J_A's task rows (p, nv)) of the previous sample in this chart, or None."""
+        if self._previous is None and self.history is not None:
+            self._read_history()
+        return self._previous
+
+    @previous.setter
+    def previous(self, sample: tuple[np.ndarray, np.ndarray] | None) -> None:
+        self._previous = sample
+
+    @property
+    def before(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The same of the sample before :attr:`previous` in this chart, or None."""
+        if self._previous is None and self.history is not None:
+            self._read_history()
+        return self._before
+
+    @before.setter
+    def before(self, sample: tuple[np.ndarray, np.ndarray] | None) -> None:
+        self._before = sample
+
+    def _read_history(self) -> None:
+        """``previous`` and ``before`` as views of the block (``history``'s offsets)."""
+        block = self.block
+        assert block is not None and self.history is not None, "a compiled state"
+        r2, r2_before, J_A, J_before, valid, p, nv = self.history
+        self._previous = (block[r2 : r2 + p], block[J_A : J_A + p * nv].reshape(p, nv))
+        if block[valid + 1] == block[valid]:  # the sample before is of this chart too
+            self._before = (
+                block[r2_before : r2_before + p],
+                block[J_before : J_before + p * nv].reshape(p, nv),
+            )
 
     @property
     def R(self) -> np.ndarray | None:
