@@ -5,7 +5,8 @@ the order rotated per round; each process replays a short closed-loop run of eve
 through a warm controller (2 passes, the ``"moving"`` reference model, the default
 before the accelerating one, so that every tree runs the same model; fast
 implementation) and times each ``step_reference`` call. The medians pool the rounds; the
-per-round medians show how much the machine's load moved them; the least mean of 100
+per-round medians show how much the machine's load moved them (``--feedforward
+accelerating``: the accelerating model in every tree instead); the least mean of 100
 consecutive steps (over all rounds) is the figure least moved by other jobs on a loaded
 machine. A tree's kernels must be compiled first (its ``__pycache__``, or
 ``tree=CACHE_DIR`` to point ``NUMBA_CACHE_DIR`` at a cache).
@@ -13,7 +14,7 @@ machine. A tree's kernels must be compiled first (its ``__pycache__``, or
 Usage::
 
     git worktree add /tmp/old 74dca25
-    python benchmarks/ab_trees.py /tmp/old,. --rounds 4 --steps 3000
+    python benchmarks/ab_trees.py /tmp/old,. --rounds 4 --steps 3000 [--feedforward accelerating]
 """
 
 from __future__ import annotations
@@ -31,11 +32,12 @@ import numpy as np
 ARMS = {"four_link_planar": "planar", "panda": "pose", "ur5": "pose"}
 
 
-def tracked_controller(cl, arm, coordinates: str):
+def tracked_controller(cl, arm, coordinates: str, feedforward: str = "moving"):
     """A short default track run of ``arm`` and a warm controller with its settings.
 
     Warm, 2 passes, the ``"moving"`` model (the default before 5c27f91: the same model
-    in every tree), fast implementation; the imports fall back to older trees' names.
+    in every tree) unless ``feedforward`` says otherwise, fast implementation; the
+    imports fall back to older trees' names.
     """
     try:
         from cartesian_lq.apps.track import run_track
@@ -55,7 +57,7 @@ def tracked_controller(cl, arm, coordinates: str):
         dt=c.dt,
         weights=c.weights,
         extra=c.coordinates.extra,
-        feedforward="moving",
+        feedforward=feedforward,
         **scheme,
     )
     return run, controller
@@ -87,19 +89,23 @@ def least_batch_mean(times: list[float], batch: int = 100) -> float:
     return float(batches.mean(axis=1).min()) * 1e6
 
 
-def run_child(script: str, tree: str, steps: int, cache: str | None = None) -> dict:
+def run_child(
+    script: str, tree: str, steps: int, cache: str | None = None, feedforward: str | None = None
+) -> dict:
     """``script --child`` in a fresh process on ``tree``; its last line, parsed."""
     env = dict(os.environ, PYTHONPATH=tree)
     if cache:
         env["NUMBA_CACHE_DIR"] = cache
     command = [sys.executable, os.path.abspath(script), "-", "--child", "--steps", str(steps)]
+    if feedforward is not None:
+        command += ["--feedforward", feedforward]
     done = subprocess.run(command, env=env, capture_output=True, text=True, cwd=tree)
     if done.returncode:
         raise RuntimeError(done.stderr[-2000:])
     return json.loads(done.stdout.splitlines()[-1])
 
 
-def child(steps: int) -> None:
+def child(steps: int, feedforward: str) -> None:
     """Time ``steps`` calls per arm in this process's tree; print {arm: [seconds]}."""
     warnings.simplefilter("ignore")  # an older tree's deprecations
     import cartesian_lq as cl
@@ -108,7 +114,7 @@ def child(steps: int) -> None:
     out = {}
     with servo_threads(1):
         for name, coordinates in ARMS.items():
-            run, controller = tracked_controller(cl, cl.load_arm(name), coordinates)
+            run, controller = tracked_controller(cl, cl.load_arm(name), coordinates, feedforward)
             out[name] = replay(controller, run, steps)[0]
     print(json.dumps(out))
 
@@ -118,10 +124,11 @@ def main() -> None:
     parser.add_argument("trees", help="comma-separated source trees, each TREE or TREE=CACHE")
     parser.add_argument("--rounds", type=int, default=4)
     parser.add_argument("--steps", type=int, default=3000)
+    parser.add_argument("--feedforward", default="moving", help="the controllers' model")
     parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
-        child(args.steps)
+        child(args.steps, args.feedforward)
         return
     specs = [spec.split("=", 1) for spec in args.trees.split(",")]
     trees = [os.path.abspath(spec[0]) for spec in specs]
@@ -133,7 +140,8 @@ def main() -> None:
     least: dict[str, dict[str, float]] = {t: {} for t in trees}
     for r in range(args.rounds):
         for tree in trees[r % len(trees) :] + trees[: r % len(trees)]:
-            for arm, times in run_child(__file__, tree, args.steps, caches[tree]).items():
+            measured = run_child(__file__, tree, args.steps, caches[tree], args.feedforward)
+            for arm, times in measured.items():
                 pooled[tree].setdefault(arm, []).extend(times)
                 rounds[tree].setdefault(arm, []).append(float(np.median(times)) * 1e6)
                 best = least_batch_mean(times)

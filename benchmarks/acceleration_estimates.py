@@ -1,13 +1,14 @@
-"""The accelerating model's estimate of a = ṙ2 − J̇q̇: today's against three alternatives.
+"""The accelerating model's estimate of a = ṙ2 − J̇q̇: the controller's two against two limiters.
 
 The controller takes (r1, r2) only, so it estimates the task acceleration from the
 samples it has seen (:func:`cartesian_lq.controller.reference_step._task_acceleration`).
 Estimates compared, each from the same samples r2(k), J(k) and the current q̇(k):
 
-* ``backward`` (the controller's): (r2(k) − r2(k−1))/dt − (J(k) − J(k−1)) q̇(k)/dt,
-  first order (it is the acceleration at k − 1/2);
+* ``backward``: (r2(k) − r2(k−1))/dt − (J(k) − J(k−1)) q̇(k)/dt, first order (it is the
+  acceleration at k − 1/2; the controller's ``acceleration_estimate="first_order"``);
 * ``bdf2``: the second-order backward difference (3 x(k) − 4 x(k−1) + x(k−2))/(2 dt)
-  of r2 and of J, the acceleration at k to O(dt²);
+  of r2 and of J, the acceleration at k to O(dt²) (the controller's default,
+  ``"second_order"``);
 * ``minmod``: per component the smaller of the last two ``backward`` estimates where
   they agree in sign, else 0 (a slope limiter: a one-sample step of r2 is not
   carried over the horizon);
@@ -15,16 +16,16 @@ Estimates compared, each from the same samples r2(k), J(k) and the current q̇(k
 
 Each starts like the controller: a = 0 on the first sample and the one after a chart
 switch, ``backward`` until it has the samples it needs. Runs: ``LQ accelerating`` on the
-comparison's scenarios (their weights, plants, steady windows), with the numpy step
-(``implementation="reference"``, whose estimate this script swaps; the compiled step has
-only ``backward``), and ``ur5_splined``, the UR5 scenario's earlier reference whose
-angular velocity steps at both ends (``benchmarks/comparison_causes.py``). Per run: the
-steady maximum position error [mm], the peak torque [N m] and the time at the torque
-limit [s].
+comparison's scenarios (their weights, plants, steady windows); ``backward`` and ``bdf2``
+are the controller's own (compiled step), ``minmod`` and ``median3`` the numpy step
+(``implementation="reference"``) with its first-order estimate swapped by this script;
+and ``ur5_splined``, the UR5 scenario's earlier reference whose angular velocity steps
+at both ends (``benchmarks/comparison_causes.py``). Per run: the steady maximum
+position error [mm], the peak torque [N m] and the time at the torque limit [s].
 
 Usage::
 
-    python benchmarks/acceleration_estimates.py [--scenarios paper macro_mini ...]   # ~10 min
+    python benchmarks/acceleration_estimates.py [--scenarios paper macro_mini ...]   # ~6 min
 """
 
 from __future__ import annotations
@@ -45,36 +46,22 @@ ESTIMATES = ("backward", "bdf2", "minmod", "median3")
 SCENARIOS = ("paper", "four_link_stretch", "macro_mini", "ur5_wrist", "ur5_splined", "panda_circle")
 
 
-def _estimator(kind: str) -> Callable[..., np.ndarray]:
-    """A replacement of ``_task_acceleration`` computing the estimate ``kind``."""
+CONTROLLER_ESTIMATES = {"backward": "first_order", "bdf2": "second_order"}
+"""The estimates the controller has (``acceleration_estimate``); the others are swapped in."""
+
+
+def _limiter(kind: str) -> Callable[..., np.ndarray]:
+    """A replacement of ``_task_acceleration`` (first order) computing ``kind``."""
     backward = reference_step._task_acceleration
-    samples: list[tuple[np.ndarray, np.ndarray]] = []  # (r2, J) of this chart, oldest first
     estimates: list[np.ndarray] = []  # the backward estimates of this chart, oldest first
 
     def estimate(config, state, switched, r2, J_task, v):
         a = backward(config, state, switched, r2, J_task, v)
         if state.previous is None or switched:  # no previous sample in this chart
-            samples.clear()
             estimates.clear()
-        samples.append((np.array(r2), np.array(J_task)))
-        del samples[:-3]
-        if state.previous is not None and not switched:
-            estimates.append(a)
-            del estimates[:-3]
-        if kind == "backward" or not estimates:
             return a
-        if kind == "bdf2":
-            if len(samples) < 3:
-                return a
-            (r_2, J_2), (r_1, J_1), (r_0, J_0) = samples
-            reference = (3.0 * r_0 - 4.0 * r_1 + r_2) / (2.0 * config.dt)
-            drift = ((3.0 * J_0 - 4.0 * J_1 + J_2) @ v) / (2.0 * config.dt)
-            out = np.zeros(config.p)
-            if "reference" in config.acceleration:
-                out += reference
-            if "drift" in config.acceleration:
-                out -= drift
-            return out
+        estimates.append(a)
+        del estimates[:-3]
         if kind == "minmod":
             if len(estimates) < 2:
                 return a
@@ -89,9 +76,12 @@ def _estimator(kind: str) -> Callable[..., np.ndarray]:
 
 @contextlib.contextmanager
 def _estimate(kind: str) -> Iterator[None]:
-    """The numpy step with the estimate ``kind`` (restored on exit)."""
+    """The numpy step with the limiter ``kind`` (restored on exit); nothing for the others."""
+    if kind in CONTROLLER_ESTIMATES:
+        yield
+        return
     original = reference_step._task_acceleration
-    reference_step._task_acceleration = _estimator(kind)  # type: ignore[assignment]
+    reference_step._task_acceleration = _limiter(kind)  # type: ignore[assignment]
     try:
         yield
     finally:
@@ -127,7 +117,8 @@ def main(argv: list[str] | None = None) -> int:
                 extra=scenario.extra,
                 riccati=Warm(),
                 feedforward="accelerating",
-                implementation="reference",
+                acceleration_estimate=CONTROLLER_ESTIMATES.get(kind, "first_order"),
+                implementation="fast" if kind in CONTROLLER_ESTIMATES else "reference",
             )
             with _estimate(kind), warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # the numpy step's slow-path warning
