@@ -9,7 +9,10 @@ start, and requires at every step:
 * the coordinate error equal within 1e-12 (1e-9 of 1 mm or 1 mrad, or of the error) and
   the correction u within 1e-9 of the step's largest torque;
 * the Riccati residual of the step equal within 1e-6 relative (it is a small
-  difference of two nearly equal matrices, so rounding shows more in it).
+  difference of two nearly equal matrices, so rounding shows more in it);
+* where the step compiles, a third controller with ``servo_buffers=True`` (the
+  allocation-free step, :mod:`cartesian_lq.controller.servo_buffers`) bitwise equal to
+  the fast one: command, diagnostics and the warm start it carries.
 
 The kernels are compiled once per machine (numba ``cache=True``), later processes load
 them from the cache.
@@ -86,6 +89,35 @@ def compare_step(fast, reference, u_fast, u_reference, where: str) -> None:
     close(d.correction, e.correction, TORQUE_RTOL, f"correction at {where}", scale=torque)
 
 
+def same_step(servo, fast, u_servo, u_fast, where: str) -> None:
+    """The servo-buffer step and the ordinary fast step: the same floats, bit for bit."""
+    np.testing.assert_array_equal(u_servo, u_fast, err_msg=f"servo command at {where}")
+    d, e = servo.diagnostics, fast.diagnostics
+    assert (d.chart, d.chart_switched, d.fallback, d.passes) == (
+        e.chart,
+        e.chart_switched,
+        e.fallback,
+        e.passes,
+    ), f"servo diagnostics at {where}: {d} vs {e}"
+    for name in ("error", "correction", "saturated", "limited"):
+        np.testing.assert_array_equal(
+            getattr(d, name), getattr(e, name), err_msg=f"servo {name} at {where}"
+        )
+    a, b = servo.state, fast.state
+    assert (a.chart, a.warm) == (b.chart, b.warm), f"servo state at {where}"
+    if b.warm:
+        np.testing.assert_array_equal(a.R, b.R, err_msg=f"servo R at {where}")
+        np.testing.assert_array_equal(a.h, b.h, err_msg=f"servo h at {where}")
+        assert (a.slope is None) == (b.slope is None), f"servo slope at {where}"
+        if b.slope is not None:
+            np.testing.assert_array_equal(a.slope, b.slope, err_msg=f"servo slope at {where}")
+        for name in ("previous", "before"):
+            x, y = getattr(a, name, None), getattr(b, name, None)
+            assert (x is None) == (y is None), f"servo {name} at {where}"
+            for xi, yi in zip(x or (), y or (), strict=True):
+                np.testing.assert_array_equal(xi, yi, err_msg=f"servo {name} at {where}")
+
+
 def replay(
     run,
     steps: int = STEPS,
@@ -97,10 +129,14 @@ def replay(
     """Step both implementations along the run's states; returns the reference diagnostics.
 
     ``restart_at``: both controllers are reset before that step (a fresh start mid-run).
+
+    Where the step compiles, a third controller with ``servo_buffers=True`` takes the
+    same steps and must equal the fast one bit for bit (:func:`same_step`).
     """
     fast = controller(run, "fast", **options)
     reference = controller(run, "reference", **options)
     assert fast.compiled == (not isinstance(options.get("riccati"), Exact))
+    servo = controller(run, "fast", servo_buffers=True, **options) if fast.compiled else None
     result = run.result
     q, v = (result.q, result.v) if states is None else states
     scheme = options.get("riccati")
@@ -119,6 +155,10 @@ def replay(
         u_fast = fast.step_reference(q[k], v[k], target)
         u_reference = reference.step_reference(q[k], v[k], target)
         where = f"{run.arm.name} step {k} {options}"
+        if servo is not None:
+            if k == restart_at:
+                servo.reset()
+            same_step(servo, fast, servo.step_reference(q[k], v[k], target), u_fast, where)
         if fast.compiled and k not in (0, restart_at):  # a start is the exact solution
             assert type(fast.diagnostics).__name__ == "FastDiagnostics", f"not compiled: {where}"
         compare_step(fast, reference, u_fast, u_reference, where)

@@ -181,6 +181,11 @@ class CartesianLQController:
             (:mod:`cartesian_lq.redundancy`); 0 turns it off. Default: ``None``,
             :data:`~cartesian_lq.redundancy.RANGE_BARRIER` with ``limits="all"`` and
             extra coordinates, else off. Needs extra coordinates.
+        servo_buffers: the allocation-free step for a servo loop (default False): the
+            compiled step writes into two sets of buffers made at construction, used in
+            turn, and :meth:`step`, :meth:`step_reference`, :attr:`state` and
+            :attr:`diagnostics` return views of them instead of fresh objects. Needs the
+            compiled step (``implementation="fast"`` and a scheme it compiles).
 
     The deprecated keywords (this release only) are read by
     :func:`~cartesian_lq.controller.schemes.scheme_from_options` with a
@@ -188,7 +193,22 @@ class CartesianLQController:
     raises :class:`SchemeError`, as does a scheme object together with any of them.
 
     Ownership: the command :meth:`step` returns, its :attr:`diagnostics` and
-    :attr:`state` are the caller's; no later step writes into them.
+    :attr:`state` are the caller's; no later step writes into them. With
+    ``servo_buffers=True`` they are the controller's: each is rewritten by a later step
+    (by the second after it; rely on the next one), so copy what you keep
+    (``np.copy(command)``). A compiled step then makes no Python object: 0 B
+    (tracemalloc) per step for :meth:`step_reference` with a
+    :class:`~cartesian_lq.references.ReferenceSample` (``"pose"`` or ``"position"``
+    coordinates), and for :meth:`step` with float64 arrays r1, r2 of shape (p,)
+    (``"position"``, ``"planar"``) (``tests/test_servo_buffers.py``;
+    ``benchmarks/step_allocations.py`` measures both modes).
+    What still allocates: the first step after a reset (the stationary start, in the
+    reference code), a chart switch, a chart policy other than the default, a step in
+    which a limit binds (``limits="all"``: its QP), a step the reference code redoes
+    (:attr:`StepDiagnostics.fallback`), reading ``saturated``, ``limited`` or the
+    linear model of the diagnostics, and inputs the compiled step does not take
+    directly (lists, an SE3, a (4, 4) pose, a window of samples). Without it the
+    ordinary step makes about 3 kB a step on the Panda (its output block).
 
     Raises:
         ParameterError: bad dt or option name, a scheme setting out of range, a
@@ -223,6 +243,7 @@ class CartesianLQController:
         implementation: str = "fast",
         limits: str = "torque",
         limit_barrier: float | None = None,
+        servo_buffers: bool = False,
     ) -> None:
         arm.require_dynamics(actuators)  # issue 11: masses needed, M + J_a regular
         self.arm = arm
@@ -292,12 +313,22 @@ class CartesianLQController:
                 redundancy.barrier_table(arm, self.limit_barrier) if self.limit_barrier else None
             ),
         )
+        if not isinstance(servo_buffers, bool):
+            raise ParameterError(f"servo_buffers must be True or False, got {servo_buffers!r}")
+        self.servo_buffers = servo_buffers
         self._reference = ReferenceStep(self._config)
         self._fast: FastStep | None = None
         if self.implementation == "fast":
             fast = compile_config(self._config)
             if fast is not None:
-                self._fast = FastStep(self._config, fast, self._reference)
+                self._fast = FastStep(self._config, fast, self._reference, servo_buffers)
+        if servo_buffers and self._fast is None:
+            raise ParameterError(
+                "servo_buffers=True needs the compiled step: implementation="
+                f"{self.implementation!r} with riccati={new_spelling(self.scheme)}, "
+                f"feedforward={self.feedforward!r} runs the reference step, which "
+                "allocates its arrays every step"
+            )
         self.reset()
 
     def with_weights(self, weights: Weights | None = None) -> CartesianLQController:
@@ -327,6 +358,7 @@ class CartesianLQController:
             implementation=self.implementation,
             limits=self.limits,
             limit_barrier=self.limit_barrier,
+            servo_buffers=self.servo_buffers,
         )
 
     # ------------------------------------------------------------------ state
@@ -428,7 +460,9 @@ class CartesianLQController:
 
         Returns:
             u_a, shape (nv,) [N m for ideal torque sources], within ±u_max (unless
-            ``limits="off"``): the caller's (a fresh array, or a view of one; never written again).
+            ``limits="off"``): the caller's (a fresh array, or a view of one; never
+            written again); with ``servo_buffers=True`` the controller's, rewritten by
+            a later step (copy it to keep it).
 
         Raises:
             ShapeError, NonFiniteError: q, v, r1 or r2 malformed.
@@ -438,12 +472,16 @@ class CartesianLQController:
         if fast is not None and (state.warm or not fast.keeps_warm_start) and fast.plain(q, v):
             parsed = fast.parse(r1, r2)
             if parsed is not None:
-                # fast.plain(q, v): both are float64 vectors (no typing.cast: a call per step)
+                # fast.plain(q, v): both are float64 vectors (no typing.cast: a call per
+                # step); parsed unpacked here, not as *parsed (that makes a tuple)
+                positions, rotations, velocities = parsed
                 command, self._state, self._diagnostics = fast.step(
                     state,
                     q,  # type: ignore[arg-type]
                     v,  # type: ignore[arg-type]
-                    *parsed,
+                    positions,
+                    rotations,
+                    velocities,
                 )
                 return command
         q = as_vector("q", q, self.arm.nq)
@@ -468,12 +506,16 @@ class CartesianLQController:
         if fast is not None and (state.warm or not fast.keeps_warm_start) and fast.plain(q, v):
             parsed = fast.parse_reference(reference)
             if parsed is not None:
-                # fast.plain(q, v): both are float64 vectors (no typing.cast: a call per step)
+                # fast.plain(q, v): both are float64 vectors (no typing.cast: a call per
+                # step); parsed unpacked here, not as *parsed (that makes a tuple)
+                positions, rotations, velocities = parsed
                 command, self._state, self._diagnostics = fast.step(
                     state,
                     q,  # type: ignore[arg-type]
                     v,  # type: ignore[arg-type]
-                    *parsed,
+                    positions,
+                    rotations,
+                    velocities,
                 )
                 return command
         return self.step(q, v, *sample_inputs(self._config, reference))

@@ -1,6 +1,8 @@
 """The compiled implementation of one servo step (the warm and preview schemes).
 
-Pinocchio, then one call of the kernel (:func:`cartesian_lq._kernels.servo_step`).
+Pinocchio (:class:`~cartesian_lq.controller.kinematics.KinematicTerms`: two calls that
+return nothing, the results read through views of its data), then one call of the
+kernel (:func:`cartesian_lq._kernels.servo_step`).
 
 :func:`compile_config` decides once what can be decided once (the kernel's integer and
 float configuration, the frames the extra coordinates need, the output block's layout)
@@ -12,10 +14,14 @@ that errors and fallbacks are exactly the reference's.
 
 Buffer ownership: every step writes a fresh output block [u_a (nv), u (nv), error (m),
 saturated flags (nv), J_A (m nv), with a stationary terminal the sweep's R (nx²), then
-the new R (nx²) and h (nx)]. The command returned is a view of it, the diagnostics and
-the next state read it, and nothing writes into it again: whatever a caller keeps stays
-as it was. The work array (the reference samples and the kernel's scratch) is the
-step's own and nothing returned refers to it.
+the new R (nx²) and h (nx)] and a fresh mass matrix. The command returned is a view of
+the block, the diagnostics and the next state read them, and nothing writes into them
+again: whatever a caller keeps stays as it was. With ``servo_buffers`` the step writes
+instead into one of two banks made once (:mod:`~cartesian_lq.controller.servo_buffers`),
+the one that does not hold the state it starts from, and returns that bank's command,
+state and diagnostics: a compiled step then makes no Python object (what still does is
+listed in :meth:`FastStep.step`). The work array (the reference samples and the
+kernel's scratch), H, J and n + g are the step's own and nothing returned refers to them.
 """
 
 from __future__ import annotations
@@ -33,8 +39,10 @@ from ..errors import ParameterError
 from ..references import ReferenceSample
 from .diagnostics import FastDiagnostics, StepResult
 from .inputs import Arrays, raise_non_finite
+from .kinematics import KinematicTerms
 from .reference_step import ReferenceStep
 from .schemes import Warm
+from .servo_buffers import ServoBank
 from .state import ServoConfig, ServoState, carry_warm_start, select_chart
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -215,6 +223,8 @@ class FastStep:
         config: the controller's configuration.
         fast: :func:`compile_config` of it.
         reference: the reference implementation that redoes the unusual steps.
+        servo_buffers: write every step into two banks of buffers made once, in turn
+            (the step returns views of them), instead of fresh arrays.
     """
 
     __slots__ = (
@@ -222,7 +232,9 @@ class FastStep:
         "C",
         "H_extra",
         "J_extra",
+        "M_shape",
         "at",
+        "banks",
         "base_is_world",
         "block_size",
         "build_model",
@@ -234,6 +246,7 @@ class FastStep:
         "fast",
         "frame",
         "keeps_warm_start",
+        "kinematics",
         "limit_all",
         "limit_window",
         "minus_x",
@@ -247,6 +260,7 @@ class FastStep:
         "rotation",
         "rotation_world_to_base",
         "row_scale",
+        "sample_heads",
         "sample_views",
         "samples",
         "saturated_at",
@@ -259,7 +273,13 @@ class FastStep:
         "ws",
     )
 
-    def __init__(self, config: ServoConfig, fast: FastConfig, reference: ReferenceStep) -> None:
+    def __init__(
+        self,
+        config: ServoConfig,
+        fast: FastConfig,
+        reference: ReferenceStep,
+        servo_buffers: bool = False,
+    ) -> None:
         arm, K = config.arm, _kernels
         self.config, self.fast, self.reference = config, fast, reference
         m, p, nv = config.m, config.p, arm.nv
@@ -324,6 +344,30 @@ class FastStep:
             self.rotation[0],
             self.position[0],
         )
+        self.sample_heads = (self.position[0], self.velocity[0])  # (p,) each
+        for slot in range(len(fast.extra_frames)):
+            self.H_extra[slot, 3] = (0.0, 0.0, 0.0, 1.0)  # frame_terms writes the top rows
+        self.kinematics = KinematicTerms(
+            self.model,
+            self.data,
+            self.frame,
+            tuple(
+                (frame, self.H_extra[slot], self.J_extra[slot])
+                for slot, frame in enumerate(fast.extra_frames)
+            ),
+        )
+        self.M_shape = (nv, nv)
+        # with servo_buffers, the two banks as (written, other) pairs: ((0, 1), (1, 0))
+        self.banks: tuple[tuple[ServoBank, ServoBank], tuple[ServoBank, ServoBank]] | None
+        self.banks = None
+        if servo_buffers:
+            slope_state = self.slope_state if self.slope_blocks is not None else None
+            first, second = (
+                ServoBank(self.block_size, nv, self.at, self.nx, slope_state, self.sizes,
+                          self.build_model)
+                for _ in range(2)
+            )  # fmt: skip
+            self.banks = ((first, second), (second, first))
 
     # ---------------------------------------------------------------- inputs
     def ready(self, state: ServoState) -> bool:
@@ -396,8 +440,9 @@ class FastStep:
             return self.position, self.rotation, self.velocity
         if type(r1) is not np.ndarray or r1.shape != (self.p,) or r1.dtype != np.float64:
             return None
-        self.position[0] = r1
-        self.velocity[0] = r2
+        position, velocity = self.sample_heads  # ([...] =: no view made per step)
+        position[...] = r1
+        velocity[...] = r2
         return self.position, None, self.velocity
 
     def parse_reference(self, reference: object) -> Arrays | None:
@@ -410,14 +455,19 @@ class FastStep:
                 rotation, omega = reference.rotation, reference.angular_velocity
                 if rotation is None or omega is None:
                     return None
-                lin, ang, rot, pos = self.sample_views
-                pos[:] = reference.position
-                rot[:] = rotation
-                lin[:] = reference.velocity
-                ang[:] = omega
+                lin, ang, rot, pos = self.sample_views  # ([...] =: no view made per step)
+                pos[...] = reference.position
+                rot[...] = rotation
+                lin[...] = reference.velocity
+                ang[...] = omega
                 return self.position, self.rotation, self.velocity
-            self.position[0] = reference.position[:p]
-            self.velocity[0] = reference.velocity[:p]
+            position, velocity = self.sample_heads
+            if p == 3:  # ("position": the whole sample, no slice made)
+                position[...] = reference.position
+                velocity[...] = reference.velocity
+            else:
+                position[...] = reference.position[:p]
+                velocity[...] = reference.velocity[:p]
             return self.position, None, self.velocity
         if not self.window:
             return None
@@ -454,28 +504,35 @@ class FastStep:
         The reference samples are already in the work array's views (:meth:`parse`,
         :meth:`parse_reference`, :meth:`load`); ``positions`` etc. are those views.
 
+        With ``servo_buffers`` a compiled step makes no Python object, except where it
+        does something unusual: a chart switch (the warm start carried into the new
+        chart), a chart policy other than the default (its rotation), a step in which a
+        limit binds (``limits="all"``: the QP and its flags), a step the reference
+        redoes, and the first step of a warm scheme (the reference's stationary start).
+
         Returns:
             (u_a, shape (nv,), the state after the step, its diagnostics): the
-            caller's, never written again.
+            caller's, never written again; with ``servo_buffers``, a bank's, rewritten
+            by the step after the next one.
         """
-        model, data, frame = self.model, self.data, self.frame
-        pin.computeJointJacobians(model, data, q)
-        H = pin.updateFramePlacement(model, data, frame).homogeneous
-        J_frame = pin.getFrameJacobian(model, data, frame, _LWA)
-        if self.extra_frames:
-            for slot, extra_frame in enumerate(self.extra_frames):
-                self.H_extra[slot] = pin.updateFramePlacement(model, data, extra_frame).homogeneous
-                self.J_extra[slot] = pin.getFrameJacobian(model, data, extra_frame, _LWA)
+        banks = self.banks
+        bank, spare = None, None
+        if banks is None:
+            M = np.empty(self.M_shape)
+            block = np.empty(self.block_size)
+        else:  # write the bank that does not hold the state the step starts from
+            bank, other = banks[1] if state.block is banks[0][0].block else banks[0]
+            M, block, spare = bank.M, bank.block, other.block
+        kinematics = self.kinematics
+        kinematics.update(q, v, M)
+        H, J_frame, nle = kinematics.H, kinematics.J, kinematics.nle
         # the default chart policy runs in the kernel (status CHART_SWITCH), others here
         switched = False
         if self.chart_fixed and self.pose and math.isfinite(H[2, 0]) and math.isfinite(H[2, 2]):
             state, switched = select_chart(self.config, state, self._base_rotation(H))
-        M = pin.crba(model, data, q)
-        nle = pin.nonLinearEffects(model, data, q, v)
-        block = np.empty(self.block_size)
         prev = state.block
         if prev is None:  # a state from the reference (or none: the plain preview)
-            prev = self._packed(state, block)
+            prev = self._packed(state, block, spare)
         chart = (0 if state.chart == "zyz" else 1) + self.chart_fixed
         status = _kernels.servo_step(
             H, J_frame, q, v, M, nle, prev, block, chart, self.cfg_i, self.ws
@@ -484,7 +541,7 @@ class FastStep:
             new = "rpy" if state.chart == "zyz" else "zyz"
             state = carry_warm_start(self.config, state, self._base_rotation(H), new)
             switched = True
-            prev = self._packed(state, block)
+            prev = self._packed(state, block, spare)
             chart = (0 if new == "zyz" else 1) + _kernels.CHART_FIXED
             status = _kernels.servo_step(
                 H, J_frame, q, v, M, nle, prev, block, chart, self.cfg_i, self.ws
@@ -502,13 +559,20 @@ class FastStep:
             if switched:
                 diagnostics.chart_switched = True
             return command, new_state, diagnostics
-        if self.slope_blocks is not None:
+        if bank is not None:
+            if self.keeps_warm_start:
+                state = bank.state_after(state.chart)  # R, h, slope: views of its block
+        elif self.slope_blocks is not None:
             state = self._accelerating_state(state.chart, block)
         elif self.keeps_warm_start:
             state = ServoState.of_block(state.chart, block, self.at, self.nx)
         limited, limit_fallback = None, None
         if self.limit_all:
-            start, stop = self.saturated_at
+            if bank is None:
+                start, stop = self.saturated_at
+                flags = block[start:stop]
+            else:
+                flags = bank.flags
             if not _kernels.admissible(
                 q,
                 v,
@@ -516,14 +580,19 @@ class FastStep:
                 nle,
                 self.minus_x,
                 -1.0,
-                block[start:stop],
+                flags,
                 self.config.limit_table,
                 self.limit_window,
             ):
                 limited, limit_fallback = self._constrain(q, v, nle, block)
-        diagnostics = FastDiagnostics(
-            self.sizes, state.chart, block, (self.build_model, M, block), limited
-        )
+        if bank is None:
+            diagnostics = FastDiagnostics(
+                self.sizes, state.chart, block, (self.build_model, M, block), limited
+            )
+            command = block[: self.sizes[1]]
+        else:
+            diagnostics = bank.diagnostics.refill(state.chart, limited)
+            command = bank.command
         if switched:
             diagnostics.chart_switched = True
         if status and status & _kernels.COSTATE_SINGULAR:
@@ -532,7 +601,7 @@ class FastStep:
             before = diagnostics.fallback
             joined = limit_fallback if before is None else f"{before}; {limit_fallback}"
             diagnostics.fallback = joined
-        return block[: self.sizes[1]], state, diagnostics
+        return command, state, diagnostics
 
     # ------------------------------------------------------------- internals
     def _constrain(
@@ -565,14 +634,17 @@ class FastStep:
         block[start:stop] = out[2]
         return out[3].astype(np.uint8), fallback
 
-    def _packed(self, state: ServoState, block: np.ndarray) -> np.ndarray:
-        """A block holding the state's R, h where the kernel reads them (``block`` if none)."""
+    def _packed(self, state: ServoState, block: np.ndarray, spare: np.ndarray | None) -> np.ndarray:
+        """A block holding the state's R, h where the kernel reads them (``block`` if none).
+
+        ``spare``: the other bank's block, written instead of a new one (``servo_buffers``).
+        """
         if not state.warm:
             return block  # the plain preview starts from R(N) = 0 and reads no R
         if state.block is not None:
             return state.block
         nx, at = self.nx, self.at
-        prev = np.empty(self.block_size)
+        prev = np.empty(self.block_size) if spare is None else spare
         prev[at : at + nx * nx] = np.asarray(state.R).ravel()
         prev[at + nx * nx : at + nx * nx + nx] = state.h
         if self.slope_blocks is not None:
