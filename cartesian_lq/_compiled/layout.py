@@ -237,7 +237,6 @@ ROWS_V = _group(
     ("Jang", 3),  # and angular rows
     ("g", 1),
     ("y", 1),
-    ("rhs", 1),
     ("h2", 1),
     ("N", "nv"),  # B⁻¹ = diag(1/b) N under friction
     ("F_cholesky", "nv"),  # the friction model's work blocks (nv, nv) each

@@ -4,7 +4,7 @@ r"""Compiled Riccati passes of the servo kernel (eqs. 12-14) in the input u' = B
 J dt/2 or Jd g under friction for the zero-order hold); S' = P' + Γ'ᵀ R Γ' = C Cᵀ. Each
 pass is R ← Qbar + ΦᵀRΦ − XᵀX with X = C⁻¹ Γ'ᵀRΦ, symmetrised (the same R as
 Qbar + ΦᵀR(Φ − Γ'K)), and h ← (Φ − Γ'K)ᵀ(h + R c) + s. ``work`` is the tuple
-(AV, L, S, C, X, Y, T) of scratch blocks and ``vectors`` (w, g, y, b, rhs, h2, zero)
+(AV, L, S, C, X, Y, T) of scratch blocks and ``vectors`` (w, g, y, b, h2, zero)
 (:mod:`cartesian_lq._compiled.layout`).
 """
 
@@ -183,9 +183,9 @@ def stationary_costate(R, Jd, G1, zoh, s, c, has_c, h, work, vectors, K, A):
     m, nv = Jd.shape
     nx = m + nv
     C, X = work[3], work[4]
-    w, g, y, b, h2 = vectors[0], vectors[1], vectors[2], vectors[3], vectors[5]
+    w, g, y, b, h2 = vectors[0], vectors[1], vectors[2], vectors[3], vectors[4]
     backward(C, X, K)  # K = S'⁻¹ Γ'ᵀ R Φ
-    zero = vectors[6]
+    zero = vectors[5]
     for i in range(nx):
         zero[i] = 0.0
     costate_rhs(R, Jd, G1, zoh, zero, c, has_c, s, K, False, work, w, g, y, b)

@@ -238,7 +238,6 @@ def servo_step(H, J_frame, q, v, M, nle, prev, out, chart, cfg_i, ws):
         Vv[L.V_g],
         Vv[L.V_y],
         Xv[L.X_b],
-        Vv[L.V_rhs],
         Vv[L.V_h2],
         Xv[L.X_zero],
     )
