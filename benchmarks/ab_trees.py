@@ -9,12 +9,15 @@ per-round medians show how much the machine's load moved them (``--feedforward
 accelerating``: the accelerating model in every tree instead); the least mean of 100
 consecutive steps (over all rounds) is the figure least moved by other jobs on a loaded
 machine. A tree's kernels must be compiled first (its ``__pycache__``, or
-``tree=CACHE_DIR`` to point ``NUMBA_CACHE_DIR`` at a cache).
+``tree=CACHE_DIR`` to point ``NUMBA_CACHE_DIR`` at a cache). ``TREE+servo`` runs the
+tree's controller with ``servo_buffers=True`` (the allocation-free step), a column of
+its own beside the tree's ordinary step.
 
 Usage::
 
     git worktree add /tmp/old 74dca25
     python benchmarks/ab_trees.py /tmp/old,. --rounds 4 --steps 3000 [--feedforward accelerating]
+    python benchmarks/ab_trees.py /tmp/old,.,.+servo --feedforward accelerating
 """
 
 from __future__ import annotations
@@ -32,12 +35,12 @@ import numpy as np
 ARMS = {"four_link_planar": "planar", "panda": "pose", "ur5": "pose"}
 
 
-def tracked_controller(cl, arm, coordinates: str, feedforward: str = "moving"):
+def tracked_controller(cl, arm, coordinates: str, feedforward: str = "moving", **options):
     """A short default track run of ``arm`` and a warm controller with its settings.
 
     Warm, 2 passes, the ``"moving"`` model (the default before 5c27f91: the same model
     in every tree) unless ``feedforward`` says otherwise, fast implementation; the
-    imports fall back to older trees' names.
+    imports fall back to older trees' names; ``options``: more of the controller's.
     """
     try:
         from cartesian_lq.apps.track import run_track
@@ -59,6 +62,7 @@ def tracked_controller(cl, arm, coordinates: str, feedforward: str = "moving"):
         extra=c.coordinates.extra,
         feedforward=feedforward,
         **scheme,
+        **options,
     )
     return run, controller
 
@@ -92,20 +96,27 @@ def least_batch_mean(times: list[float], batch: int = 100) -> float:
 def run_child(
     script: str, tree: str, steps: int, cache: str | None = None, feedforward: str | None = None
 ) -> dict:
-    """``script --child`` in a fresh process on ``tree``; its last line, parsed."""
+    """``script --child`` in a fresh process on ``tree``; its last line, parsed.
+
+    ``TREE+servo``: the child's controllers with ``servo_buffers=True``.
+    """
+    servo = tree.endswith("+servo")
+    tree = tree.removesuffix("+servo")
     env = dict(os.environ, PYTHONPATH=tree)
     if cache:
         env["NUMBA_CACHE_DIR"] = cache
     command = [sys.executable, os.path.abspath(script), "-", "--child", "--steps", str(steps)]
     if feedforward is not None:
         command += ["--feedforward", feedforward]
+    if servo:
+        command.append("--servo-buffers")
     done = subprocess.run(command, env=env, capture_output=True, text=True, cwd=tree)
     if done.returncode:
         raise RuntimeError(done.stderr[-2000:])
     return json.loads(done.stdout.splitlines()[-1])
 
 
-def child(steps: int, feedforward: str) -> None:
+def child(steps: int, feedforward: str, servo_buffers: bool = False) -> None:
     """Time ``steps`` calls per arm in this process's tree; print {arm: [seconds]}."""
     warnings.simplefilter("ignore")  # an older tree's deprecations
     import cartesian_lq as cl
@@ -114,9 +125,18 @@ def child(steps: int, feedforward: str) -> None:
     out = {}
     with servo_threads(1):
         for name, coordinates in ARMS.items():
-            run, controller = tracked_controller(cl, cl.load_arm(name), coordinates, feedforward)
+            options = {"servo_buffers": True} if servo_buffers else {}
+            run, controller = tracked_controller(
+                cl, cl.load_arm(name), coordinates, feedforward, **options
+            )
             out[name] = replay(controller, run, steps)[0]
     print(json.dumps(out))
+
+
+def _absolute(tree: str) -> str:
+    """The tree's absolute path, its ``+servo`` kept."""
+    path = tree.removesuffix("+servo")
+    return os.path.abspath(path) + tree[len(path) :]
 
 
 def main() -> None:
@@ -126,12 +146,13 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=3000)
     parser.add_argument("--feedforward", default="moving", help="the controllers' model")
     parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--servo-buffers", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
-        child(args.steps, args.feedforward)
+        child(args.steps, args.feedforward, args.servo_buffers)
         return
     specs = [spec.split("=", 1) for spec in args.trees.split(",")]
-    trees = [os.path.abspath(spec[0]) for spec in specs]
+    trees = [_absolute(spec[0]) for spec in specs]
     caches = {
         tree: spec[1] if len(spec) > 1 else None for tree, spec in zip(trees, specs, strict=True)
     }

@@ -518,13 +518,38 @@ class QuietController:
         return self.command
 
 
-def quiet_run(setup, allocate: bool = False):
+class MarkedController:
+    """The runner's own controller (``servo_buffers=True``), marked on entry to its step."""
+
+    dt, needs_window = FRANKA_CYCLE, False
+
+    def __init__(self, probe: AllocationProbe, controller: CartesianLQController) -> None:
+        self.probe = probe
+        self.controller = controller
+
+    @property
+    def diagnostics(self):
+        return self.controller.diagnostics
+
+    def reset(self) -> None:
+        self.controller.reset()
+
+    def step_reference(self, q, v, reference) -> np.ndarray:
+        self.probe.mark(STEP)
+        return self.controller.step_reference(q, v, reference)
+
+
+def quiet_run(setup, allocate: bool = False, real_controller: bool = False):
     steps = len(setup.samples)
     shaper = TorqueShaper(setup.arm.effort_limits, 1000.0)
     log = RunLog(steps + shaper.longest_ramp + 2, 7, 7, 7, FRANKA_CYCLE)
     probe = AllocationProbe(8 * steps)
     robot = QuietRobot(probe, setup.q0, 2 * steps)
-    controller = QuietController(probe, allocate)
+    controller: QuietController | MarkedController = (
+        MarkedController(probe, setup.controller)
+        if real_controller
+        else QuietController(probe, allocate)
+    )
     with probe:
         outcome = run_torque_loop(
             robot, controller, setup.samples, shaper, log, QuietCommand(probe)
@@ -567,6 +592,36 @@ def test_the_loops_own_code_allocates_nothing_per_cycle(setup):
     np.testing.assert_array_equal(sent[:31], np.minimum(np.arange(1.0, 32.0), 30.0))
     np.testing.assert_array_equal(sent[tracking:], np.arange(29.0, -1.0, -1.0))  # the ramp
     np.testing.assert_array_equal(log.error[: log.count][log.tracking()], 1e-4)
+
+
+def test_the_runners_controller_allocates_nothing_per_cycle():
+    """The same loop with the runner's controller (``servo_buffers=True``, ``limits="all"``,
+    the accelerating model): every stretch after the first 8 cycles 0 B, the
+    controller's step included (stretch ``step to command``: its step and the shaper).
+
+    The quiet robot does not move, so the tracking error grows with the reference: on a
+    5 cm circle the torque limit binds from cycle 112 (the constrained step's QP, which
+    allocates, runs: measured), on the 5 mm circle here in no cycle.
+    """
+    arm = cached_arm("panda")
+    setup = prepare(arm, np.array(arm.q_nominal), trajectory="circle", size=0.005,
+                    period=1.0, duration=DURATION)  # fmt: skip
+    assert setup.controller.servo_buffers and setup.controller.limits == "all"
+    outcome, log, probe, _robot = quiet_run(setup, real_controller=True)
+    assert outcome.ok and outcome.finished
+    labels, peak, growth = probe.rows()
+    tracking = int(log.tracking().sum())
+    assert tracking == len(setup.samples)
+    steady = np.zeros(labels.size, dtype=bool)
+    steady[4 * WARM_CYCLES : 4 * tracking] = True  # the tracking cycles after the first 8
+    for label, name in STRETCH.items():
+        chosen = steady & (labels == label)
+        assert chosen.sum() == tracking - WARM_CYCLES
+        allocating = np.flatnonzero(chosen & ((peak != 0.0) | (growth > 0.0)))  # (< 0: freed)
+        assert allocating.size == 0, f"{name}: {peak[allocating]} B in stretches {allocating}"
+    assert type(setup.controller.diagnostics).__name__ == "ServoDiagnostics"  # compiled
+    errors = log.error[: log.count][log.tracking()]
+    assert np.all(np.isfinite(errors[1:])) and np.any(errors[1:] != 0.0)  # read each cycle
 
 
 def test_the_allocation_probe_sees_one_list_per_cycle(setup):

@@ -248,6 +248,7 @@ def prepare(
         weights=weights,
         extra=extra,
         actuators=actuators,
+        servo_buffers=True,  # the allocation-free step: the loop copies what it keeps
         **_limit_options(limits),  # type: ignore[arg-type]
     )
     reference = make_trajectory(trajectory, arm, start, task, size, period)
