@@ -194,9 +194,8 @@ class CartesianLQController:
 
     Ownership: the command :meth:`step` returns, its :attr:`diagnostics` and
     :attr:`state` are the caller's; no later step writes into them. With
-    ``servo_buffers=True`` they are the controller's: each is rewritten by a later step
-    (by the second after it; rely on the next one), so copy what you keep
-    (``np.copy(command)``). A compiled step then makes no Python object: 0 B
+    ``servo_buffers=True`` they are the controller's, valid until the next step (a
+    later step rewrites them): copy what you keep (``np.copy(command)``). A compiled step then makes no Python object: 0 B
     (tracemalloc) per step for :meth:`step_reference` with a
     :class:`~cartesian_lq.references.ReferenceSample` (``"pose"`` or ``"position"``
     coordinates), and for :meth:`step` with float64 arrays r1, r2 of shape (p,)
@@ -208,7 +207,7 @@ class CartesianLQController:
     (:attr:`StepDiagnostics.fallback`), reading ``saturated``, ``limited`` or the
     linear model of the diagnostics, and inputs the compiled step does not take
     directly (lists, an SE3, a (4, 4) pose, a window of samples). Without it the
-    ordinary step makes about 3 kB a step on the Panda (its output block).
+    ordinary step makes about 3.9 kB a step on the Panda (mostly its output block).
 
     Raises:
         ParameterError: bad dt or option name, a scheme setting out of range, a

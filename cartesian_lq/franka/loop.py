@@ -17,9 +17,11 @@ reusable command object (``Torques``, its ``tau_J`` assigned from a memoryview o
 shaper's output) and the reference of every cycle exist before the first read and are
 written in place; the cycle numbers are ``int`` objects made once (an ``int`` above 256
 is a new object), the reference is found by a float key; the garbage collector is off
-inside the loop. What remains per cycle is what pylibfranka makes (the state it
-returns, a list per array attribute read, the conversion of ``tau_J``) and what the
-controller's step makes (README, "A real Franka").
+inside the loop. The runner's controller allocates nothing either
+(``servo_buffers=True``: its command and diagnostics are buffers it reuses, which the
+loop copies at once; the same test, with a 5 mm circle, in which no limit binds). What
+remains per cycle is what pylibfranka makes (the state it returns, a list per array
+attribute read, the conversion of ``tau_J``; README, "A real Franka").
 """
 
 from __future__ import annotations
