@@ -195,12 +195,13 @@ class CartesianLQController:
     Ownership: the command :meth:`step` returns, its :attr:`diagnostics` and
     :attr:`state` are the caller's; no later step writes into them. With
     ``servo_buffers=True`` they are the controller's, valid until the next step (a
-    later step rewrites them): copy what you keep (``np.copy(command)``). A compiled step then makes no Python object: 0 B
-    (tracemalloc) per step for :meth:`step_reference` with a
-    :class:`~cartesian_lq.references.ReferenceSample` (``"pose"`` or ``"position"``
-    coordinates), and for :meth:`step` with float64 arrays r1, r2 of shape (p,)
-    (``"position"``, ``"planar"``) (``tests/test_servo_buffers.py``;
-    ``benchmarks/step_allocations.py`` measures both modes).
+    later step rewrites them): copy what you keep (``np.copy(command)``). A compiled
+    step then makes no Python object: 0 B (tracemalloc) per step for
+    :meth:`step_reference` with a :class:`~cartesian_lq.references.ReferenceSample`
+    (``"pose"`` or ``"position"`` coordinates), and for :meth:`step` with float64
+    arrays r1, r2 of shape (p,) (``"position"``, ``"planar"``)
+    (``tests/test_servo_buffers.py``; ``benchmarks/step_allocations.py`` measures both
+    modes).
     What still allocates: the first step after a reset (the stationary start, in the
     reference code), a chart switch, a chart policy other than the default, a step in
     which a limit binds (``limits="all"``: its QP), a step the reference code redoes
