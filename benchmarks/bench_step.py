@@ -115,15 +115,8 @@ def controller_for(run, **options) -> cl.CartesianLQController:
     legacy = {k: options.pop(k) for k in keywords if k in options}
     if legacy:
         options["riccati"] = scheme_from_options(options.get("riccati", "warm"), **legacy)
-    c = run.controller
-    return cl.CartesianLQController(
-        run.arm,
-        coordinates=c.task,
-        dt=c.dt,
-        weights=c.weights,
-        extra=c.coordinates.extra,
-        **options,
-    )
+    # the track run's limits="all" is not carried (its other options are the defaults)
+    return run.controller.with_options(**{"limits": "torque", **options})
 
 
 class Variant:

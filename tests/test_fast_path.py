@@ -51,15 +51,10 @@ def tracked(name: str, coordinates: str | None = None, duration: float = 0.05):
 
 
 def controller(run, implementation: str, **options) -> cl.CartesianLQController:
-    c = run.controller
-    return cl.CartesianLQController(
-        run.arm,
-        coordinates=c.task,
-        dt=c.dt,
-        weights=c.weights,
-        extra=c.coordinates.extra,
-        implementation=implementation,
-        **options,
+    """The run's controller with ``options`` (and ``limits="torque"`` unless given: the
+    track run's ``"all"`` is not carried; its other options are the defaults)."""
+    return run.controller.with_options(
+        implementation=implementation, **{"limits": "torque", **options}
     )
 
 

@@ -38,16 +38,7 @@ def tracked(name: str):
 
 
 def controller(run, implementation: str, limits_mode: str) -> cl.CartesianLQController:
-    c = run.controller
-    return cl.CartesianLQController(
-        run.arm,
-        coordinates=c.task,
-        dt=c.dt,
-        weights=c.weights,
-        extra=c.coordinates.extra,
-        implementation=implementation,
-        limits=limits_mode,
-    )
+    return run.controller.with_options(implementation=implementation, limits=limits_mode)
 
 
 # ------------------------------------------------------------------ the QP itself

@@ -46,15 +46,9 @@ def panda_run():
 def panda_controller(
     implementation: str, name: str = "panda", **options
 ) -> cl.CartesianLQController:
-    c = tracked(name).controller
-    return cl.CartesianLQController(
-        c.arm,
-        coordinates=c.task,
-        dt=c.dt,
-        weights=c.weights,
-        extra=c.coordinates.extra,
-        implementation=implementation,
-        **options,
+    """The track run's controller with ``options`` (``limits="torque"`` unless given)."""
+    return tracked(name).controller.with_options(
+        implementation=implementation, **{"limits": "torque", **options}
     )
 
 

@@ -109,6 +109,7 @@ DEFAULT_ACCELERATION_ESTIMATE: AccelerationEstimate = "second_order"
 COSTATE_MODES = ("passes", "stationary")
 PREVIEW_TERMINALS = ("zero", "stationary")
 IMPLEMENTATIONS = ("fast", "reference")
+_DEPRECATED_OPTIONS = ("iterations", "horizon", "preview_terminal", "costate")
 
 
 class CartesianLQController:
@@ -245,6 +246,12 @@ class CartesianLQController:
         limit_barrier: float | None = None,
         servo_buffers: bool = False,
     ) -> None:
+        extra = tuple(extra)
+        # the keywords as given, for with_options (every one of the signature's, but the
+        # arm and the deprecated ones, which the typed scheme replaces)
+        given = dict(locals())
+        for name in ("self", "arm", *_DEPRECATED_OPTIONS):
+            del given[name]
         arm.require_dynamics(actuators)  # issue 11: masses needed, M + J_a regular
         self.arm = arm
         self.dt = positive_float("dt", dt)
@@ -255,6 +262,8 @@ class CartesianLQController:
             horizon=horizon,
             preview_terminal=preview_terminal,
         )
+        given["riccati"] = self.scheme
+        self._options = given
         if feedforward is None:
             feedforward = default_feedforward(self.scheme)
         self.feedforward = choice("feedforward", feedforward, FEEDFORWARD_MODES)
@@ -331,35 +340,52 @@ class CartesianLQController:
             )
         self.reset()
 
+    @property
+    def options(self) -> dict[str, object]:
+        """The constructor's keywords as this controller was given them (a copy).
+
+        Every keyword but ``arm`` and the deprecated ones (``riccati`` holds the typed
+        scheme they made); an option left to its default reads as given (e.g.
+        ``feedforward=None``), so :meth:`with_options` derives it again.
+        """
+        return dict(self._options)
+
+    def with_options(self, **changes: object) -> CartesianLQController:
+        """A fresh controller (no warm start): this one's arm and :attr:`options`, but ``changes``.
+
+        The options not named are carried as given (one left to its default is derived
+        again from the new ones: ``feedforward=None`` with a new ``riccati=Preview(...)``
+        is ``"moving"``); the new controller is validated as the constructor validates,
+        so a change that contradicts a carried option raises (e.g. ``feedforward=
+        "moving"`` on a controller given ``acceleration=...``: pass ``acceleration=None``
+        too).
+
+        Args:
+            changes: keywords of :class:`CartesianLQController` but ``arm`` and the
+                deprecated ones (the scheme's settings go in ``riccati=``).
+
+        Raises:
+            ParameterError: a name that is not such a keyword; and what the constructor
+                raises.
+        """
+        unknown = sorted(set(changes) - set(self._options))
+        if unknown:
+            raise ParameterError(
+                f"with_options takes {', '.join(self._options)}, got {', '.join(unknown)} "
+                "(the arm stays the same; a scheme's settings go in riccati=Warm(...), "
+                "Exact(...) or Preview(...))"
+            )
+        return CartesianLQController(self.arm, **{**self._options, **changes})
+
     def with_weights(self, weights: Weights | None = None) -> CartesianLQController:
         """A fresh controller (no warm start) with this one's settings, and ``weights``.
+
+        ``with_options(weights=weights)``.
 
         Args:
             weights: the new weights; default this controller's.
         """
-        return CartesianLQController(
-            self.arm,
-            coordinates=self.task,
-            dt=self.dt,
-            weights=self.weights if weights is None else weights,
-            extra=self.coordinates.extra,
-            riccati=self.scheme,
-            feedforward=self.feedforward,
-            acceleration=self.acceleration if self.feedforward == "accelerating" else None,
-            acceleration_time=(
-                self.acceleration_time if self.feedforward == "accelerating" else None
-            ),
-            acceleration_estimate=(
-                self.acceleration_estimate if self.feedforward == "accelerating" else None
-            ),
-            actuators=self.actuators,
-            discretization=self.discretization,
-            chart_policy=self.chart_policy,
-            implementation=self.implementation,
-            limits=self.limits,
-            limit_barrier=self.limit_barrier,
-            servo_buffers=self.servo_buffers,
-        )
+        return self.with_options() if weights is None else self.with_options(weights=weights)
 
     # ------------------------------------------------------------------ state
     def reset(self) -> None:
