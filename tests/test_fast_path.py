@@ -445,6 +445,13 @@ def test_the_kernel_refuses_buffers_and_configurations_that_do_not_fit():
         )
 
     assert call() == 0, "a step that fits runs"
+
+    def read_only(cfg_i: np.ndarray) -> np.ndarray:
+        """Read-only as the controller's cfg_i is: the kernel's compiled signature (a
+        writeable array would compile the whole kernel a second time, ~50 s cold)."""
+        cfg_i.flags.writeable = False
+        return cfg_i
+
     extra_joint = layout.cfg_i.copy()
     extra_joint[_kernels.I_EXTRA + 1] = run.arm.nv  # the Panda's extra is a joint position
     terminal_without_sweep = layout.cfg_i.copy()
@@ -453,9 +460,9 @@ def test_the_kernel_refuses_buffers_and_configurations_that_do_not_fit():
         "out one short": dict(out=np.empty(layout.block_size - 1)),
         "prev one short": dict(prev=good["prev"][:-1].copy()),
         "ws one short": dict(ws=path.ws[:-1].copy()),
-        "cfg_i cut": dict(cfg_i=layout.cfg_i[: _kernels.I_EXTRA].copy()),
-        "extra joint out of range": dict(cfg_i=extra_joint),
-        "terminal cost with one sample": dict(cfg_i=terminal_without_sweep),
+        "cfg_i cut": dict(cfg_i=read_only(layout.cfg_i[: _kernels.I_EXTRA].copy())),
+        "extra joint out of range": dict(cfg_i=read_only(extra_joint)),
+        "terminal cost with one sample": dict(cfg_i=read_only(terminal_without_sweep)),
     }.items():
         assert call(**change) == _kernels.WRONG_SIZES, what
     m, nv, p = config.m, run.arm.nv, config.p
