@@ -14,6 +14,12 @@ the least mean over batches (100 consecutive steps; 20 consecutive kernel or Pin
 calls) over all rounds [us]: on a shared machine the least figures are those least moved
 by other jobs. Ratios only mean anything within one run.
 
+The ``in loop`` columns time the same parts inside the replayed loop instead (a second
+replay with the kernel call and the five Pinocchio calls wrapped in timers; the batch of
+100 steps with the least total): a kernel timed alone in a tight loop runs on warm
+caches, inside the loop it shares them with the interpreter and Pinocchio. The wrappers
+add the same few calls to every tree.
+
 Usage::
 
     python benchmarks/step_split.py /work/wt/old74,. --rounds 3
@@ -41,6 +47,59 @@ def _least_of(call, repeats: int, batch: int = 20) -> float:
             call()
         best = min(best, (clock() - start) / batch)
     return float(best) * 1e6
+
+
+_PINOCCHIO_CALLS = (
+    "computeJointJacobians",
+    "updateFramePlacement",
+    "getFrameJacobian",
+    "crba",
+    "nonLinearEffects",
+)
+
+
+def _in_loop(controller, run, steps: int, kernels, pin) -> dict[str, float]:
+    """Kernel, Pinocchio and glue timed inside the replayed loop (the least batch) [us]."""
+    clock, spent = time.perf_counter, [0.0, 0.0]
+
+    def timed(function, slot):
+        def call(*args):
+            start = clock()
+            out = function(*args)
+            spent[slot] += clock() - start
+            return out
+
+        return call
+
+    kernel = kernels.servo_step
+    originals = {name: getattr(pin, name) for name in _PINOCCHIO_CALLS}
+    kernels.servo_step = timed(kernel, 0)
+    for name, function in originals.items():
+        setattr(pin, name, timed(function, 1))
+    q, v = np.ascontiguousarray(run.result.q), np.ascontiguousarray(run.result.v)
+    samples = [run.reference.sample(t) for t in run.result.t]
+    K, step, rows = q.shape[0], controller.step_reference, []
+    try:
+        for k in range(steps + 200):
+            i = k % (2 * K - 2)
+            i = i if i < K else 2 * K - 2 - i
+            spent[0] = spent[1] = 0.0
+            start = clock()
+            step(q[i], v[i], samples[i])
+            total = clock() - start
+            if k >= 200:
+                rows.append((total, spent[0], spent[1]))
+    finally:
+        kernels.servo_step = kernel
+        for name, function in originals.items():
+            setattr(pin, name, function)
+    batches = np.array(rows[: len(rows) // 100 * 100]).reshape(-1, 100, 3).mean(axis=1) * 1e6
+    total, kernel_us, pinocchio_us = batches[np.argmin(batches[:, 0])]
+    return {
+        "step in loop": float(total),
+        "kernel in loop": float(kernel_us),
+        "pinocchio in loop": float(pinocchio_us),
+    }
 
 
 def child(steps: int) -> None:
@@ -98,6 +157,7 @@ def child(steps: int) -> None:
                     lambda args=without, kernel=kernel: kernel(*args), steps
                 ),
                 "pinocchio": _least_of(pinocchio, steps),
+                **_in_loop(controller, run, steps, _kernels, pin),
             }
     print(json.dumps(out))
 
@@ -121,15 +181,21 @@ def main() -> None:
                     kept = best[tree].setdefault(arm, {}).get(part, np.inf)
                     best[tree][arm][part] = min(kept, value)
         print(f"round {r}: load average {os.getloadavg()[0]:.1f}", flush=True)
-    print("| arm | tree | step | kernel | kernel without friction | pinocchio | glue |")
-    print("|---|---|---|---|---|---|---|")
+    print(
+        "| arm | tree | step | kernel | kernel without friction | pinocchio | glue "
+        "| in loop: step | kernel | pinocchio | glue |"
+    )
+    print("|---" * 11 + "|")
     for arm in ARMS:
         for tree in trees:
             b = best[tree][arm]
             glue = b["step"] - b["kernel"] - b["pinocchio"]
+            loop_glue = b["step in loop"] - b["kernel in loop"] - b["pinocchio in loop"]
             print(
                 f"| {arm} | {tree} | {b['step']:.2f} | {b['kernel']:.2f} | "
-                f"{b['kernel without friction']:.2f} | {b['pinocchio']:.2f} | {glue:.2f} |"
+                f"{b['kernel without friction']:.2f} | {b['pinocchio']:.2f} | {glue:.2f} | "
+                f"{b['step in loop']:.2f} | {b['kernel in loop']:.2f} | "
+                f"{b['pinocchio in loop']:.2f} | {loop_glue:.2f} |"
             )
 
 
