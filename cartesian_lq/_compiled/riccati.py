@@ -46,7 +46,10 @@ def factor(R, Jd, G1, zoh, Pp, work):
                 T[k, j] = R[k, m + j]
         gemm(T, 0, R, 0, 0, G1, 0, m, m, nv, 1.0)
         gemm_t(S, G1, 0, 0, T, 0, nv, m, nv, 1.0, False)
-        gemm(S, 0, R, m, 0, G1, 0, nv, m, nv, 1.0)
+        # R21 as the rows m.. of R (a view): every gemm call passes literal row
+        # offsets, so gemm is compiled once (a row offset m made a second one)
+        nx = m + nv
+        gemm(S, 0, view(R, m * nx, (nv, nx)), 0, 0, G1, 0, nv, m, nv, 1.0)
     return cholesky(S, C)
 
 
