@@ -17,10 +17,14 @@ weights, plants and controllers (:mod:`cartesian_lq.studies.comparison`):
 * ``--panda``: the peak torque of ``panda_circle`` and ``panda_payload``: when and on
   which joint it occurs, the plant's gravity torque g(q) on that joint there and its
   largest value over the run, and the largest non-gravity torque |u − g(q)| of the run.
+* ``--posture``: ``LQ accelerating`` on the Panda scenarios with each joint in turn as
+  the one extra coordinate.
+* ``--soft``: ``LQ accelerating`` on ``ur5_wrist`` with the torque weight P times 1, 10,
+  100 and 1000: the steady maximum error and the peak torque, when and on which joint.
 
 Usage::
 
-    python benchmarks/comparison_causes.py --wrist --panda --posture   # about 3 min
+    python benchmarks/comparison_causes.py --wrist --panda --posture --soft   # about 4 min
 """
 
 from __future__ import annotations
@@ -165,8 +169,9 @@ def posture_study() -> None:
     """Print ``LQ accelerating`` on the Panda scenarios with each joint as the extra coordinate.
 
     The Panda's one redundant degree of freedom is held by one extra coordinate (the
-    catalog's: panda_joint3 at its nominal angle); another joint holds another posture
-    of the same tool path, with another gravity load.
+    library's, :func:`cartesian_lq.defaults.default_extra`: panda_joint1 at its nominal
+    angle); another joint holds another posture of the same tool path, with another
+    gravity load.
     """
     print("| scenario | extra coordinate | steady max error [mm] | peak torque [N m] |")
     print("|---|---|---|---|")
@@ -184,12 +189,35 @@ def posture_study() -> None:
             print(f"| {name} | {joint} | {error:.3g} | {peak:.4f} |", flush=True)
 
 
+def soft_study() -> None:
+    """Print ``LQ accelerating`` on ``ur5_wrist`` with P times 1, 10, 100 and 1000."""
+    print("| P factor | steady max error [mm] | peak torque [N m] | at t [s] | joint |")
+    print("|---|---|---|---|---|")
+    scenario = next(s for s in comparison.scenarios() if s.name == "ur5_wrist")
+    for factor in (1.0, 10.0, 100.0, 1000.0):
+        w = scenario.weights
+        weights = Weights(task=w.task, velocity=w.velocity, torque=w.torque * factor, extra=w.extra)
+        case = replace(scenario, weights=weights)
+        result = case.run(comparison.make_controller("LQ accelerating", case))
+        steady = result.metrics(scenario.steady_from, scenario.axes)
+        command = np.abs(result.command)
+        k, joint = np.unravel_index(np.argmax(command), command.shape)
+        print(
+            f"| {factor:g} | {steady['max_position_error_mm']:.3g} | {command.max():.7f} "
+            f"| {result.t[k]:.3f} | {joint + 1} |",
+            flush=True,
+        )
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--wrist", action="store_true", help="the UR5 wrist study")
     parser.add_argument("--panda", action="store_true", help="the Panda peak torque study")
     parser.add_argument(
         "--posture", action="store_true", help="the Panda with each joint as extra coordinate"
+    )
+    parser.add_argument(
+        "--soft", action="store_true", help="the UR5 wrist path with softer torque weights"
     )
     args = parser.parse_args(argv)
     start = time.perf_counter()
@@ -199,6 +227,8 @@ def main(argv: list[str] | None = None) -> int:
         panda_study()
     if args.posture:
         posture_study()
+    if args.soft:
+        soft_study()
     print(f"# {time.perf_counter() - start:.0f} s")
     return 0
 

@@ -77,7 +77,7 @@ def _scenario_run(scenario, scheme, duration: float) -> cl.SimulationResult:
         riccati=scheme,
         feedforward="moving",
     )
-    return cl.simulate(scenario.arm, controller, scenario.reference, scenario.q0, duration=duration)
+    return scenario.run(controller, duration=duration)  # on the scenario's plant
 
 
 def comparison_rows(quick: bool) -> list[dict[str, object]]:

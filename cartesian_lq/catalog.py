@@ -104,7 +104,6 @@ CATALOG: dict[str, CatalogEntry] = {
             locked_joints={"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0},
             q_nominal=(0.0, -0.785398, 0.0, -2.35619, 0.0, 1.5707, 0.785398),
             coordinates="pose",
-            extra=({"kind": "joint_positions", "joints": ("panda_joint3",)},),
         ),
         CatalogEntry(
             name="ur3",

@@ -272,7 +272,7 @@ def default_extra(
       complete the task coordinates to nv gets those (``macro_mini_spatial``: the
       small positioner's tip relative to its base, as the paper does;
       ``four_link_planar``: the paper's x̃ = hand − end of link 2, with
-      r̃1 = (0.1414, 0) m; ``panda``: its third joint).
+      r̃1 = (0.1414, 0) m).
     * Otherwise, with p task coordinates and nv > p joints, the positions of the
       nv − p joints that matter least for the task: of every set of nv − p joints
       (greedily, one joint at a time, beyond 2000 sets), the one whose removal

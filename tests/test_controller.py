@@ -26,7 +26,7 @@ import cartesian_lq as cl
 from cartesian_lq import lq
 from cartesian_lq.controller import Preview, ServoState, fast_step
 from cartesian_lq.controller import state as servo_state
-from cartesian_lq.coordinates import extra_from_spec
+from cartesian_lq.defaults import default_extra
 from cartesian_lq.errors import (
     CartesianLQError,
     NonFiniteError,
@@ -56,11 +56,13 @@ POSE_WEIGHTS = cl.Weights(
 
 
 def catalog_extra(arm: cl.Arm, *, nominal: bool = False) -> list:
-    """The catalog's extra coordinates; ``nominal``: their reference is their nominal value."""
-    specs = arm.metadata.get("extra", ())
+    """The arm's default extra coordinates (the catalog's, else the library's rule:
+    :func:`~cartesian_lq.defaults.default_extra`); ``nominal``: their reference is their
+    value at q_nominal."""
+    blocks = default_extra(arm, arm.metadata["coordinates"])
     if nominal:
-        specs = [{**spec, "reference": None} for spec in specs]
-    return [extra_from_spec(spec) for spec in specs]
+        return [dataclasses.replace(block, reference=None) for block in blocks]
+    return list(blocks)
 
 
 def catalog_controller(name: str, *, nominal_extra: bool = False, **options):

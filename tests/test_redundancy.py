@@ -31,7 +31,7 @@ from cartesian_lq.coordinates import CoordinateMap, JointPositions, TaskCoordina
 from cartesian_lq.errors import ParameterError
 from cartesian_lq.studies.comparison import DT, LQ_WEIGHTS
 from cartesian_lq.studies.limit_scenarios import joint_limit_reference
-from cartesian_lq.studies.limit_study import _extra
+from cartesian_lq.studies.limit_study import _held
 
 FD_STEP = 1e-6
 FD_RTOL = 1e-6
@@ -239,7 +239,7 @@ def test_panda_run_into_joint_1_keeps_a_margin_with_the_barrier():
     inside the ranges by another elbow angle): the null space keeps the joint off it."""
     panda = load_arm("panda")
     reference, q0, _ = joint_limit_reference(panda, 0, side="upper")
-    extra = _extra(panda, "pose", q0)
+    extra = (_held(panda, "panda_joint3", q0),)  # the elbow's turn held, as in the limit study
     runs = {}
     for barrier in (0.0, redundancy.RANGE_BARRIER):
         controller = cl.CartesianLQController(

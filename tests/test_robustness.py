@@ -44,7 +44,8 @@ from cartesian_lq import (
     charts,
     load_arm,
 )
-from cartesian_lq.coordinates import CoordinateMap, extra_from_spec
+from cartesian_lq.coordinates import CoordinateMap
+from cartesian_lq.defaults import default_extra
 from cartesian_lq.references import Circle, ConstantPose, ReferenceSample, Waypoints
 from cartesian_lq.simulation import SensorNoise, simulate
 from cartesian_lq.studies import paper
@@ -233,7 +234,7 @@ def test_euler_chart_singularity_at_the_panda_nominal(kind, panda):
     rotation = panda.frame_rotation(q)
     assert charts.singularity_measure(rotation, "zyz") < 1e-3  # θ = 0 of Z-Y-Z
     if kind == "lq":
-        extra = [extra_from_spec(spec) for spec in panda.metadata["extra"]]
+        extra = default_extra(panda, "pose")
         controller = _lq(panda, "pose", LQ_WEIGHTS, extra)
     elif kind == "rr":
         controller = ResolvedRateController(panda, dt=DT)

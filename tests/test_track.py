@@ -32,6 +32,7 @@ from cartesian_lq import (
     ShapeError,
     UnknownRobotError,
     URDFNotFoundError,
+    defaults,
     load_arm,
 )
 from cartesian_lq.apps.track import run_track
@@ -177,10 +178,22 @@ def test_catalog_extra_coordinates_are_the_catalogs():
     (block,) = default_extra(planar, "planar")
     assert (block.frame, block.origin, block.axes) == ("hand", "link2_end", "xy")
     np.testing.assert_allclose(block.reference, [0.1414, 0.0])
+
+
+def test_a_catalog_arm_without_extra_coordinates_gets_the_rules():
+    # the Panda's entry names none: at q_nominal, of its seven joints, holding joint 1
+    # leaves the other six columns of the tool Jacobian best conditioned (inverse
+    # condition 0.114; joint 3: 0.108, joint 5: 0.105, joint 7: 0.087, the pitch
+    # joints 2, 4, 6 singular)
     panda = load_arm("panda")
+    task = TaskCoordinates("pose", panda.tip)
+    J = defaults._task_jacobian(panda, np.asarray(panda.q_nominal), task, arm_reach(panda))
+    singular = [np.linalg.svd(np.delete(J, j, axis=1), compute_uv=False) for j in range(panda.nv)]
+    scores = [s[-1] / s[0] for s in singular]
+    assert int(np.argmax(scores)) == 0 and scores[0] > 1.02 * sorted(scores)[-2]
     (block,) = default_extra(panda, "pose")
-    assert isinstance(block, JointPositions) and block.joints == ("panda_joint3",)
-    np.testing.assert_allclose(block.reference, [panda.q_nominal[2]])
+    assert isinstance(block, JointPositions) and block.joints == ("panda_joint1",)
+    np.testing.assert_allclose(block.reference, [panda.q_nominal[0]])
 
 
 # --------------------------------------------------------------------------------------

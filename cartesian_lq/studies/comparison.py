@@ -67,7 +67,8 @@ import pinocchio as pin
 from ..arm import Arm
 from ..catalog import load_arm
 from ..controller import CartesianLQController, Preview, Warm
-from ..coordinates import ExtraCoordinate, extra_from_spec
+from ..coordinates import ExtraCoordinate
+from ..defaults import default_extra
 from ..errors import CartesianLQError
 from ..perturbations import PlantPerturbation
 from ..references import (
@@ -261,11 +262,6 @@ class _JointSweepPose(Reference):
         return positions, velocities, rotations, omegas
 
 
-def _catalog_extra(arm: Arm) -> tuple[ExtraCoordinate, ...]:
-    specs: Any = arm.metadata.get("extra", ())
-    return tuple(extra_from_spec(spec) for spec in specs)
-
-
 def _rot_z(angle: float) -> np.ndarray:
     c, s = math.cos(angle), math.sin(angle)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -330,7 +326,7 @@ def scenarios() -> list[Scenario]:
         description="Panda 6-D circle (r = 0.1 m, 2 s), yaw ±0.3 rad, start at zyz θ = 0",
         arm=arm,
         coordinates="pose",
-        extra=_catalog_extra(arm),
+        extra=default_extra(arm, "pose", q0=q0),
         weights=LQ_WEIGHTS,
         reference=PosePath(circle, [0.0, 1.0, 3.0], keys),
         q0=q0,
@@ -369,7 +365,7 @@ def scenarios() -> list[Scenario]:
             description="macro-mini arm: 0.3 m minimum-jerk move in 2 s + 5 mm, 5 Hz sinusoid",
             arm=arm,
             coordinates="position",
-            extra=_catalog_extra(arm),
+            extra=default_extra(arm, "position", q0=q0),
             weights=LQ_WEIGHTS,
             reference=_SumReference(slow, fast),
             q0=q0,

@@ -43,7 +43,7 @@ import numpy as np
 
 from ..catalog import load_arm
 from ..controller import CartesianLQController, Warm
-from ..coordinates import ExtraCoordinate
+from ..coordinates import ExtraCoordinate, JointPositions
 from ..defaults import default_extra, task_coordinates
 from ..errors import CartesianLQError
 from ..simulation import SimulationResult
@@ -61,6 +61,16 @@ def _extra(arm, coordinates: str, q0: np.ndarray) -> tuple[ExtraCoordinate, ...]
     return tuple(default_extra(arm, task_coordinates(arm, coordinates), q0=q0))
 
 
+def _held(arm, joint: str, q0: np.ndarray) -> JointPositions:
+    """``joint`` held at its angle in q0 as the extra coordinate.
+
+    The Panda scenarios hold the elbow's turn (joint 3), whatever :func:`default_extra`
+    picks: the study sends the tool where joint 1, free in the self-motion, meets its
+    limit, and the barrier moves the elbow to keep it off.
+    """
+    return JointPositions((joint,), np.array([q0[arm.joint_names.index(joint)]], dtype=float))
+
+
 def limit_scenarios() -> list[Scenario]:
     """The five scenarios of the limit study (see the module docstring)."""
     items = []
@@ -74,7 +84,7 @@ def limit_scenarios() -> list[Scenario]:
                 f"past its {side} limit",
                 arm=panda,
                 coordinates="pose",
-                extra=_extra(panda, "pose", q0),
+                extra=(_held(panda, "panda_joint3", q0),),
                 weights=LQ_WEIGHTS,
                 reference=reference,
                 q0=q0,
