@@ -250,15 +250,7 @@ def test_second_order_estimate_starts_like_the_first_order_one(panda):
 @pytest.mark.parametrize("implementation", ["reference", "fast"])
 def test_the_state_carries_the_last_two_samples(circle_run, implementation):
     """After a step: previous = this sample's (r2, J), before = the last step's previous."""
-    base = circle_run.controller
-    controller = CartesianLQController(
-        circle_run.arm,
-        coordinates=base.task,
-        dt=base.dt,
-        weights=base.weights,
-        extra=base.coordinates.extra,
-        implementation=implementation,
-    )
+    controller = _like(circle_run, implementation=implementation)
     result, reference = circle_run.result, circle_run.reference
     kept = []
     for k in range(4):
@@ -282,17 +274,22 @@ def circle_run():
         return run_track("four_link_planar", duration=0.3, dt=2e-3, weights="bryson")
 
 
-def _replay(circle_run, **options):
+def _like(circle_run, **options) -> CartesianLQController:
+    """The track run's arm, coordinates, dt, weights and extra coordinates; ``options``
+    for the rest (the constructor's defaults otherwise, not the run's)."""
     base = circle_run.controller
-    controller = CartesianLQController(
+    return CartesianLQController(
         circle_run.arm,
         coordinates=base.task,
         dt=base.dt,
         weights=base.weights,
         extra=base.coordinates.extra,
-        implementation="reference",
         **options,
     )
+
+
+def _replay(circle_run, **options):
+    controller = _like(circle_run, implementation="reference", **options)
     return simulate(circle_run.arm, controller, circle_run.reference, circle_run.q0, duration=0.3)
 
 

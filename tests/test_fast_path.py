@@ -68,15 +68,16 @@ def close(a: np.ndarray, b: np.ndarray, rtol: float, what: str, scale: float = 0
     )
 
 
+def _outcome(diagnostics) -> tuple:
+    """What a step's diagnostics say happened: (chart, chart_switched, fallback, passes)."""
+    d = diagnostics
+    return d.chart, d.chart_switched, d.fallback, d.passes
+
+
 def compare_step(fast, reference, u_fast, u_reference, where: str) -> None:
     close(u_fast, u_reference, TORQUE_RTOL, f"torque at {where}")
     d, e = fast.diagnostics, reference.diagnostics
-    assert (d.chart, d.chart_switched, d.fallback, d.passes) == (
-        e.chart,
-        e.chart_switched,
-        e.fallback,
-        e.passes,
-    ), f"diagnostics at {where}: fast {d} vs reference {e}"
+    assert _outcome(d) == _outcome(e), f"diagnostics at {where}: fast {d} vs reference {e}"
     np.testing.assert_array_equal(d.saturated, e.saturated, err_msg=f"saturated at {where}")
     # the error relative to 1 mm / 1 mrad, the correction relative to the step's torques
     close(d.error, e.error, TORQUE_RTOL, f"error at {where}", scale=1e-3)
@@ -88,12 +89,7 @@ def same_step(servo, fast, u_servo, u_fast, where: str) -> None:
     """The servo-buffer step and the ordinary fast step: the same floats, bit for bit."""
     np.testing.assert_array_equal(u_servo, u_fast, err_msg=f"servo command at {where}")
     d, e = servo.diagnostics, fast.diagnostics
-    assert (d.chart, d.chart_switched, d.fallback, d.passes) == (
-        e.chart,
-        e.chart_switched,
-        e.fallback,
-        e.passes,
-    ), f"servo diagnostics at {where}: {d} vs {e}"
+    assert _outcome(d) == _outcome(e), f"servo diagnostics at {where}: {d} vs {e}"
     for name in ("error", "correction", "saturated", "limited"):
         np.testing.assert_array_equal(
             getattr(d, name), getattr(e, name), err_msg=f"servo {name} at {where}"

@@ -292,8 +292,10 @@ class FastStep:
         self.block_size, self.at = fast.block_size, fast.at
         self.slope_blocks: tuple[tuple[int, int, tuple[int, ...]], ...] | None = None
         self.slope_state: tuple[int, int, tuple[int, ...]] = (0, 0, ())
+        blocks = layout.blocks(layout.OUTPUT, fast.sizes)
+        start, (count,) = blocks["saturated"]
+        self.saturated_at = (start, start + count)  # the clipped flags in the output block
         if config.feedforward == "accelerating":  # g, the samples, valid of the block
-            blocks = layout.blocks(layout.OUTPUT, fast.sizes)
             self.slope_blocks = tuple(
                 (start, start + math.prod(shape), shape)
                 for start, shape in (blocks[name] for name in _SAMPLE_BLOCKS)
@@ -336,7 +338,6 @@ class FastStep:
         self.minus_x = row_block("g")
         self.limit_all = config.limits == "all"
         self.limit_window = np.empty((2, nv))
-        self.saturated_at = (2 * nv + m, 3 * nv + m)
         # sample 0's views: linear and angular velocity, rotation, position
         self.sample_views = (
             self.velocity[0, :3],
@@ -364,7 +365,7 @@ class FastStep:
             slope_state = self.slope_state if self.slope_blocks is not None else None
             first, second = (
                 ServoBank(self.block_size, nv, self.at, self.nx, slope_state, self.sizes,
-                          self.build_model)
+                          self.build_model, self.saturated_at)
                 for _ in range(2)
             )  # fmt: skip
             self.banks = ((first, second), (second, first))

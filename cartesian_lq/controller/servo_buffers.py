@@ -34,9 +34,8 @@ class ServoDiagnostics(FastDiagnostics):
 
     def __init__(self, sizes: tuple[int, int, int], block: np.ndarray, model: tuple) -> None:
         super().__init__(sizes, "zyz", block, model, None)
-        m, nv, _ = sizes
-        self._error = block[2 * nv : 2 * nv + m]
-        self._correction = block[nv : 2 * nv]
+        self._error = super().error  # the views FastDiagnostics reads, made once
+        self._correction = super().correction
         self._model_of_block = model
         self.chart_switched = False  # every attribute a step sets exists from here on
         self.fallback = None
@@ -72,6 +71,8 @@ class ServoBank:
             in the block (``FastStep.slope_state``), or None.
         sizes: (m, nv, passes) of the diagnostics.
         build_model: the diagnostics' builder of the linear model.
+        saturated_at: (start, stop) of the clipped flags in the block
+            (``FastStep.saturated_at``).
     """
 
     __slots__ = ("M", "block", "command", "diagnostics", "flags", "state")
@@ -85,12 +86,12 @@ class ServoBank:
         slope_state: tuple | None,
         sizes: tuple[int, int, int],
         build_model: Callable,
+        saturated_at: tuple[int, int],
     ) -> None:
         self.block = block = np.zeros(block_size)
         self.M = np.zeros((nv, nv))
         self.command = block[:nv]
-        m = sizes[0]
-        self.flags = block[2 * nv + m : 3 * nv + m]  # the saturated flags
+        self.flags = block[saturated_at[0] : saturated_at[1]]  # the clipped flags
         slope, history = None, None
         if slope_state is not None:
             g, g_end, history = slope_state
