@@ -1,8 +1,9 @@
-"""The accelerating model's estimate of a = ṙ2 − J̇q̇: the controller's two against two limiters.
+"""The accelerating model's estimate of a = ṙ2 − J̇q̇: the controller's three and two limiters.
 
-The controller takes (r1, r2) only, so it estimates the task acceleration from the
-samples it has seen (:func:`cartesian_lq.controller.reference_step._task_acceleration`).
-Estimates compared, each from the same samples r2(k), J(k) and the current q̇(k):
+A controller that takes (r1, r2) only estimates the task acceleration from the samples
+it has seen (:func:`cartesian_lq.controller.reference_step._task_acceleration`).
+Estimates compared, each from the same samples r2(k), J(k) and the current q̇(k), and
+for ``next`` the next reference sample r2(k+1):
 
 * ``backward``: (r2(k) − r2(k−1))/dt − (J(k) − J(k−1)) q̇(k)/dt, first order (it is the
   acceleration at k − 1/2; the controller's ``acceleration_estimate="first_order"``);
@@ -12,13 +13,17 @@ Estimates compared, each from the same samples r2(k), J(k) and the current q̇(k
 * ``minmod``: per component the smaller of the last two ``backward`` estimates where
   they agree in sign, else 0 (a slope limiter: a one-sample step of r2 is not
   carried over the horizon);
-* ``median3``: per component the median of the last three ``backward`` estimates.
+* ``median3``: per component the median of the last three ``backward`` estimates;
+* ``next``: ṙ2 ≈ (r2(k+1) − r2(k))/dt from the next sample, the mean over the hold
+  interval, with J̇q̇ by ``bdf2`` (the controller's ``"next_sample"``: the step takes a
+  window of two samples).
 
-Each starts like the controller: a = 0 on the first sample and the one after a chart
-switch, ``backward`` until it has the samples it needs. Runs: ``LQ accelerating`` on the
-comparison's scenarios (their weights, plants, steady windows); ``backward`` and ``bdf2``
-are the controller's own (compiled step), ``minmod`` and ``median3`` the numpy step
-(``implementation="reference"``) with its first-order estimate swapped by this script;
+Each backward estimate starts like the controller: a = 0 on the first sample and the one
+after a chart switch, ``backward`` until it has the samples it needs. Runs: ``LQ
+accelerating`` on the comparison's scenarios (their weights, plants, steady windows);
+``backward``, ``bdf2`` and ``next`` are the controller's own (compiled step),
+``minmod`` and ``median3`` the numpy step (``implementation="reference"``) with its
+first-order estimate swapped by this script;
 and ``ur5_splined``, the UR5 scenario's earlier reference whose angular velocity steps
 at both ends (``benchmarks/comparison_causes.py``). Per run: the steady maximum
 position error [mm], the peak torque [N m] and the time at the torque limit [s].
@@ -42,11 +47,11 @@ import numpy as np
 from cartesian_lq.controller import CartesianLQController, Warm, reference_step
 from cartesian_lq.studies import comparison
 
-ESTIMATES = ("backward", "bdf2", "minmod", "median3")
+ESTIMATES = ("backward", "bdf2", "minmod", "median3", "next")
 SCENARIOS = ("paper", "four_link_stretch", "macro_mini", "ur5_wrist", "ur5_splined", "panda_circle")
 
 
-CONTROLLER_ESTIMATES = {"backward": "first_order", "bdf2": "second_order"}
+CONTROLLER_ESTIMATES = {"backward": "first_order", "bdf2": "second_order", "next": "next_sample"}
 """The estimates the controller has (``acceleration_estimate``); the others are swapped in."""
 
 
@@ -55,8 +60,8 @@ def _limiter(kind: str) -> Callable[..., np.ndarray]:
     backward = reference_step._task_acceleration
     estimates: list[np.ndarray] = []  # the backward estimates of this chart, oldest first
 
-    def estimate(config, state, switched, r2, J_task, v):
-        a = backward(config, state, switched, r2, J_task, v)
+    def estimate(config, state, switched, r2, J_task, v, r2_next=None):
+        a = backward(config, state, switched, r2, J_task, v, r2_next)
         if state.previous is None or switched:  # no previous sample in this chart
             estimates.clear()
             return a

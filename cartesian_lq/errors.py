@@ -78,7 +78,11 @@ class NoStationarySolutionError(CartesianLQError, ValueError):
 
 
 class PreviewWindowError(CartesianLQError, ValueError):
-    """A preview controller got no reference window, or one that is too short."""
+    """A controller that takes a reference window got none, or one that is too short.
+
+    A :class:`~cartesian_lq.controller.Preview` takes N + 1 samples, the next-sample
+    estimate of the accelerating model (``acceleration_estimate="next_sample"``) two.
+    """
 
 
 class MissingDynamicsError(CartesianLQError, ValueError):

@@ -130,8 +130,7 @@ def replay(
     servo = controller(run, "fast", servo_buffers=True, **options) if fast.compiled else None
     result = run.result
     q, v = (result.q, result.v) if states is None else states
-    scheme = options.get("riccati")
-    horizon = scheme.horizon if isinstance(scheme, Preview) else None
+    horizon = fast.horizon  # a preview's N, 1 for the next-sample estimate
     seen = []
     for k in range(min(steps, q.shape[0])):
         t = k * run.controller.dt
@@ -180,6 +179,8 @@ WARM_VARIANTS = [
     dict(riccati=Warm(iterations=1), feedforward="accelerating", acceleration=("reference",)),
     dict(riccati=Warm(iterations=3), feedforward="accelerating", discretization="zoh"),
     dict(riccati=Warm(iterations=2), acceleration_estimate="first_order"),
+    dict(riccati=Warm(iterations=2), acceleration_estimate="next_sample"),
+    dict(riccati=Warm(1), acceleration_estimate="next_sample", discretization="zoh"),
 ]
 
 
@@ -244,22 +245,31 @@ def test_chart_switches_on_a_pose_task():
     assert sum(d.chart_switched for d in seen) >= 2, "the path must switch charts both ways"
 
 
-def test_accelerating_model_across_chart_switches():
-    """The previous sample is dropped at a switch (a = 0 there) in both implementations."""
+@pytest.mark.parametrize("estimate", ["second_order", "next_sample"])
+def test_accelerating_model_across_chart_switches(estimate):
+    """The previous sample is dropped at a switch (a = 0 there) in both implementations;
+    the next sample is read in the chart the step switched to."""
     run = tracked("panda", duration=0.2)
     q0 = np.asarray(run.result.q[0])
     tilt = np.radians(60.0) * np.sin(np.linspace(0.0, np.pi, 120)) ** 2
     q = np.repeat(q0[None], tilt.size, axis=0)
     q[:, 5] += tilt
     v = np.gradient(q, 1e-3, axis=0)
-    seen = replay(run, steps=tilt.size, states=(q, v), feedforward="accelerating")
+    seen = replay(
+        run,
+        steps=tilt.size,
+        states=(q, v),
+        feedforward="accelerating",
+        acceleration_estimate=estimate,
+    )
     assert sum(d.chart_switched for d in seen) >= 2, "the path must switch charts both ways"
 
 
+@pytest.mark.parametrize("estimate", ["second_order", "next_sample"])
 @pytest.mark.parametrize("name", ["panda", "macro_mini_spatial"])
-def test_accelerating_model_across_a_restart(name):
+def test_accelerating_model_across_a_restart(name, estimate):
     """reset() drops both samples: a = 0, then first order, then second order again."""
-    replay(tracked(name), restart_at=STEPS // 2)
+    replay(tracked(name), restart_at=STEPS // 2, acceleration_estimate=estimate)
 
 
 def test_a_reference_state_with_two_samples_enters_the_kernel():

@@ -94,7 +94,8 @@ I_PREFERRED = 14  # the chart policy's preferred chart (0 Z-Y-Z, 1 roll-pitch-ya
 I_TERMINAL = 15  # preview with the stationary terminal cost (warm passes at the window's end)
 I_FRICTION = 16  # joint friction V + C_a: the velocity response of the sample is exact
 I_SWEEP_COSTATE = 17  # the costate-only preview (warm passes at the window's end, h swept)
-I_ACCELERATION = 18  # accelerating model: 0 off, else 1 + 2 reference + 4 drift + 8 second order
+I_ACCELERATION = 18  # accelerating model: 0 off, else 1 + 2 reference + 4 drift + 8 second
+# order + 16 the reference's acceleration from the next sample
 I_BARRIER = 19  # the range barrier on the extra coordinates' reference (cartesian_lq.redundancy)
 I_EXTRA = 20  # 4 ints per extra row: kind (0 relative position, 1 joint), a, b, axis
 KIND_POSE, KIND_POSITION, KIND_PLANAR = 0, 1, 2

@@ -369,7 +369,7 @@ def servo_step(H, J_frame, q, v, M, nle, prev, out, chart, cfg_i, ws):
     stationary = not preview and cfg_i[I_STATIONARY] != 0
     A = Xv[L.X_A]
     status, R_cur, h_cur = riccati(
-        (warm_count, sweep_count),
+        (warm_count, sweep_count, sizes[6] - 1 if preview else 0),
         (zoh, moving, terminal, stationary),
         prev_R,
         prev_h,

@@ -159,23 +159,29 @@ def acceleration_terms(flags, dt, Q22, J, v, r2, previous, zoh, ds, dc, c0, a):
     """The accelerating model's a = ṙ2 − J̇q̇, its growth terms ds, dc, and c0's dt²/2 a.
 
     ``flags`` = I_ACCELERATION's bits (2: the reference's acceleration, 4: the drift, 8:
-    the second-order estimate); ``previous`` = (the samples of this chart before this
-    one: 0, 1 or 2, the last one's r2 (p,) and J_A (m, nv), the one before's r2 (p,)
-    and task rows of J_A (p, nv)). With x = r2 and J over the task rows, ẋ(k) ≈
-    (3 x(k) − 4 x(k−1) + x(k−2)) / (2 dt) (second order, with bit 8 and two samples),
-    else (x(k) − x(k−1)) / dt; J̇q̇ ≈ J̇ q̇(k)
-    (:func:`cartesian_lq.controller.reference_step._task_acceleration`); a = 0 without a
-    previous sample. ds = −[0; dt Jᵀ Q22 a], dc = −[dt² a; 0]; with the zero-order hold
-    c0 −= dt²/2 a (:func:`~cartesian_lq.controller.reference_step._slope_terms`).
+    the second-order estimate, 16: ṙ2 from the next sample); ``r2`` = this sample's
+    (and with bit 16 the next one's) r2 in chart coordinates, shape (samples, p);
+    ``previous`` = (the samples of this chart before this one: 0, 1 or 2, the last
+    one's r2 (p,) and J_A (m, nv), the one before's r2 (p,) and task rows of J_A (p,
+    nv)). With x = r2 and J over the task rows, ẋ(k) ≈ (3 x(k) − 4 x(k−1) + x(k−2)) /
+    (2 dt) (second order, with bit 8 and two samples), else (x(k) − x(k−1)) / dt; with
+    bit 16 ṙ2 ≈ (r2(k+1) − r2(k)) / dt, also at the first sample; J̇q̇ ≈ J̇ q̇(k)
+    (:func:`cartesian_lq.controller.reference_step._task_acceleration`); the backward
+    differences are 0 without a previous sample. ds = −[0; dt Jᵀ Q22 a], dc = −[dt² a;
+    0]; with the zero-order hold c0 −= dt²/2 a
+    (:func:`~cartesian_lq.controller.reference_step._slope_terms`).
     """
     count, r2_1, J_1, r2_2, J_2 = previous
     m, nv = J.shape
     p = Q22.shape[0]
     second = count >= 2 and (flags & 8) != 0
+    forward = (flags & 16) != 0 and (flags & 2) != 0
     for i in range(p):
         t = 0.0
+        if forward:
+            t += (r2[1, i] - r2[0, i]) / dt
         if count >= 1:
-            if flags & 2:
+            if (flags & 2) and not forward:
                 if second:
                     t += (1.5 * r2[0, i] - 2.0 * r2_1[i] + 0.5 * r2_2[i]) / dt
                 else:
@@ -299,10 +305,11 @@ def riccati(
 ):
     """The Riccati passes of the step, then S' factored for the control: (status, R, h).
 
-    ``counts`` = (warm passes, sweep passes); ``flags`` = (zoh, moving, terminal,
-    stationary); ``buffers`` = (R_b, h_b, A, h_c); ``model_`` = (Jd, Pp, x1_weight, Qv,
-    G1). Warm passes (eq. 12-14) from (R0, h0) at the last sample (warm mode: the only
-    one; with the stationary terminal cost: the window's end), then the preview sweep
+    ``counts`` = (warm passes, sweep passes, the sample the warm passes are at);
+    ``flags`` = (zoh, moving, terminal, stationary); ``buffers`` = (R_b, h_b, A, h_c);
+    ``model_`` = (Jd, Pp, x1_weight, Qv, G1). Warm passes (eq. 12-14) from (R0, h0) at
+    that sample (warm mode: the current one, 0; with a preview's stationary terminal
+    cost: the window's end, N), then the preview sweep
     j = N..1 from R(N) = 0 or from that terminal (R, h); one loop, so that the pass is
     compiled once. Then S' = C Cᵀ of the final R (and X, for the stationary costate
     (I − A_clᵀ) h = A_clᵀ R c + s of warm mode). The status is 0,
@@ -321,7 +328,7 @@ def riccati(
     pass h += g (the costate one sample along), after it g ← A_clᵀ(λ g + R dc) + ds with
     the pass's factor; g ping-pongs between g_out and g_b, and h_out ends as h + g.
     """
-    warm_count, sweep_count = counts
+    warm_count, sweep_count, warm_sample = counts
     zoh, moving, terminal, stationary = flags
     R_b, h_b, A, h_c = buffers
     Jd, Pp, x1_weight, Qv, G1 = model_
@@ -344,7 +351,7 @@ def riccati(
                 copy2(R_b, R_out)
                 copy1(h_b, h_out)
             R_cur, h_cur, R_nxt, h_nxt = R_out, h_out, A, h_c
-        k = samples - 1 if n < warm_count else samples - 1 - (n - warm_count)
+        k = warm_sample if n < warm_count else samples - 1 - (n - warm_count)
         if accelerating:
             for i in range(nx):
                 h_cur[i] += g_cur[i]

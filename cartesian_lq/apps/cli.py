@@ -745,10 +745,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_solver_options(track, feedforward=LIBRARY_FEEDFORWARD)
     track.add_argument(
         "--acceleration-estimate",
-        choices=("second_order", "first_order"),
+        choices=("second_order", "first_order", "next_sample"),  # controller.ACCELERATION_ESTIMATES
         default=None,
         help="accelerating model only: the task acceleration by the second-order backward "
-        "difference of the samples (default) or the first-order one (less noise gain)",
+        "difference of the samples (default), the first-order one (less noise gain), or "
+        "the reference's from the next sample (next_sample: the mean over the hold interval)",
     )
     _add_weights_option(track, "tuned")
     track.add_argument(

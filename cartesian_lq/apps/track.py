@@ -206,9 +206,10 @@ def run_track(
             (:class:`CartesianLQController`); default
             :func:`~cartesian_lq.controller.default_feedforward` (``"accelerating"``,
             ``"moving"`` with a preview).
-        acceleration_estimate: ``"second_order"`` or ``"first_order"``, how the
-            accelerating model estimates the task acceleration
-            (:class:`CartesianLQController`); default (None) ``"second_order"``.
+        acceleration_estimate: ``"second_order"``, ``"first_order"`` or
+            ``"next_sample"``, how the accelerating model estimates the task
+            acceleration (:class:`CartesianLQController`); default (None)
+            ``"second_order"``.
         horizon: preview horizon [samples], with ``riccati="preview"`` only.
         preview_sweep: ``"costate"`` (the default preview) or ``"riccati"`` (the
             paper's finite-horizon sweep from R(N) = 0), with ``riccati="preview"`` only.

@@ -42,7 +42,12 @@ Two reference models (``feedforward``):
   ``"first_order"``: (x(k) − x(k−1))/dt, the derivative at k − 1/2, which amplifies
   noise in the samples less), so the controller takes the same (r1, r2) as the
   others; the first step and the step after a chart switch use a = 0, the next one
-  the first-order difference. With
+  the first-order difference. Where the next reference sample is known (a planned
+  trajectory), ``acceleration_estimate="next_sample"`` takes ṙ2 as the forward
+  difference (r2(k+1) − r2(k))/dt instead, the mean of ṙ2 over the hold interval
+  [t_k, t_k+1] that the command acts on: exact from the first sample and without the
+  backward differences' lag; the step then takes a window of two samples (current and
+  next, like a preview of horizon 1), and J̇q̇ is still the backward difference. With
   ``discretization="zoh"`` the drift of the sample is also exact to second order,
   c = [−dt r2 − dt²/2 a; 0].
 
@@ -102,9 +107,14 @@ DEFAULT_FEEDFORWARD = "accelerating"
 ACCELERATION_TERMS = ("reference", "drift")
 ACCELERATION_TIME = 0.02
 """How long the accelerating model expects the task acceleration to persist [s]."""
-AccelerationEstimate = Literal["second_order", "first_order"]
-"""The backward difference the accelerating model estimates the task acceleration by."""
-ACCELERATION_ESTIMATES: tuple[AccelerationEstimate, ...] = ("second_order", "first_order")
+AccelerationEstimate = Literal["second_order", "first_order", "next_sample"]
+"""The difference the accelerating model estimates the task acceleration by: backward over
+the samples seen, or forward to the next sample (a window of two samples per step)."""
+ACCELERATION_ESTIMATES: tuple[AccelerationEstimate, ...] = (
+    "second_order",
+    "first_order",
+    "next_sample",
+)
 DEFAULT_ACCELERATION_ESTIMATE: AccelerationEstimate = "second_order"
 COSTATE_MODES = ("passes", "stationary")
 PREVIEW_TERMINALS = ("zero", "stationary")
@@ -146,7 +156,12 @@ class CartesianLQController:
             difference (3 x(k) − 4 x(k−1) + x(k−2)) / (2 dt), exact to O(dt²) at the
             sample) or ``"first_order"`` ((x(k) − x(k−1)) / dt, the derivative at
             k − 1/2, for noisy samples: its gain on white noise is √2 / dt against
-            √26 / (2 dt) ≈ 2.5 / dt). Only with ``feedforward="accelerating"``.
+            √26 / (2 dt) ≈ 2.5 / dt); or, where the next sample is known,
+            ``"next_sample"``: ṙ2 ≈ (r2(k+1) − r2(k)) / dt, the mean over the hold
+            interval, from the first sample on (J̇q̇ by the second-order backward
+            difference); :meth:`step` then takes a window of the current and the next
+            sample (:attr:`needs_window`, :attr:`horizon` 1). Only with
+            ``feedforward="accelerating"``.
         horizon: deprecated, use ``riccati=Preview(horizon)``.
         preview_terminal: deprecated, use ``Preview(horizon, terminal=...)``.
         actuators: actuator model (eq. 2); default ideal torque sources with the
@@ -416,8 +431,11 @@ class CartesianLQController:
 
     @property
     def needs_window(self) -> bool:
-        """Whether :meth:`step` takes a reference window (:class:`Preview`)."""
-        return isinstance(self.scheme, Preview)
+        """Whether :meth:`step` takes a reference window of :attr:`horizon` + 1 samples.
+
+        True for a :class:`Preview` and for ``acceleration_estimate="next_sample"``.
+        """
+        return self._config.window
 
     @property
     def compiled(self) -> bool:
@@ -451,8 +469,12 @@ class CartesianLQController:
 
     @property
     def horizon(self) -> int | None:
-        """The preview horizon [samples], None without preview."""
-        return self.scheme.horizon if isinstance(self.scheme, Preview) else None
+        """Future reference samples a step takes [samples], None if it takes none.
+
+        The preview horizon N for a :class:`Preview`, 1 for
+        ``acceleration_estimate="next_sample"`` (the next sample).
+        """
+        return self._config.samples - 1 if self._config.window else None
 
     @property
     def preview_terminal(self) -> str | None:
@@ -478,11 +500,12 @@ class CartesianLQController:
             v: measured joint velocity, shape (nv,) [rad/s].
             r1: reference position of the task: shape (p,) [m] for ``"planar"`` and
                 ``"position"``; for ``"pose"`` a ``pinocchio.SE3``, a (4, 4) homogeneous
-                matrix or a pair (position (3,), rotation (3, 3)). For a preview, a
-                window of the current and next N samples with a leading time axis
-                ((N+1, p), (N+1, 4, 4), or a sequence of SE3).
+                matrix or a pair (position (3,), rotation (3, 3)). When
+                :attr:`needs_window` (a preview, or the next-sample estimate), a window
+                of the current and next N = :attr:`horizon` samples with a leading time
+                axis ((N+1, p), (N+1, 4, 4), or a sequence of SE3).
             r2: reference velocity: shape (p,) [m/s]; for ``"pose"`` (6,) = [linear
-                [m/s]; angular [rad/s]] in the base frame. For a preview, (N+1, ·).
+                [m/s]; angular [rad/s]] in the base frame. For a window, (N+1, ·).
 
         Returns:
             u_a, shape (nv,) [N m for ideal torque sources], within ±u_max (unless
@@ -492,7 +515,8 @@ class CartesianLQController:
 
         Raises:
             ShapeError, NonFiniteError: q, v, r1 or r2 malformed.
-            PreviewWindowError: a preview controller got no window or a short one.
+            PreviewWindowError: a controller that needs a window got none or a
+                short one.
         """
         fast, state = self._fast, self._state
         if fast is not None and (state.warm or not fast.keeps_warm_start) and fast.plain(q, v):
@@ -522,7 +546,7 @@ class CartesianLQController:
     def step_reference(
         self, q: object, v: object, reference: ReferenceSample | ReferenceWindow
     ) -> np.ndarray:
-        """:meth:`step` with a :class:`ReferenceSample` (or, for preview, a window).
+        """:meth:`step` with a :class:`ReferenceSample` (or, when :attr:`needs_window`, a window).
 
         The sample's 3-D position and velocity are reduced to the task coordinates
         (x, y for ``"planar"``); for ``"pose"`` its rotation and angular velocity are
@@ -667,7 +691,7 @@ def _acceleration_estimate(feedforward: str, value: object) -> AccelerationEstim
     if not isinstance(value, str) or value not in ACCELERATION_ESTIMATES:
         allowed = ", ".join(map(repr, ACCELERATION_ESTIMATES))
         raise ParameterError(f"acceleration_estimate must be one of {allowed}, got {value!r}")
-    return "first_order" if value == "first_order" else "second_order"
+    return next(estimate for estimate in ACCELERATION_ESTIMATES if estimate == value)
 
 
 def _limit_barrier(value: object, limits: str, extra_size: int) -> float:

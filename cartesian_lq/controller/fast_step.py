@@ -111,15 +111,15 @@ def compile_config(config: ServoConfig) -> FastConfig | None:
     scheme, arm, cmap = config.scheme, config.arm, config.coordinates
     if config.exact:
         return None
-    window = config.window
+    preview = config.preview
     warm = config.warm
     accelerating = config.feedforward == "accelerating"
-    if accelerating and (window or warm is None or warm.costate == "stationary"):
+    if accelerating and (preview or warm is None or warm.costate == "stationary"):
         return None  # the accelerating model compiles for Warm(costate="passes") only
-    costate_only = window and scheme.costate_only  # type: ignore[union-attr]
-    if window and warm is not None and warm.costate == "stationary":
+    costate_only = preview and scheme.costate_only  # type: ignore[union-attr]
+    if preview and warm is not None and warm.costate == "stationary":
         return None  # the stationary costate of the terminal sample: reference only
-    terminal = window and warm is not None and not costate_only  # the Riccati sweep's
+    terminal = preview and warm is not None and not costate_only  # the Riccati sweep's
     rows = cmap.extra_rows()
     if rows is None:  # a user-defined extra coordinate: only the reference evaluates it
         return None
@@ -138,13 +138,17 @@ def compile_config(config: ServoConfig) -> FastConfig | None:
     cfg_i[K.I_MOVING] = config.feedforward in ("moving", "accelerating")
     if accelerating:
         terms = config.acceleration
-        second_order = config.acceleration_estimate == "second_order"
+        second_order = config.acceleration_estimate != "first_order"
         cfg_i[K.I_ACCELERATION] = (
-            1 + 2 * ("reference" in terms) + 4 * ("drift" in terms) + 8 * second_order
+            1
+            + 2 * ("reference" in terms)
+            + 4 * ("drift" in terms)
+            + 8 * second_order
+            + 16 * config.next_sample
         )
     cfg_i[K.I_STATIONARY] = isinstance(scheme, Warm) and scheme.costate == "stationary"
     cfg_i[K.I_ITERATIONS] = warm.iterations if warm is not None else 2
-    cfg_i[K.I_PREVIEW] = window
+    cfg_i[K.I_PREVIEW] = preview
     cfg_i[K.I_TERMINAL] = terminal
     cfg_i[K.I_SWEEP_COSTATE] = costate_only
     cfg_i[K.I_FRICTION] = config.has_friction
@@ -194,8 +198,8 @@ def compile_config(config: ServoConfig) -> FastConfig | None:
         view[...] = values[name]
     cfg_f.flags.writeable = False
     output = layout.blocks(layout.OUTPUT, sizes)
-    keeps_warm_start = terminal or costate_only or not window
-    horizon = samples - 1 if window else 0
+    keeps_warm_start = terminal or costate_only or not preview
+    horizon = samples - 1 if preview else 0
     return FastConfig(
         cfg_i=cfg_i,
         cfg_f=cfg_f,

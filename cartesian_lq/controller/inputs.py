@@ -26,21 +26,23 @@ Arrays = tuple[np.ndarray, "np.ndarray | None", np.ndarray]
 def reference_arrays(config: ServoConfig, r1: object, r2: object) -> Arrays:
     """Validate r1, r2 into (positions (K, p_lin), rotations (K, 3, 3) | None, r2 (K, p)).
 
-    K is 1, or N + 1 for preview (a longer window is cut to N + 1 samples).
+    K is 1, N + 1 for preview, or 2 for the next-sample estimate (a longer window is
+    cut to K samples).
 
     Raises:
         ShapeError, NonFiniteError: r1 or r2 malformed.
-        PreviewWindowError: a preview controller got no window or a short one.
+        PreviewWindowError: a controller that takes a window got none or a short one.
         ParameterError: a ReferenceSample or ReferenceWindow (for step_reference).
     """
     window = config.window
+    owner = _window_owner(config)
     pose = config.task.has_orientation
     p = config.p
     p_lin = 3 if pose else p
     if isinstance(r1, ReferenceSample | ReferenceWindow):
         raise ParameterError("pass a ReferenceSample/Window to step_reference, not step")
     if pose:
-        positions, rotations = _poses(r1, window)
+        positions, rotations = _poses(r1, owner)
     else:
         positions = _numbers("r1", r1)
         rotations = None
@@ -52,17 +54,17 @@ def reference_arrays(config: ServoConfig, r1: object, r2: object) -> Arrays:
     count = positions.shape[0] if positions.ndim >= 1 else 0
     if window:
         needed = config.samples
-        horizon = needed - 1
+        why = f"the preview horizon {needed - 1}" if config.preview else owner
         if positions.ndim != 2 or velocities.ndim != 2:
             raise PreviewWindowError(
-                f"riccati='preview' needs a window of {needed} reference samples with a "
-                f"leading time axis, got r1 of shape {positions.shape} and r2 of shape "
+                f"{why} needs a window of {needed} reference samples with a leading time "
+                f"axis, got r1 of shape {positions.shape} and r2 of shape "
                 f"{velocities.shape}"
             )
         if min(count, velocities.shape[0]) < needed:
             raise PreviewWindowError(
-                f"the preview horizon {horizon} needs {needed} reference samples, got "
-                f"{count} (r1) and {velocities.shape[0]} (r2)"
+                f"{why} needs {needed} reference samples, got {count} (r1) and "
+                f"{velocities.shape[0]} (r2)"
             )
         count = needed
     else:
@@ -130,9 +132,22 @@ def raise_non_finite(
     as_array("r2", velocities, velocities.shape)
 
 
-def _poses(r1: object, window: bool) -> tuple[np.ndarray, np.ndarray]:
-    """Positions (K, 3) and rotations (K, 3, 3) from SE3, (4, 4), pairs, or sequences."""
-    items = [r1] if not window else _as_sequence(r1)
+def _window_owner(config: ServoConfig) -> str | None:
+    """The option that makes a step take a window, as the errors name it (None: no window)."""
+    if config.preview:
+        return "riccati='preview'"
+    if config.next_sample:
+        return "acceleration_estimate='next_sample' (the current and the next sample)"
+    return None
+
+
+def _poses(r1: object, owner: str | None) -> tuple[np.ndarray, np.ndarray]:
+    """Positions (K, 3) and rotations (K, 3, 3) from SE3, (4, 4), pairs, or sequences.
+
+    ``owner``: the option that makes the step take a window (:func:`_window_owner`),
+    None for one sample.
+    """
+    items = [r1] if owner is None else _as_sequence(r1, owner)
     positions, rotations = [], []
     for item in items:
         if isinstance(item, pin.SE3):
@@ -170,8 +185,8 @@ def _single_sample(name: str, array: np.ndarray, size: int) -> np.ndarray:
     """One reference sample of shape (size,) as a window of one, shape (1, size)."""
     if array.shape != (size,):
         raise ShapeError(
-            f"{name} must have shape ({size},) (one sample; only riccati='preview' takes a "
-            f"window), got shape {array.shape}"
+            f"{name} must have shape ({size},) (one sample; only riccati='preview' and "
+            f"acceleration_estimate='next_sample' take a window), got shape {array.shape}"
         )
     return array[None]
 
@@ -188,18 +203,18 @@ def _is_pose_pair(item: object) -> bool:
     return position.shape == (3,) and rotation.shape == (3, 3)
 
 
-def _as_sequence(r1: object) -> list[object]:
+def _as_sequence(r1: object, owner: str) -> list[object]:
     if isinstance(r1, pin.SE3) or _is_pose_pair(r1):
         raise PreviewWindowError(
-            "riccati='preview' needs a window of poses (a sequence or an (N+1, 4, 4) array), "
+            f"{owner} needs a window of poses (a sequence or an (N+1, 4, 4) array), "
             "got a single pose"
         )
     if isinstance(r1, np.ndarray):
         if r1.ndim != 3:
             raise PreviewWindowError(
-                f"a preview pose window must have shape (N+1, 4, 4), got {r1.shape}"
+                f"{owner}: a pose window must have shape (N+1, 4, 4), got {r1.shape}"
             )
         return list(r1)
     if isinstance(r1, Sequence):
         return list(r1)
-    raise PreviewWindowError(f"riccati='preview' needs a window of poses, got {type(r1).__name__}")
+    raise PreviewWindowError(f"{owner} needs a window of poses, got {type(r1).__name__}")

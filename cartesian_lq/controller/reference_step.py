@@ -106,7 +106,8 @@ class ReferenceStep:
             c_all[:, :p] = -dt * r2_task
         slope = None
         if config.feedforward == "accelerating":
-            a = _task_acceleration(config, state, switched, r2_task[0], J_task, v)
+            r2_next = r2_task[1] if config.next_sample else None
+            a = _task_acceleration(config, state, switched, r2_task[0], J_task, v, r2_next)
             slope = _slope_terms(config, a, J_task)
             if config.discretization == "zoh":  # the sample's drift to second order
                 c_all[0, :p] -= (0.5 * dt * dt) * a  # type: ignore[index]
@@ -531,23 +532,31 @@ def _task_acceleration(
     r2: np.ndarray,
     J_task: np.ndarray,
     v: np.ndarray,
+    r2_next: np.ndarray | None = None,
 ) -> np.ndarray:
     """The task acceleration a = ṙ2 − J̇q̇ in the chart's coordinates, shape (p,).
 
-    By backward differences of x = r2 and x = J over the last samples of this chart
-    (``state.previous``, ``state.before``): ẋ(k) ≈ (3 x(k) − 4 x(k−1) + x(k−2)) / (2 dt),
-    second order, with ``config.acceleration_estimate == "second_order"`` and two
-    samples before this one; else (x(k) − x(k−1)) / dt, the derivative at k − 1/2.
-    J̇q̇ ≈ J̇ q̇(k). Each term only if it is in ``config.acceleration``; zero at the
-    first sample and right after a chart switch (no previous sample in this chart).
+    ``r2``: this sample's r2 in the chart's coordinates, shape (p,); ``r2_next``: the
+    next sample's (the next-sample estimate), or None. By backward differences of x = r2
+    and x = J over the last samples of this chart (``state.previous``, ``state.before``): ẋ(k) ≈
+    (3 x(k) − 4 x(k−1) + x(k−2)) / (2 dt), second order, with two samples before this
+    one and ``config.acceleration_estimate`` ``"second_order"`` or ``"next_sample"``;
+    else (x(k) − x(k−1)) / dt, the derivative at k − 1/2. J̇q̇ ≈ J̇ q̇(k). With
+    ``"next_sample"``, ṙ2 ≈ (r2(k+1) − r2(k)) / dt instead, from the first sample on.
+    Each term only if it is in ``config.acceleration``; the backward differences are
+    zero at the first sample and right after a chart switch (no previous sample in
+    this chart).
     """
     a = np.zeros(config.p)
+    dt = config.dt
+    forward = r2_next is not None and "reference" in config.acceleration
+    if forward:
+        a += (r2_next - r2) / dt
     previous = state.previous
     if previous is None or switched:
         return a
     r2_1, J_1 = previous
-    before = state.before if config.acceleration_estimate == "second_order" else None
-    dt = config.dt
+    before = state.before if config.acceleration_estimate != "first_order" else None
     if before is None:
         r2_rate = (r2 - r2_1) / dt
         J_rate = (J_task - J_1) / dt
@@ -555,7 +564,7 @@ def _task_acceleration(
         r2_2, J_2 = before
         r2_rate = (1.5 * r2 - 2.0 * r2_1 + 0.5 * r2_2) / dt
         J_rate = (1.5 * J_task - 2.0 * J_1 + 0.5 * J_2) / dt
-    if "reference" in config.acceleration:
+    if "reference" in config.acceleration and not forward:
         a += r2_rate
     if "drift" in config.acceleration:
         a -= J_rate @ v

@@ -38,7 +38,9 @@ class ServoConfig:
         acceleration_decay: λ = exp(−dt / acceleration_time), the acceleration's
             persistence per sample over the model's horizon (1: constant).
         acceleration_estimate: ``"second_order"`` or ``"first_order"``, the backward
-            difference the ``"accelerating"`` model estimates the task acceleration by.
+            difference the ``"accelerating"`` model estimates the task acceleration by,
+            or ``"next_sample"``: ṙ2 by the forward difference to the next sample
+            (J̇q̇ by the second-order backward one).
         discretization: ``"euler"`` or ``"zoh"``.
         actuators: the actuator model (eq. 2).
         chart_policy: when to switch between Z-Y-Z and roll-pitch-yaw.
@@ -101,14 +103,26 @@ class ServoConfig:
         return not np.any(self.actuators.rotor_inertia)
 
     @property
-    def window(self) -> bool:
-        """Whether a step takes a reference window (preview)."""
+    def preview(self) -> bool:
+        """Whether the scheme is a :class:`Preview`."""
         return isinstance(self.scheme, Preview)
 
     @property
+    def next_sample(self) -> bool:
+        """Whether the accelerating model takes ṙ2 from the next sample (forward)."""
+        return self.acceleration_estimate == "next_sample" and self.feedforward == "accelerating"
+
+    @property
+    def window(self) -> bool:
+        """Whether a step takes a reference window (a preview, or the next sample)."""
+        return self.preview or self.next_sample
+
+    @property
     def samples(self) -> int:
-        """Reference samples per step: N + 1 for preview, else 1."""
-        return self.scheme.horizon + 1 if isinstance(self.scheme, Preview) else 1
+        """Reference samples per step: N + 1 for preview, 2 for the next sample, else 1."""
+        if isinstance(self.scheme, Preview):
+            return self.scheme.horizon + 1
+        return 2 if self.next_sample else 1
 
     @property
     def warm(self) -> Warm | None:

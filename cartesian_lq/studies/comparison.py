@@ -1,6 +1,6 @@
 """Cartesian LQ tracking side by side with the classical controllers (issue 7).
 
-:func:`run_comparison` runs seven controllers on seven scenarios, on the same plant
+:func:`run_comparison` runs eight controllers on seven scenarios, on the same plant
 (the controller's own Pinocchio model, RK4, or a perturbed one), the same references
 and the same actuator limits, and measures each run:
 
@@ -13,6 +13,10 @@ Controllers:
 * ``LQ accelerating``: the same with the task's acceleration in the model
   (``feedforward="accelerating"``: the reference's acceleration and the J̇q̇ drift),
   the library's default controller;
+* ``LQ next-sample``: the same with the reference's acceleration from the next sample
+  (``acceleration_estimate="next_sample"``: (r2(k+1) − r2(k))/dt, the mean over the
+  hold interval, known from the first sample on), for a reference known one sample
+  ahead;
 * ``LQ preview``: finite-horizon preview over the next :data:`PREVIEW_HORIZON`
   samples (``riccati="preview"``, ``feedforward="moving"``), R(N) = 0 as the paper;
 * ``LQ preview+terminal``: the same with the stationary terminal cost
@@ -66,7 +70,7 @@ import pinocchio as pin
 
 from ..arm import Arm
 from ..catalog import load_arm
-from ..controller import CartesianLQController, Preview, Warm
+from ..controller import AccelerationEstimate, CartesianLQController, Preview, Warm
 from ..coordinates import ExtraCoordinate
 from ..defaults import default_extra
 from ..errors import CartesianLQError
@@ -110,6 +114,7 @@ CONTROLLERS = (
     "LQ warm/paper",
     "LQ moving",
     "LQ accelerating",
+    "LQ next-sample",
     "LQ preview",
     "LQ preview+terminal",
     "RR+PD",
@@ -406,15 +411,20 @@ def make_controller(
 ) -> CartesianLQController | ResolvedRateController | OperationalSpaceController:
     """Build the controller ``name`` (one of :data:`CONTROLLERS`) for ``scenario``."""
     arm, coordinates = scenario.arm, scenario.coordinates
-    lq_settings: dict[str, tuple[Warm | Preview, str]] = {
-        "LQ warm/paper": (Warm(), "paper"),
-        "LQ moving": (Warm(), "moving"),
-        "LQ accelerating": (Warm(), "accelerating"),
-        "LQ preview": (Preview(PREVIEW_HORIZON, "zero", "riccati"), "moving"),
-        "LQ preview+terminal": (Preview(PREVIEW_HORIZON, "stationary", "riccati"), "moving"),
+    lq_settings: dict[str, tuple[Warm | Preview, str, AccelerationEstimate | None]] = {
+        "LQ warm/paper": (Warm(), "paper", None),
+        "LQ moving": (Warm(), "moving", None),
+        "LQ accelerating": (Warm(), "accelerating", None),
+        "LQ next-sample": (Warm(), "accelerating", "next_sample"),
+        "LQ preview": (Preview(PREVIEW_HORIZON, "zero", "riccati"), "moving", None),
+        "LQ preview+terminal": (
+            Preview(PREVIEW_HORIZON, "stationary", "riccati"),
+            "moving",
+            None,
+        ),
     }
     if name in lq_settings:
-        scheme, feedforward = lq_settings[name]
+        scheme, feedforward, estimate = lq_settings[name]
         return CartesianLQController(
             arm,
             coordinates=coordinates,
@@ -423,6 +433,7 @@ def make_controller(
             extra=scenario.extra,
             riccati=scheme,
             feedforward=feedforward,
+            acceleration_estimate=estimate,
         )
     if name == "RR+PD":
         return ResolvedRateController(arm, coordinates=coordinates, dt=DT)
