@@ -2,7 +2,8 @@
 
 Timings on this shared machine move with the other jobs; instruction counts do not. Per
 tree (``PYTHONPATH`` set to it) the replayed closed loop of ``ab_trees.py`` (warm, 2
-passes, the ``"moving"`` model, fast implementation) is recorded natively, then replayed
+passes, the ``"moving"`` model unless ``--feedforward`` names another, fast
+implementation) is recorded natively, then replayed
 under ``valgrind --tool=callgrind`` with instrumentation switched on only after 200
 warm-up steps (``callgrind_control -i on``) and costs collected only inside the timed
 steps (they run inside ``itertools.starmap``: ``--toggle-collect=*starmap_next``). The
@@ -16,6 +17,7 @@ first. Each replay takes a few minutes (valgrind runs the start-up ~50x slower).
 Usage::
 
     python benchmarks/step_instructions.py /work/wt/old74,. --arm ur5 --steps 200
+    python benchmarks/step_instructions.py OLD,. --feedforward accelerating
 """
 
 from __future__ import annotations
@@ -58,7 +60,7 @@ def record(arm_name: str, path: str) -> None:
         pickle.dump(data, file)
 
 
-def replay(arm_name: str, path: str, steps: int, marker: str) -> None:
+def replay(arm_name: str, path: str, steps: int, marker: str, feedforward: str) -> None:
     """Under valgrind: 200 warm-up steps, wait for instrumentation, ``steps`` counted."""
     warnings.simplefilter("ignore")
     import cartesian_lq as cl
@@ -77,7 +79,7 @@ def replay(arm_name: str, path: str, steps: int, marker: str) -> None:
         dt=d["dt"],
         weights=d["weights"],
         extra=d["extra"],
-        feedforward="moving",
+        feedforward=feedforward,
         **scheme,
     )
     q, v, samples = d["q"], d["v"], d["samples"]
@@ -100,7 +102,7 @@ def _child(*args: str) -> list[str]:
     return [sys.executable, os.path.abspath(__file__), *args]
 
 
-def count(tree: str, arm: str, steps: int, folder: str) -> dict[str, list[float]]:
+def count(tree: str, arm: str, steps: int, folder: str, feedforward: str) -> dict[str, list[float]]:
     """Per object file the exclusive costs per step (EVENTS) of ``steps`` replayed steps."""
     env = dict(os.environ, PYTHONPATH=tree, PYTHONHASHSEED="0")
     data, marker = os.path.join(folder, "run.pkl"), os.path.join(folder, "mark")
@@ -115,7 +117,18 @@ def count(tree: str, arm: str, steps: int, folder: str) -> dict[str, list[float]
         "--toggle-collect=*starmap_next",
         "--cache-sim=yes",
         f"--callgrind-out-file={out}",
-        *_child("-", "--replay", data, marker, "--arm", arm, "--steps", str(steps)),
+        *_child(
+            "-",
+            "--replay",
+            data,
+            marker,
+            "--arm",
+            arm,
+            "--steps",
+            str(steps),
+            "--feedforward",
+            feedforward,
+        ),
     ]
     with open(out + ".log", "w") as log:
         process = subprocess.Popen(command, env=env, stdout=log, stderr=log)
@@ -171,6 +184,7 @@ def main() -> None:
     parser.add_argument("trees", help="comma-separated source trees")
     parser.add_argument("--arm", default="ur5")
     parser.add_argument("--steps", type=int, default=200)
+    parser.add_argument("--feedforward", default="moving", help="the replayed reference model")
     parser.add_argument("--record", help=argparse.SUPPRESS)
     parser.add_argument("--replay", nargs=2, help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -178,13 +192,13 @@ def main() -> None:
         record(args.arm, args.record)
         return
     if args.replay:
-        replay(args.arm, args.replay[0], args.steps, args.replay[1])
+        replay(args.arm, args.replay[0], args.steps, args.replay[1], args.feedforward)
         return
     trees = [os.path.abspath(tree) for tree in args.trees.split(",")]
     results = {}
     for tree in trees:
         with tempfile.TemporaryDirectory() as folder:
-            results[tree] = count(tree, args.arm, args.steps, folder)
+            results[tree] = count(tree, args.arm, args.steps, folder, args.feedforward)
         print(f"{tree}: load average {os.getloadavg()[0]:.1f}", flush=True)
     objects = sorted(
         {name for r in results.values() for name in r},

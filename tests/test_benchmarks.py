@@ -126,3 +126,39 @@ def test_preview_accuracy_compares_the_three_schemes(tmp_path):
         assert row["all_finite"] and row["max_error_mm"] > 0.0 and row["peak_torque_Nm"] > 0.0
     table = preview_accuracy.markdown(report)
     assert len(table.splitlines()) == 3 and "track circle four_link_planar | 5 |" in table
+
+
+def test_comparison_tables_name_the_variants_that_meet_the_targets(tmp_path, capsys):
+    """Two made-up scenarios: one where only LQ preview is at most OSC's error and
+    torque, one where an LQ run is more accurate but 1 mN m above RR+PD's torque."""
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        import comparison_tables
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    from cartesian_lq.studies.comparison import CONTROLLERS
+
+    def runs(values: dict[str, tuple[float, float]]) -> dict:
+        plain = {"steady_max_error_mm": 1.0, "peak_torque_Nm": 1.0, "step_time_us_median": 9.0}
+        out = {name: dict(plain) for name in CONTROLLERS}
+        for name, (error, torque) in values.items():
+            out[name].update(steady_max_error_mm=error, peak_torque_Nm=torque)
+        return {"controllers": out}
+
+    summary = {
+        "scenarios": {
+            "one": runs({"OSC": (0.5, 2.0), "RR+PD": (0.7, 0.5), "LQ preview": (0.4, 1.5)}),
+            "two": runs({"RR+PD": (0.2, 30.0), "LQ accelerating": (0.1, 30.001)}),
+        }
+    }
+    path = tmp_path / "compare.json"
+    path.write_text(json.dumps(summary))
+    assert comparison_tables.main([str(path)]) == 0
+    rows = {
+        line.split(" | ")[0].strip("| "): line
+        for line in capsys.readouterr().out.splitlines()
+        if "OSC: " in line or "RR+PD: " in line  # the targets table's rows
+    }
+    assert "LQ preview (0.4 mm, 1.5 N m)" in rows["one"]
+    assert rows["one"].endswith("| 2.00 |")  # LQ accelerating's 1.0 mm over OSC's 0.5
+    assert "| none |" in rows["two"] and rows["two"].endswith("| 0.50 |")
