@@ -82,7 +82,10 @@ def replay(arm_name: str, path: str, steps: int, marker: str, feedforward: str) 
         feedforward=feedforward,
         **scheme,
     )
-    q, v, samples = d["q"], d["v"], d["samples"]
+    # an unpickled array's dtype equals numpy's float64 but is another object, which older
+    # trees' step does not take as a plain input (it then goes through the slower input
+    # checks before the kernel, ~5000 more instructions): numpy's own dtype again
+    q, v, samples = d["q"].astype(float), d["v"].astype(float), d["samples"]
     K = q.shape[0]
     order = [k % (2 * K - 2) for k in range(200 + steps)]
     calls = [(q[i], v[i], samples[i]) for i in (i if i < K else 2 * K - 2 - i for i in order)]

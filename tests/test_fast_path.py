@@ -21,6 +21,7 @@ them from the cache.
 from __future__ import annotations
 
 import functools
+import pickle
 
 import numpy as np
 import pinocchio as pin
@@ -525,3 +526,14 @@ def test_costate_preview(name, options):
     seen = replay(tracked(name), steps=15, residual_every=5, **options)
     scheme = options["riccati"]
     assert seen[-1].passes == scheme.horizon + scheme.terminal.iterations
+
+
+def test_an_unpickled_state_takes_the_compiled_input_path():
+    """Arrays that crossed a pickle (a process pool, a saved run) carry an equal float64
+    dtype that is another object: still plain inputs, as numpy's own are."""
+    run = tracked("panda")
+    fast = controller(run, "fast")
+    q, v = pickle.loads(pickle.dumps((run.result.q[3], run.result.v[3])))
+    assert q.dtype is not np.dtype(np.float64)  # what makes this case
+    assert fast._fast.plain(q, v) and fast._fast.plain(run.result.q[3], run.result.v[3])
+    assert not fast._fast.plain(q.astype(">f8"), v)  # byte-swapped: not the kernel's

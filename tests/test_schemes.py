@@ -7,6 +7,7 @@ and build the same controller as the new spelling.
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 
 import numpy as np
@@ -230,7 +231,7 @@ def test_an_unknown_task_kind_is_never_compiled_as_another():
     from cartesian_lq.controller import fast_step
 
     config = make().config
-    odd = config.__class__(**{**config.__dict__, "task": Odd("planar")})
+    odd = dataclasses.replace(config, task=Odd("planar"))
     object.__setattr__(odd.task, "kind", "cylindrical")
     with pytest.raises(cl.ParameterError, match="cylindrical"):
         fast_step.compile_config(odd)

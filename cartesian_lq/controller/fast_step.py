@@ -380,12 +380,17 @@ class FastStep:
         return state.warm or not self.keeps_warm_start
 
     def plain(self, q: object, v: object) -> bool:
-        """Whether q and v are contiguous float64 vectors of the arm's sizes."""
+        """Whether q and v are contiguous float64 vectors of the arm's sizes.
+
+        The dtype is compared by identity first (numpy's own float64 instance, the
+        common case, costs nothing) and by equality after: an unpickled array carries an
+        equal dtype that is another object.
+        """
         return (
             type(q) is _NDARRAY
             and type(v) is _NDARRAY
-            and q.dtype is _FLOAT64
-            and v.dtype is _FLOAT64
+            and (q.dtype is _FLOAT64 or q.dtype == _FLOAT64)
+            and (v.dtype is _FLOAT64 or v.dtype == _FLOAT64)
             and q.shape == self.q_shape
             and v.shape == self.v_shape
             and q.strides == _UNIT_STRIDE

@@ -35,14 +35,13 @@ def reference_arrays(config: ServoConfig, r1: object, r2: object) -> Arrays:
         ParameterError: a ReferenceSample or ReferenceWindow (for step_reference).
     """
     window = config.window
-    owner = _window_owner(config)
     pose = config.task.has_orientation
     p = config.p
     p_lin = 3 if pose else p
     if isinstance(r1, ReferenceSample | ReferenceWindow):
         raise ParameterError("pass a ReferenceSample/Window to step_reference, not step")
     if pose:
-        positions, rotations = _poses(r1, owner)
+        positions, rotations = _poses(r1, _window_owner(config) if window else None)
     else:
         positions = _numbers("r1", r1)
         rotations = None
@@ -54,7 +53,7 @@ def reference_arrays(config: ServoConfig, r1: object, r2: object) -> Arrays:
     count = positions.shape[0] if positions.ndim >= 1 else 0
     if window:
         needed = config.samples
-        why = f"the preview horizon {needed - 1}" if config.preview else owner
+        why = f"the preview horizon {needed - 1}" if config.preview else _window_owner(config)
         if positions.ndim != 2 or velocities.ndim != 2:
             raise PreviewWindowError(
                 f"{why} needs a window of {needed} reference samples with a leading time "

@@ -12,6 +12,7 @@ state it was given, and never reaches into the controller.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -102,22 +103,23 @@ class ServoConfig:
         """Whether J_a = 0 (M⁻¹ from Pinocchio, no factorisation)."""
         return not np.any(self.actuators.rotor_inertia)
 
-    @property
+    # cached: the input checks of every step that does not take the compiled path read them
+    @cached_property
     def preview(self) -> bool:
         """Whether the scheme is a :class:`Preview`."""
         return isinstance(self.scheme, Preview)
 
-    @property
+    @cached_property
     def next_sample(self) -> bool:
         """Whether the accelerating model takes ṙ2 from the next sample (forward)."""
         return self.acceleration_estimate == "next_sample" and self.feedforward == "accelerating"
 
-    @property
+    @cached_property
     def window(self) -> bool:
         """Whether a step takes a reference window (a preview, or the next sample)."""
         return self.preview or self.next_sample
 
-    @property
+    @cached_property
     def samples(self) -> int:
         """Reference samples per step: N + 1 for preview, 2 for the next sample, else 1."""
         if isinstance(self.scheme, Preview):
