@@ -4,8 +4,10 @@ Preview at each horizon twice: the costate sweep (the default: warm passes for R
 h swept) and the paper's Riccati sweep from R(N) = 0; the Riccati sweep with horizon 50
 also from the stationary terminal cost. The warm steps run the library's default
 reference model (``accelerating``; the previews ``moving``), and warm 2 once more with the
-``moving`` model. ``vs_warm`` divides the row's median by the
-arm's compiled warm step with 2 passes (same run).
+``moving`` model and once with the accelerating model's next-sample estimate
+(``acceleration_estimate="next_sample"``: a window of two samples per step).
+``vs_warm`` divides the row's median by the arm's compiled warm step with 2 passes
+(same run).
 
 Each arm first tracks its default trajectory with :func:`cartesian_lq.apps.track.run_track` (a short
 closed-loop run); the recorded states and reference samples are then replayed through
@@ -199,6 +201,7 @@ def bench_arm(
             "limits": options.get("limits"),
             "feedforward": controller.feedforward,
             "limit_barrier": options.get("limit_barrier"),  # None: the default
+            "estimate": options.get("acceleration_estimate"),  # None: the default
             "driven": replay is not states,
         }
         variants.append((row, Variant(controller, replay, references, steps, 50)))
@@ -219,6 +222,9 @@ def bench_arm(
         add("warm", samples, max(20, int(3000 * scale)), iterations=passes)
     if not only_limits:  # the default model (accelerating) against the moving one
         add("warm", samples, max(20, int(3000 * scale)), iterations=2, feedforward="moving")
+        pairs = [run.reference.window(t, DT, 1) for t in result.t]  # this and the next
+        count = max(20, int(3000 * scale))
+        add("warm", pairs, count, iterations=2, acceleration_estimate="next_sample")
     if not only_limits:
         add("warm", samples, max(20, int(300 * scale)), iterations=2, implementation="reference")
     for horizon in () if only_limits else (25, 50, 100):
@@ -335,6 +341,8 @@ def markdown(report: dict) -> str:
             row["mode"]
         ):
             mode += f" {row['feedforward']}"
+        if row.get("estimate"):
+            mode += f" {row['estimate']}"
         if row.get("limits") is not None:
             mode += f" limits={row['limits']}"
             if row.get("limit_barrier") is not None:
@@ -382,6 +390,43 @@ def preview_markdown(report: dict) -> str:
     return "\n".join(lines)
 
 
+def _row(rows: list[dict], **match: object) -> dict:
+    """The first row whose entries equal ``match``'s."""
+    return next(r for r in rows if all(r.get(k) == v for k, v in match.items()))
+
+
+def summary_markdown(report: dict) -> str:
+    """One line per arm: the default step and its ratios (the README's "Speed" table).
+
+    The default step is warm, 2 passes, the accelerating model, ``limits="torque"``
+    (clipped); each ratio divides a variant's median by it (same run): the moving
+    model, the next-sample estimate, the costate and the Riccati preview at N = 100,
+    ``limits="all"`` with no limit active and driven into a range limit, exact.
+    """
+    header = (
+        "| arm | warm 2 [us] | moving | next-sample | costate preview 100 | Riccati preview 100 "
+        "| limits=all, none active | limits=all, driven | exact |"
+    )
+    lines = [header, "|---|---|---|---|---|---|---|---|---|"]
+    arms: dict[str, list[dict]] = {}
+    for row in report["rows"]:
+        arms.setdefault(row["arm"], []).append(row)
+    for arm, rows in arms.items():
+        base = _row(rows, mode="warm", passes=2, limits="torque", driven=False)
+        cells = [
+            _row(rows, mode="warm", passes=2, feedforward="moving"),
+            _row(rows, mode="warm", passes=2, estimate="next_sample"),
+            _row(rows, mode="preview", horizon=100, sweep="costate"),
+            _row(rows, mode="preview", horizon=100, sweep="riccati"),
+            _row(rows, mode="warm", limits="all", driven=False, limit_barrier=None),
+            _row(rows, mode="warm", limits="all", driven=True, limit_barrier=None),
+            _row(rows, mode="exact"),
+        ]
+        ratios = " | ".join(f"{r['median_us'] / base['median_us']:.2f}" for r in cells)
+        lines.append(f"| {arm} | {base['median_us']:.1f} | {ratios} |")
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", type=Path, help="write the numbers to this file")
@@ -402,11 +447,19 @@ def main(argv: list[str] | None = None) -> int:
         "--preview-table", type=Path, help="print the previews' table of a JSON file and exit"
     )
     parser.add_argument(
+        "--summary-table",
+        type=Path,
+        help="print the default step and its ratios per arm (the README's) and exit",
+    )
+    parser.add_argument(
         "--only-limits",
         action="store_true",
         help="only exact and the warm step with limits='torque' / 'all' (none active, driven)",
     )
     args = parser.parse_args(argv)
+    if args.summary_table:
+        print(summary_markdown(json.loads(args.summary_table.read_text())))
+        return 0
     if args.preview_table:
         print(preview_markdown(json.loads(args.preview_table.read_text())))
         return 0

@@ -51,6 +51,12 @@ def test_step_benchmark_writes_every_variant_with_its_ratio(scripts, tmp_path):
         *(("preview", "fast", None, n, "zero", "riccati") for n in (25, 50, 100)),
         ("preview", "fast", None, 50, "stationary", "riccati"),
     }
+    assert [r["estimate"] for r in rows].count("next_sample") == 1  # warm 2, its window
+    summary = bench_step.summary_markdown(report).splitlines()
+    assert len(summary) == 3 and summary[2].startswith("| four_link_planar |")
+    base = next(r for r in rows if r["limits"] == "torque" and not r["driven"])
+    moving = next(r for r in rows if r["feedforward"] == "moving")
+    assert summary[2].split(" | ")[2] == f"{moving['median_us'] / base['median_us']:.2f}"
     exact = next(r for r in rows if r["mode"] == "exact")
     warm = next(r for r in rows if r["mode"] == "warm" and r["passes"] == 2)
     for row in rows:
