@@ -599,3 +599,28 @@ def test_wrong_shapes(call) -> None:
 def test_non_finite(call) -> None:
     with pytest.raises(NonFiniteError, match="finite"):
         call()
+
+
+@pytest.mark.parametrize("chart", CHARTS)
+def test_compiled_rate_map_is_the_inverse_rate_matrix_of_the_angles(chart: str) -> None:
+    """The kernel's E⁻¹ straight from R (no angles) against charts' E⁻¹ of the angles.
+
+    Random rotations, and rotations 1e-3 ... 1e-13 rad from the chart's singularity (the
+    last inside SINGULAR_TOLERANCE, where the map goes through the angles): equal to
+    1e-13 of E⁻¹'s largest entry, which grows as 1 / (distance to the singularity).
+    """
+    from cartesian_lq._compiled.orientation import rate_map
+
+    rng = np.random.default_rng(SEED)
+    code = CHARTS.index(chart)
+    singular = np.array([0.3, 0.0, -0.7]) if chart == "zyz" else np.array([0.3, math.pi / 2, -0.7])
+    rotations = [rotation_from_angles(rng.uniform(-3.0, 3.0, 3), chart) for _ in range(50)]
+    for gap in (1e-3, 1e-6, 1e-9, 1e-11, 1e-13):
+        near = singular + np.array([0.0, gap if chart == "zyz" else -gap, 0.0])
+        rotations.append(rotation_from_angles(near, chart))
+    E, scratch = np.empty((3, 3)), np.empty(3)
+    for R in rotations:
+        expected = inverse_angular_velocity_matrix(angles_from_rotation(R, chart), chart)
+        assert rate_map(np.ascontiguousarray(R), code, scratch, E)
+        scale = np.abs(expected).max()
+        assert np.abs(E - expected).max() <= 1e-13 * scale, (R, E, expected)

@@ -111,6 +111,57 @@ def inverse_rate_map(angles, chart, E):
     return True
 
 
+@compiled
+def rate_map(R, chart, angles_, E):
+    """inverse_rate_map(angles(R)) into E (3, 3) without the angles; False at the singularity.
+
+    Away from the chart's singularity E needs only the cosines and sines of phi and theta
+    (Z-Y-Z) or of pitch and yaw (roll-pitch-yaw), and those are R's entries over
+    hypotenuses: theta = atan2(s, R22) with s = hypot(R02, R12) has cos, sin = (R22, s) /
+    hypot(s, R22), and phi = atan2(R12, R02) has cos, sin = (R02, R12) / s; likewise pitch
+    = atan2(−R20, c) with c = hypot(R00, R10), yaw = atan2(R10, R00). The same matrix to
+    rounding, with two square roots in place of four arctangents and eight sines and
+    cosines (a preview converts every sample of its window). Below SINGULAR_TOLERANCE,
+    where :func:`angles` takes its other branch, through the angles (``angles_`` is
+    scratch).
+    """
+    if chart == 0:
+        sin_theta = math.hypot(R[0, 2], R[1, 2])
+        if sin_theta < _SINGULAR_TOLERANCE:
+            angles(R, chart, angles_)
+            return inverse_rate_map(angles_, chart, E)
+        rho = math.hypot(sin_theta, R[2, 2])
+        ct, st = R[2, 2] / rho, sin_theta / rho
+        cf, sf = R[0, 2] / sin_theta, R[1, 2] / sin_theta
+        E[0, 0] = -cf * ct / st
+        E[0, 1] = -sf * ct / st
+        E[0, 2] = 1.0
+        E[1, 0] = -sf
+        E[1, 1] = cf
+        E[1, 2] = 0.0
+        E[2, 0] = cf / st
+        E[2, 1] = sf / st
+        E[2, 2] = 0.0
+        return True
+    cos_pitch = math.hypot(R[0, 0], R[1, 0])
+    if cos_pitch < _SINGULAR_TOLERANCE:
+        angles(R, chart, angles_)
+        return inverse_rate_map(angles_, chart, E)
+    rho = math.hypot(R[2, 0], cos_pitch)
+    cp, sp = cos_pitch / rho, -R[2, 0] / rho
+    cy, sy = R[0, 0] / cos_pitch, R[1, 0] / cos_pitch
+    E[0, 0] = cy / cp
+    E[0, 1] = sy / cp
+    E[0, 2] = 0.0
+    E[1, 0] = -sy
+    E[1, 1] = cy
+    E[1, 2] = 0.0
+    E[2, 0] = cy * sp / cp
+    E[2, 1] = sy * sp / cp
+    E[2, 2] = 1.0
+    return True
+
+
 # ------------------------------------------------------------------- dense helpers
 # Plain loops over C-contiguous arrays. Inner loops run over whole rows taken as 1-D
 # views (C[i], B[k]) from column 0, so that numba can drop its negative-index checks and

@@ -23,7 +23,7 @@ from __future__ import annotations
 from .dense import backward_vector, compiled, copy1, copy2, forward_vector, gemm, gemm_t, vecmat
 from .friction import friction_model
 from .layout import EXTRA_JOINT, I_COMPONENTS, I_EXTRA, I_KIND, I_P, KIND_POSE
-from .orientation import angles, inverse_rate_map, wrap
+from .orientation import angles, inverse_rate_map, rate_map, wrap
 from .riccati import costate_rhs, factor, gain_rows, riccati_pass, stationary_costate
 
 
@@ -123,9 +123,10 @@ def linear_terms(ref_velocity, ref_rotation, chart, pose, moving, dt, Q22, J, E,
     """r2 in chart coordinates, then s and c of every sample; False at a chart singularity.
 
     A pose task's angular reference velocity becomes angle rates E⁻¹ ω in the sample's
-    own angles. s = [0, −J_Aᵀ Q22 r2] (the cross term of eq. 17) and, with the moving
-    model, c = [−dt r2, 0] (the reference's own motion over the sample, eq. 18); both
-    (samples, nx), rows zeroed first.
+    own angles (:func:`~cartesian_lq._compiled.orientation.rate_map`: E⁻¹ from the
+    rotation, without the angles). s = [0, −J_Aᵀ Q22 r2] (the cross term of eq. 17)
+    and, with the moving model, c = [−dt r2, 0] (the reference's own motion over the
+    sample, eq. 18); both (samples, nx), rows zeroed first.
     """
     samples, p = r2.shape
     m, nv = J.shape
@@ -133,8 +134,7 @@ def linear_terms(ref_velocity, ref_rotation, chart, pose, moving, dt, Q22, J, E,
         for i in range(p):
             r2[k, i] = ref_velocity[k, i]
         if pose:
-            angles(ref_rotation[k], chart, angles_)
-            if not inverse_rate_map(angles_, chart, E):
+            if not rate_map(ref_rotation[k], chart, angles_, E):
                 return False
             for i in range(3):
                 r2[k, 3 + i] = (

@@ -53,17 +53,16 @@ def reference_arrays(config: ServoConfig, r1: object, r2: object) -> Arrays:
     count = positions.shape[0] if positions.ndim >= 1 else 0
     if window:
         needed = config.samples
-        why = f"the preview horizon {needed - 1}" if config.preview else _window_owner(config)
         if positions.ndim != 2 or velocities.ndim != 2:
             raise PreviewWindowError(
-                f"{why} needs a window of {needed} reference samples with a leading time "
-                f"axis, got r1 of shape {positions.shape} and r2 of shape "
-                f"{velocities.shape}"
+                f"{_window_reason(config)} needs a window of {needed} reference samples "
+                f"with a leading time axis, got r1 of shape {positions.shape} and r2 of "
+                f"shape {velocities.shape}"
             )
         if min(count, velocities.shape[0]) < needed:
             raise PreviewWindowError(
-                f"{why} needs {needed} reference samples, got {count} (r1) and "
-                f"{velocities.shape[0]} (r2)"
+                f"{_window_reason(config)} needs {needed} reference samples, got {count} "
+                f"(r1) and {velocities.shape[0]} (r2)"
             )
         count = needed
     else:
@@ -138,6 +137,11 @@ def _window_owner(config: ServoConfig) -> str | None:
     if config.next_sample:
         return "acceleration_estimate='next_sample' (the current and the next sample)"
     return None
+
+
+def _window_reason(config: ServoConfig) -> str | None:
+    """What asks for the window's length: the preview horizon, or the option."""
+    return f"the preview horizon {config.samples - 1}" if config.preview else _window_owner(config)
 
 
 def _poses(r1: object, owner: str | None) -> tuple[np.ndarray, np.ndarray]:
