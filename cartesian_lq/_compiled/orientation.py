@@ -77,28 +77,23 @@ def angles(R, chart, out):
     out[2] = wrap(yaw)
 
 
-@compiled
-def inverse_rate_map(angles, chart, E):
-    """charts.inverse_angular_velocity_matrix into E (3, 3); False at the singularity."""
-    if chart == 0:
-        cf, sf = math.cos(angles[0]), math.sin(angles[0])
-        ct, st = math.cos(angles[1]), math.sin(angles[1])
-        if st == 0.0:
-            return False
-        E[0, 0] = -cf * ct / st
-        E[0, 1] = -sf * ct / st
-        E[0, 2] = 1.0
-        E[1, 0] = -sf
-        E[1, 1] = cf
-        E[1, 2] = 0.0
-        E[2, 0] = cf / st
-        E[2, 1] = sf / st
-        E[2, 2] = 0.0
-        return True
-    cp, sp = math.cos(angles[1]), math.sin(angles[1])
-    cy, sy = math.cos(angles[2]), math.sin(angles[2])
-    if cp == 0.0:
-        return False
+@compiled(inline="always")
+def _zyz_rate_map(cf, sf, ct, st, E):
+    """E (3, 3) of the Z-Y-Z chart from cos, sin of phi and theta (st ≠ 0)."""
+    E[0, 0] = -cf * ct / st
+    E[0, 1] = -sf * ct / st
+    E[0, 2] = 1.0
+    E[1, 0] = -sf
+    E[1, 1] = cf
+    E[1, 2] = 0.0
+    E[2, 0] = cf / st
+    E[2, 1] = sf / st
+    E[2, 2] = 0.0
+
+
+@compiled(inline="always")
+def _rpy_rate_map(cp, sp, cy, sy, E):
+    """E (3, 3) of the roll-pitch-yaw chart from cos, sin of pitch and yaw (cp ≠ 0)."""
     E[0, 0] = cy / cp
     E[0, 1] = sy / cp
     E[0, 2] = 0.0
@@ -108,6 +103,21 @@ def inverse_rate_map(angles, chart, E):
     E[2, 0] = cy * sp / cp
     E[2, 1] = sy * sp / cp
     E[2, 2] = 1.0
+
+
+@compiled
+def inverse_rate_map(angles, chart, E):
+    """charts.inverse_angular_velocity_matrix into E (3, 3); False at the singularity."""
+    if chart == 0:
+        ct, st = math.cos(angles[1]), math.sin(angles[1])
+        if st == 0.0:
+            return False
+        _zyz_rate_map(math.cos(angles[0]), math.sin(angles[0]), ct, st, E)
+        return True
+    cp, sp = math.cos(angles[1]), math.sin(angles[1])
+    if cp == 0.0:
+        return False
+    _rpy_rate_map(cp, sp, math.cos(angles[2]), math.sin(angles[2]), E)
     return True
 
 
@@ -131,34 +141,16 @@ def rate_map(R, chart, angles_, E):
             angles(R, chart, angles_)
             return inverse_rate_map(angles_, chart, E)
         rho = math.hypot(sin_theta, R[2, 2])
-        ct, st = R[2, 2] / rho, sin_theta / rho
         cf, sf = R[0, 2] / sin_theta, R[1, 2] / sin_theta
-        E[0, 0] = -cf * ct / st
-        E[0, 1] = -sf * ct / st
-        E[0, 2] = 1.0
-        E[1, 0] = -sf
-        E[1, 1] = cf
-        E[1, 2] = 0.0
-        E[2, 0] = cf / st
-        E[2, 1] = sf / st
-        E[2, 2] = 0.0
+        _zyz_rate_map(cf, sf, R[2, 2] / rho, sin_theta / rho, E)
         return True
     cos_pitch = math.hypot(R[0, 0], R[1, 0])
     if cos_pitch < _SINGULAR_TOLERANCE:
         angles(R, chart, angles_)
         return inverse_rate_map(angles_, chart, E)
     rho = math.hypot(R[2, 0], cos_pitch)
-    cp, sp = cos_pitch / rho, -R[2, 0] / rho
     cy, sy = R[0, 0] / cos_pitch, R[1, 0] / cos_pitch
-    E[0, 0] = cy / cp
-    E[0, 1] = sy / cp
-    E[0, 2] = 0.0
-    E[1, 0] = -sy
-    E[1, 1] = cy
-    E[1, 2] = 0.0
-    E[2, 0] = cy * sp / cp
-    E[2, 1] = sy * sp / cp
-    E[2, 2] = 1.0
+    _rpy_rate_map(cos_pitch / rho, -R[2, 0] / rho, cy, sy, E)
     return True
 
 
