@@ -691,7 +691,7 @@ def _acceleration_estimate(feedforward: str, value: object) -> AccelerationEstim
     if not isinstance(value, str) or value not in ACCELERATION_ESTIMATES:
         allowed = ", ".join(map(repr, ACCELERATION_ESTIMATES))
         raise ParameterError(f"acceleration_estimate must be one of {allowed}, got {value!r}")
-    return next(estimate for estimate in ACCELERATION_ESTIMATES if estimate == value)
+    return value
 
 
 def _limit_barrier(value: object, limits: str, extra_size: int) -> float:

@@ -55,13 +55,13 @@ def reference_arrays(config: ServoConfig, r1: object, r2: object) -> Arrays:
         needed = config.samples
         if positions.ndim != 2 or velocities.ndim != 2:
             raise PreviewWindowError(
-                f"{_window_reason(config)} needs a window of {needed} reference samples "
+                f"{_window_owner(config)} needs a window of {needed} reference samples "
                 f"with a leading time axis, got r1 of shape {positions.shape} and r2 of "
                 f"shape {velocities.shape}"
             )
         if min(count, velocities.shape[0]) < needed:
             raise PreviewWindowError(
-                f"{_window_reason(config)} needs {needed} reference samples, got {count} "
+                f"{_window_owner(config)} needs {needed} reference samples, got {count} "
                 f"(r1) and {velocities.shape[0]} (r2)"
             )
         count = needed
@@ -133,15 +133,10 @@ def raise_non_finite(
 def _window_owner(config: ServoConfig) -> str | None:
     """The option that makes a step take a window, as the errors name it (None: no window)."""
     if config.preview:
-        return "riccati='preview'"
+        return f"riccati='preview' (horizon {config.samples - 1})"
     if config.next_sample:
         return "acceleration_estimate='next_sample' (the current and the next sample)"
     return None
-
-
-def _window_reason(config: ServoConfig) -> str | None:
-    """What asks for the window's length: the preview horizon, or the option."""
-    return f"the preview horizon {config.samples - 1}" if config.preview else _window_owner(config)
 
 
 def _poses(r1: object, owner: str | None) -> tuple[np.ndarray, np.ndarray]:

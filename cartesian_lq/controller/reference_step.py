@@ -555,20 +555,17 @@ def _task_acceleration(
     previous = state.previous
     if previous is None or switched:
         return a
-    r2_1, J_1 = previous
     before = state.before if config.acceleration_estimate != "first_order" else None
-    if before is None:
-        r2_rate = (r2 - r2_1) / dt
-        J_rate = (J_task - J_1) / dt
-    else:
-        r2_2, J_2 = before
-        r2_rate = (1.5 * r2 - 2.0 * r2_1 + 0.5 * r2_2) / dt
-        J_rate = (1.5 * J_task - 2.0 * J_1 + 0.5 * J_2) / dt
     if "reference" in config.acceleration and not forward:
-        a += r2_rate
+        a += _backward_rate(r2, previous[0], None if before is None else before[0], dt)
     if "drift" in config.acceleration:
-        a -= J_rate @ v
+        a -= _backward_rate(J_task, previous[1], None if before is None else before[1], dt) @ v
     return a
+
+
+def _backward_rate(x: np.ndarray, x_1: np.ndarray, x_2: np.ndarray | None, dt: float) -> np.ndarray:
+    """ẋ(k) from x(k), x(k−1) and x(k−2): second order, or first without x(k−2)."""
+    return (x - x_1) / dt if x_2 is None else (1.5 * x - 2.0 * x_1 + 0.5 * x_2) / dt
 
 
 def _slope_terms(
