@@ -1,5 +1,0 @@
-"""Deprecated alias of :mod:`cartesian_lq.studies.figures` (goes in the next release)."""
-
-from ._moved import moved
-
-moved(__name__, "cartesian_lq.studies.figures")
