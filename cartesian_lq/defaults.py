@@ -403,12 +403,10 @@ def default_weights(
       with small effort limits (wrists, a small positioner) are weighted more heavily
       and the correction is shared in proportion to what each joint can give. The
       paper's 10 N m on its 2000 N m joints and 1 N m on its 200 N m ones are 0.5 %;
-      on the catalog arms 0.5 % tracks a 5 %-of-reach figure eight within 1.5 mm and
-      11 mrad but lets a plant 50 % heavier than the model sag by 5 mm, while 2 %
-      quarters every error and leaves the peak torque unchanged (it is set by gravity
-      and the motion, not by the gains); it stayed stable on every catalog arm with
-      plants 0.7 and 1.5 times as heavy as the model at dt = 1 and 4 ms, and 1.5
-      times at dt = 10 and 20 ms (figure eight, 1.5 s). Joints whose URDF gives no effort limit
+      on the catalog arms 0.5 % lets a plant heavier than the model sag, while 2 %
+      cuts every error and leaves the peak torque unchanged (it is set by gravity
+      and the motion, not by the gains), and stays stable with plants lighter and
+      heavier than the model (``tests/test_robustness.py``). Joints whose URDF gives no effort limit
       use :func:`effort_scale`'s fallback (the largest gravity torque over a seeded
       sample of configurations plus M_ii · 10 rad/s², doubled) instead;
     * joint velocity W = 0 when dim(x1A) = nv (the default extra coordinates see to

@@ -65,7 +65,7 @@ _STABILITY_MARGIN = 1e-6
 """A closed loop with spectral radius above ``1 - _STABILITY_MARGIN`` counts as unstable.
 
 An unweighted mode leaves an eigenvalue at 1 that the solver returns only to about
-sqrt(machine epsilon) (measured: 1 - 3.9e-9); a genuine tracking loop is far faster
+sqrt(machine epsilon); a genuine tracking loop is far faster
 (1 - 1e-6 per step is a time constant of 1000 s at 1 kHz)."""
 
 _NO_SOLUTION_HINT = (

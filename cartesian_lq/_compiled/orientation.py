@@ -159,8 +159,8 @@ def rate_map(R, chart, angles_, E):
 # views (C[i], B[k]) from column 0, so that numba can drop its negative-index checks and
 # LLVM vectorises them (offsets in the inner index cost a factor 5). The sums run four
 # terms at a time in a fixed order: IEEE arithmetic, no reassociation by the compiler.
-# The helpers stay calls (inlining _gemm, _gemm_t and _cholesky saved ~3 % of a pass
-# and tripled the cold compile of servo_step). Loops of 7 or 14 are too short for LLVM's
+# The helpers stay calls (inlining _gemm, _gemm_t and _cholesky gains little per pass
+# and multiplies the cold compile of servo_step). Loops of 7 or 14 are too short for LLVM's
 # 8-wide vectorised bodies, so they run as scalar code.
 
 

@@ -192,7 +192,7 @@ def servo_step(H, J_frame, q, v, M, nle, prev, out, chart, cfg_i, ws):
     ):
         return NON_FINITE
 
-    # ---- the views (the layout's blocks; row slices of WX, WV cost ~1 ns each)
+    # ---- the views (the layout's blocks; row slices of WX, WV, cheaper than reshapes)
     H_extra = P[L.P_H_extra]
     J_extra = P[L.P_J_extra]
     ref_position = P[L.P_ref_position]

@@ -9,7 +9,7 @@ views of the data made once (eigenpy's views: no copy); one compiled call
 placement H and LOCAL_WORLD_ALIGNED Jacobian into buffers of its own, and M into the
 caller's array. The calls that return arrays (``crba``, ``nonLinearEffects``,
 ``getFrameJacobian``, ``updateFramePlacement(...).homogeneous``) each make a new array
-and its wrapper, about 1.9 kB a step on the Panda (``benchmarks/step_allocations.py``).
+and its wrapper every step (``benchmarks/step_allocations.py`` measures it).
 """
 
 from __future__ import annotations
