@@ -38,8 +38,8 @@ ARMS = {"four_link_planar": "planar", "panda": "pose", "ur5": "pose"}
 def tracked_controller(cl, arm, coordinates: str, feedforward: str = "moving", **options):
     """A short default track run of ``arm`` and a warm controller with its settings.
 
-    Warm, 2 passes, the ``"moving"`` model (the default before 5c27f91: the same model
-    in every tree) unless ``feedforward`` says otherwise, fast implementation; the
+    Warm, 2 passes, the ``"moving"`` model (the same model in every tree) unless
+    ``feedforward`` (a model's name) says otherwise, the compiled implementation; the
     imports fall back to older trees' names; ``options``: more of the controller's.
     """
     try:
@@ -52,6 +52,12 @@ def tracked_controller(cl, arm, coordinates: str, feedforward: str = "moving", *
         scheme: dict[str, object] = {"riccati": Warm(iterations=2)}
     except ImportError:  # before the typed schemes
         scheme = {"riccati": "warm", "iterations": 2}
+    try:  # the typed reference model
+        from cartesian_lq.controller.models import MODELS
+
+        model: dict[str, object] = {"model": MODELS[feedforward]()}
+    except ImportError:  # before it: the model's name
+        model = {"feedforward": feedforward}
     run = run_track(arm, coordinates=coordinates, duration=0.3, dt=1e-3)
     c = run.controller
     controller = cl.CartesianLQController(
@@ -60,7 +66,7 @@ def tracked_controller(cl, arm, coordinates: str, feedforward: str = "moving", *
         dt=c.dt,
         weights=c.weights,
         extra=c.coordinates.extra,
-        feedforward=feedforward,
+        **model,
         **scheme,
         **options,
     )

@@ -1,12 +1,12 @@
 """The accelerating model's estimate of a = ṙ2 − J̇q̇: the controller's three and two limiters.
 
 A controller that takes (r1, r2) only estimates the task acceleration from the samples
-it has seen (:func:`cartesian_lq.controller.reference_step._task_acceleration`).
+it has seen (:func:`cartesian_lq.controller.numpy_step._task_acceleration`).
 Estimates compared, each from the same samples r2(k), J(k) and the current q̇(k), and
 for ``next`` the next reference sample r2(k+1):
 
 * ``backward``: (r2(k) − r2(k−1))/dt − (J(k) − J(k−1)) q̇(k)/dt, first order (it is the
-  acceleration at k − 1/2; the controller's ``acceleration_estimate="first_order"``);
+  acceleration at k − 1/2; the controller's ``Accelerating(estimate="first_order")``);
 * ``bdf2``: the second-order backward difference (3 x(k) − 4 x(k−1) + x(k−2))/(2 dt)
   of r2 and of J, the acceleration at k to O(dt²) (the controller's default,
   ``"second_order"``);
@@ -22,7 +22,7 @@ Each backward estimate starts like the controller: a = 0 on the first sample and
 after a chart switch, ``backward`` until it has the samples it needs. Runs: ``LQ
 accelerating`` on the comparison's scenarios (their weights, plants, steady windows);
 ``backward``, ``bdf2`` and ``next`` are the controller's own (compiled step),
-``minmod`` and ``median3`` the numpy step (``implementation="reference"``) with its
+``minmod`` and ``median3`` the numpy step (``implementation="numpy"``) with its
 first-order estimate swapped by this script;
 and ``ur5_splined``, the UR5 scenario's earlier reference whose angular velocity steps
 at both ends (``benchmarks/comparison_causes.py``). Per run: the steady maximum
@@ -44,7 +44,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from cartesian_lq.controller import CartesianLQController, Warm, reference_step
+from cartesian_lq.controller import Accelerating, CartesianLQController, Warm, numpy_step
 from cartesian_lq.studies import comparison
 
 ESTIMATES = ("backward", "bdf2", "minmod", "median3", "next")
@@ -52,12 +52,12 @@ SCENARIOS = ("paper", "four_link_stretch", "macro_mini", "ur5_wrist", "ur5_splin
 
 
 CONTROLLER_ESTIMATES = {"backward": "first_order", "bdf2": "second_order", "next": "next_sample"}
-"""The estimates the controller has (``acceleration_estimate``); the others are swapped in."""
+"""The estimates the controller has (``Accelerating.estimate``); the others are swapped in."""
 
 
 def _limiter(kind: str) -> Callable[..., np.ndarray]:
     """A replacement of ``_task_acceleration`` (first order) computing ``kind``."""
-    backward = reference_step._task_acceleration
+    backward = numpy_step._task_acceleration
     estimates: list[np.ndarray] = []  # the backward estimates of this chart, oldest first
 
     def estimate(config, state, switched, r2, J_task, v, r2_next=None):
@@ -85,12 +85,12 @@ def _estimate(kind: str) -> Iterator[None]:
     if kind in CONTROLLER_ESTIMATES:
         yield
         return
-    original = reference_step._task_acceleration
-    reference_step._task_acceleration = _limiter(kind)  # type: ignore[assignment]
+    original = numpy_step._task_acceleration
+    numpy_step._task_acceleration = _limiter(kind)  # type: ignore[assignment]
     try:
         yield
     finally:
-        reference_step._task_acceleration = original  # type: ignore[assignment]
+        numpy_step._task_acceleration = original  # type: ignore[assignment]
 
 
 def _scenario(name: str) -> comparison.Scenario:
@@ -121,9 +121,8 @@ def main(argv: list[str] | None = None) -> int:
                 weights=scenario.weights,
                 extra=scenario.extra,
                 riccati=Warm(),
-                feedforward="accelerating",
-                acceleration_estimate=CONTROLLER_ESTIMATES.get(kind, "first_order"),
-                implementation="fast" if kind in CONTROLLER_ESTIMATES else "reference",
+                model=Accelerating(estimate=CONTROLLER_ESTIMATES.get(kind, "first_order")),
+                implementation="compiled" if kind in CONTROLLER_ESTIMATES else "numpy",
             )
             with _estimate(kind), warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # the numpy step's slow-path warning

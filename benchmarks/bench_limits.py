@@ -46,7 +46,7 @@ def record(name: str) -> list[dict[str, np.ndarray]]:
     run = trajectory(arm, ARMS[name], 0.1)
     states = driven_states(run, (run.result.q, run.result.v))
     controller = controller_for(run, riccati="warm", iterations=2, limits="all")
-    qp = controller._reference.qp
+    qp = controller._numpy.qp
     problems: list[dict[str, np.ndarray]] = []
     solve = qp.solve
 

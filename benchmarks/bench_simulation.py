@@ -60,9 +60,9 @@ def split(duration: float, implementation: str) -> dict[str, float]:
             dt=controller.dt,
             weights=controller.weights,
             extra=controller.coordinates.extra,
-            feedforward=controller.feedforward,
+            model=controller.model,
             riccati=controller.scheme,
-            implementation="reference",
+            implementation="numpy",
         )
     plant = TimedPlant(arm)
     start = time.perf_counter()

@@ -29,7 +29,7 @@ Usage::
     python benchmarks/bench_step.py --compile-only --json compile.json
 
 BLAS is pinned to one thread (:func:`cartesian_lq.controller.servo_threads`); the fast
-path calls no BLAS anyway, ``exact`` and the reference implementation do.
+path calls no BLAS anyway, ``exact`` and the numpy implementation do.
 """
 
 from __future__ import annotations
@@ -51,9 +51,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from chain_urdf import write_chain
 
 import cartesian_lq as cl
+from cartesian_lq.apps.settings import (
+    default_feedforward,
+    limits_from_options,
+    model_from_options,
+    scheme_from_options,
+)
 from cartesian_lq.apps.track import run_track
-from cartesian_lq.controller import default_feedforward, servo_threads
-from cartesian_lq.controller.schemes import scheme_from_options
+from cartesian_lq.controller import servo_threads
 
 CATALOG_ARMS = {
     "four_link_planar": "planar",
@@ -112,13 +117,23 @@ def trajectory(arm: cl.Arm, coordinates: str, duration: float):
 
 
 def controller_for(run, **options) -> cl.CartesianLQController:
-    """The run's controller with other options; ``riccati="warm"`` + keywords made typed."""
+    """The run's controller with other options; the flat ones (``riccati="warm"`` +
+    keywords, ``feedforward``, ``acceleration_estimate``, ``limit_barrier``) made typed."""
     keywords = ("iterations", "horizon", "preview_terminal", "preview_sweep")
-    legacy = {k: options.pop(k) for k in keywords if k in options}
-    if legacy:
-        options["riccati"] = scheme_from_options(options.get("riccati", "warm"), **legacy)
+    flat = {k: options.pop(k) for k in keywords if k in options}
+    options["riccati"] = scheme_from_options(options.get("riccati", "warm"), **flat)
+    feedforward = options.pop("feedforward", None)
+    estimate = options.pop("acceleration_estimate", None)
+    if feedforward is not None or estimate is not None:
+        options["model"] = model_from_options(
+            feedforward, options["riccati"], acceleration_estimate=estimate
+        )
     # the track run's limits="all" is not carried (its other options are the defaults)
-    return run.controller.with_options(**{"limits": "torque", **options})
+    options["limits"] = limits_from_options(
+        options.get("limits", "torque"), options.pop("limit_barrier", None)
+    )
+    options["model"] = options.get("model")  # None: the scheme's default, derived again
+    return run.controller.with_options(**options)
 
 
 class Variant:
@@ -191,15 +206,15 @@ def bench_arm(
             "coordinates": coordinates,
             "mode": mode,
             # "exact" runs scipy's DARE in both implementations
-            "implementation": "reference"
+            "implementation": "numpy"
             if mode == "exact"
-            else options.get("implementation", "fast"),
+            else options.get("implementation", "compiled"),
             "passes": options.get("iterations") if mode == "warm" else None,
             "horizon": options.get("horizon"),
-            "terminal": controller.preview_terminal,
-            "sweep": controller.preview_sweep,
+            "terminal": controller.settings_record()["preview_terminal"],
+            "sweep": controller.settings_record()["preview_sweep"],
             "limits": options.get("limits"),
-            "feedforward": controller.feedforward,
+            "feedforward": controller.model.name,
             "limit_barrier": options.get("limit_barrier"),  # None: the default
             "estimate": options.get("acceleration_estimate"),  # None: the default
             "driven": replay is not states,
@@ -226,7 +241,7 @@ def bench_arm(
         count = max(20, int(3000 * scale))
         add("warm", pairs, count, iterations=2, acceleration_estimate="next_sample")
     if not only_limits:
-        add("warm", samples, max(20, int(300 * scale)), iterations=2, implementation="reference")
+        add("warm", samples, max(20, int(300 * scale)), iterations=2, implementation="numpy")
     for horizon in () if only_limits else (25, 50, 100):
         windows = [run.reference.window(t, DT, horizon) for t in result.t]
         steps = 1000 if horizon < 100 else 500
@@ -332,7 +347,9 @@ def markdown(report: dict) -> str:
         "|---|---|---|---|---|---|---|---|",
     ]
     for row in report["rows"]:
-        mode = row["mode"] if row["implementation"] == "fast" else f"{row['mode']} (reference)"
+        # results stored before the implementations' names say "fast" and "reference"
+        compiled = row["implementation"] in ("compiled", "fast")
+        mode = row["mode"] if compiled else f"{row['mode']} (numpy)"
         if row.get("sweep"):
             mode += f" {row['sweep']}"
         if row.get("terminal") == "stationary" and row.get("sweep") != "costate":

@@ -37,7 +37,7 @@ import numpy as np
 import pinocchio as pin
 
 from cartesian_lq.charts import ChartPolicy
-from cartesian_lq.controller import CartesianLQController, Exact, Warm
+from cartesian_lq.controller import Accelerating, CartesianLQController, Exact, Moving, Warm
 from cartesian_lq.coordinates import extra_from_spec
 from cartesian_lq.references import Waypoints
 from cartesian_lq.simulation import SimulationResult, simulate
@@ -69,13 +69,13 @@ def wrist_variants(scenario: comparison.Scenario) -> list[tuple[str, dict]]:
     )
     return [
         ("LQ accelerating (base)", {}),
-        ("LQ moving", {"feedforward": "moving"}),
+        ("LQ moving", {"model": Moving()}),
         ("Exact()", {"riccati": Exact()}),
         ("Warm(8)", {"riccati": Warm(8)}),
         ("Warm(costate='stationary')", {"riccati": Warm(costate="stationary")}),
         ("RPY chart preferred", {"chart_policy": ChartPolicy(preferred="rpy")}),
-        ("acceleration ('reference',) only", {"acceleration": ("reference",)}),
-        ("acceleration ('drift',) only", {"acceleration": ("drift",)}),
+        ("acceleration ('reference',) only", {"model": Accelerating(terms=("reference",))}),
+        ("acceleration ('drift',) only", {"model": Accelerating(terms=("drift",))}),
         ("angles weighted as 0.1 m", {"weights": scaled}),
     ]
 
@@ -116,7 +116,7 @@ def wrist_study() -> None:
                 "weights": case.weights,
                 "extra": case.extra,
                 "riccati": Warm(),
-                "feedforward": "accelerating",
+                "model": Accelerating(),
                 **changes,
             }
             controller = CartesianLQController(case.arm, **settings)

@@ -4,7 +4,7 @@ Two sets of closed-loop runs, each controller variant on the same plant, referen
 weights and limits:
 
 * the comparison's scenarios (:func:`cartesian_lq.studies.comparison.scenarios`, their
-  own weights, ``feedforward="moving"``), horizon :data:`~cartesian_lq.studies.
+  own weights, ``model=Moving()``), horizon :data:`~cartesian_lq.studies.
   comparison.PREVIEW_HORIZON`; the steady maximum error is taken after each
   scenario's ``steady_from``;
 * the default ``track`` circle (:func:`cartesian_lq.apps.track.run_track`, weights
@@ -75,7 +75,7 @@ def _scenario_run(scenario, scheme, duration: float) -> cl.SimulationResult:
         weights=scenario.weights,
         extra=scenario.extra,
         riccati=scheme,
-        feedforward="moving",
+        model=cl.Moving(),
     )
     return scenario.run(controller, duration=duration)  # on the scenario's plant
 
@@ -140,7 +140,7 @@ def track_rows(
                 weights=c.weights,
                 extra=c.coordinates.extra,
                 riccati=scheme,
-                feedforward=c.feedforward,
+                model=c.model,
             )
             duration = float(run.result.t[-1]) + c.dt
             result = cl.simulate(run.arm, controller, run.reference, run.q0, duration=duration)

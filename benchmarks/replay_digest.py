@@ -7,7 +7,7 @@ the UR5) a short default track run is recorded once (``run_track``, 0.1 s at 1 k
 its states and reference samples (windows for a preview) are replayed through a fresh
 controller of each variant below, and the bytes of every command, then the last step's
 R and h, are hashed. ``fast`` counts the steps the compiled kernel ran (a digest of
-steps the reference redid would not test the kernel).
+steps the numpy step redid would not test the kernel).
 
 Usage::
 
@@ -24,10 +24,10 @@ import warnings
 import numpy as np
 
 import cartesian_lq as cl
-from cartesian_lq import _kernels
+from cartesian_lq._compiled import servo
 from cartesian_lq.actuators import Actuators
 from cartesian_lq.apps.track import run_track
-from cartesian_lq.controller import Preview, Warm, servo_threads
+from cartesian_lq.controller import Moving, Preview, Warm, servo_threads
 
 ARMS = {"four_link_planar": "planar", "panda": "pose", "ur5": "pose"}
 DURATION = 0.1  # [s] of the recorded run
@@ -36,8 +36,8 @@ HORIZON = 10  # samples of the preview variants
 VARIANTS: dict[str, dict[str, object]] = {
     "warm 2 (accelerating)": {},
     "warm 3": {"riccati": Warm(iterations=3)},
-    "warm moving": {"feedforward": "moving"},
-    "stationary costate": {"riccati": Warm(costate="stationary"), "feedforward": "moving"},
+    "warm moving": {"model": Moving()},
+    "stationary costate": {"riccati": Warm(costate="stationary"), "model": Moving()},
     "zoh": {"discretization": "zoh"},
     "limits all": {"limits": "all"},
     "joint friction": {"friction": True},
@@ -74,7 +74,7 @@ def digest(arm, recorded, options: dict[str, object]) -> tuple[str, int, int]:
     result, reference, dt = recorded.result, recorded.reference, recorded.controller.dt
     scheme = options.get("riccati")
     window = scheme.horizon if isinstance(scheme, Preview) else None
-    kernel, calls = _kernels.servo_step, [0]
+    kernel, calls = servo.servo_step, [0]
 
     def counted(*args):
         status = kernel(*args)
@@ -82,14 +82,14 @@ def digest(arm, recorded, options: dict[str, object]) -> tuple[str, int, int]:
         return status
 
     sha = hashlib.sha256()
-    _kernels.servo_step = counted
+    servo.servo_step = counted
     try:
         for t, q, v in zip(result.t, result.q, result.v, strict=True):
             sample = reference.sample(t) if window is None else reference.window(t, dt, window)
             command = controller.step_reference(np.array(q), np.array(v), sample)
             sha.update(np.ascontiguousarray(command, dtype=np.float64).tobytes())
     finally:
-        _kernels.servo_step = kernel
+        servo.servo_step = kernel
     state = controller.state
     for array in (state.R, state.h):
         if array is not None:

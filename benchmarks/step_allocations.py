@@ -97,7 +97,7 @@ def sources(run) -> dict[str, float]:
 
     controller = controller_like(run)
     controller.step_reference(run.result.q[0], run.result.v[0], run.reference.sample(0.0))
-    fast = controller._fast
+    fast = controller._compiled
     assert fast is not None
     model, data, frame = fast.model, fast.data, fast.frame
     q, v = np.ascontiguousarray(run.result.q[1]), np.ascontiguousarray(run.result.v[1])

@@ -71,6 +71,12 @@ def replay(arm_name: str, path: str, steps: int, marker: str, feedforward: str) 
         scheme: dict[str, object] = {"riccati": Warm(iterations=2)}
     except ImportError:  # before the typed schemes
         scheme = {"riccati": "warm", "iterations": 2}
+    try:  # the typed reference model
+        from cartesian_lq.controller.models import MODELS
+
+        model: dict[str, object] = {"model": MODELS[feedforward]()}
+    except ImportError:  # before it: the model's name
+        model = {"feedforward": feedforward}
     with open(path, "rb") as file:
         d = pickle.load(file)
     controller = cl.CartesianLQController(
@@ -79,7 +85,7 @@ def replay(arm_name: str, path: str, steps: int, marker: str, feedforward: str) 
         dt=d["dt"],
         weights=d["weights"],
         extra=d["extra"],
-        feedforward=feedforward,
+        **model,
         **scheme,
     )
     # an unpickled array's dtype equals numpy's float64 but is another object, which older

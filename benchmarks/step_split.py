@@ -134,7 +134,7 @@ def child(steps: int) -> None:
             args = recorded[-1]
             for _ in range(200):
                 kernel(*args)
-            model, data, frame = arm.model, arm.create_data(), controller._fast.frame
+            model, data, frame = arm.model, arm.create_data(), controller._compiled.frame
             qk, vk = q[K // 2], v[K // 2]
 
             def pinocchio(model=model, data=data, frame=frame, qk=qk, vk=vk):

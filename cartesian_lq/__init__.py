@@ -4,7 +4,16 @@ from .actuators import Actuators
 from .arm import Arm
 from .catalog import CATALOG, catalog_names, load_arm
 from .charts import ChartPolicy
-from .controller import CartesianLQController, StepDiagnostics
+from .controller import (
+    Accelerating,
+    CartesianLQController,
+    Exact,
+    Moving,
+    Paper,
+    Preview,
+    StepDiagnostics,
+    Warm,
+)
 from .coordinates import JointPositions, RelativePosition, TaskCoordinates
 from .errors import (
     AmbiguousTipError,
@@ -28,6 +37,7 @@ from .errors import (
     URDFNotFoundError,
     WeightError,
 )
+from .limits import Limits
 from .simulation import Plant, SensorNoise, SimulationResult, simulate
 from .weights import Weights
 
@@ -45,6 +55,7 @@ def __getattr__(name: str) -> object:
 
 __all__ = [
     "CATALOG",
+    "Accelerating",
     "Actuators",
     "AmbiguousTipError",
     "Arm",
@@ -55,15 +66,20 @@ __all__ = [
     "ChartError",
     "ChartPolicy",
     "DivergedError",
+    "Exact",
     "FrameNotFoundError",
     "JointPositions",
+    "Limits",
     "MasslessJointError",
     "MeshWarning",
     "MissingDynamicsError",
+    "Moving",
     "NoStationarySolutionError",
     "NonFiniteError",
+    "Paper",
     "ParameterError",
     "Plant",
+    "Preview",
     "PreviewWindowError",
     "RelativePosition",
     "SensorNoise",
@@ -75,6 +91,7 @@ __all__ = [
     "URDFNotFoundError",
     "UnknownEffortLimitWarning",
     "UnknownRobotError",
+    "Warm",
     "WeightError",
     "Weights",
     "__version__",

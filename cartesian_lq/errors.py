@@ -81,7 +81,7 @@ class PreviewWindowError(CartesianLQError, ValueError):
     """A controller that takes a reference window got none, or one that is too short.
 
     A :class:`~cartesian_lq.controller.Preview` takes N + 1 samples, the next-sample
-    estimate of the accelerating model (``acceleration_estimate="next_sample"``) two.
+    estimate of the accelerating model (``Accelerating(estimate="next_sample")``) two.
     """
 
 

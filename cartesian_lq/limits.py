@@ -22,7 +22,7 @@ penalised with a weight 10⁶ times S's scale (nearly lexicographic: least viola
 first, then the tracking cost). If the solver fails even then, the unconstrained
 command is clipped (the ``"torque"`` behaviour) and the result says so.
 
-The mode of a controller (``limits=``): ``"off"`` (the raw command, no clipping),
+The mode of a controller (``limits=``, :class:`Limits`): ``"off"`` (the raw command, no clipping),
 ``"torque"`` (the command clipped to ±u_max after the fact, the library's default),
 ``"all"`` (this constrained step; on a redundant arm also the range barrier of
 :mod:`cartesian_lq.redundancy`, which moves the null space off a limit before the
@@ -32,6 +32,7 @@ limit binds here).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import daqp
 import numpy as np
@@ -65,9 +66,11 @@ __all__ = [
     "TORQUE",
     "LimitQP",
     "LimitSolution",
+    "Limits",
     "describe",
     "limit_mode",
     "limit_table",
+    "limits_of",
     "qp_bounds",
     "velocity_window",
 ]
@@ -105,6 +108,54 @@ def limit_mode(value: object) -> str:
     if not isinstance(value, str):
         raise ParameterError(f"limits must be one of {', '.join(LIMIT_MODES)}, got {value!r}")
     return choice("limits", value, LIMIT_MODES)
+
+
+@dataclass(frozen=True)
+class Limits:
+    """How the controller keeps the limits, and the range barrier that goes with them.
+
+    ``CartesianLQController(limits="all")`` is ``limits=Limits("all")``.
+
+    Attributes:
+        mode: ``"torque"`` (the command clipped to ±u_max after the fact), ``"all"``
+            (the one-step problem solved under the torque limits, the URDF's speed
+            limits and its position ranges with a braking margin; a QP only in the steps
+            where the unconstrained command breaks one) or ``"off"`` (the raw command).
+        barrier: width d0 [rad or m] of the soft barrier that moves the extra
+            coordinates' reference away from the range limits, so that the null space
+            keeps a joint off its limit before the limit binds
+            (:mod:`cartesian_lq.redundancy`); 0 turns it off; a width > 0 needs extra
+            coordinates. None: :data:`~cartesian_lq.redundancy.RANGE_BARRIER` with
+            ``mode="all"`` and extra coordinates, else off.
+    """
+
+    mode: Literal["off", "torque", "all"] = "torque"
+    barrier: float | None = None
+
+    def __post_init__(self) -> None:
+        limit_mode(self.mode)
+        barrier = self.barrier
+        if barrier is None:
+            return
+        if isinstance(barrier, bool) or not isinstance(barrier, int | float) or not barrier >= 0:
+            raise ParameterError(
+                f"Limits: barrier must be a number >= 0 [rad or m], got {barrier!r}"
+            )
+        object.__setattr__(self, "barrier", float(barrier))
+
+
+def limits_of(value: object) -> Limits:
+    """``value`` as :class:`Limits`: a :class:`Limits`, or a mode's name.
+
+    Args:
+        value: a :class:`Limits` or one of :data:`LIMIT_MODES`.
+
+    Raises:
+        ParameterError: anything else.
+    """
+    if isinstance(value, Limits):
+        return value
+    return Limits(limit_mode(value))  # type: ignore[arg-type]
 
 
 def limit_table(arm: Arm, actuators: Actuators, dt: float, braking: float = BRAKING) -> np.ndarray:
@@ -170,7 +221,7 @@ class LimitQP:
 
     The caller fills the problem's views (:attr:`S`, :attr:`B_inv`, :attr:`x_star`,
     :attr:`f`, :attr:`lower`, :attr:`upper`, :attr:`u_a0`; the compiled step in one call
-    of :func:`~cartesian_lq._compiled.limits.fast_qp_terms`) and calls :meth:`solve`,
+    of :func:`~cartesian_lq._compiled.limits.qp_terms`) and calls :meth:`solve`,
     which leaves the command in :attr:`out`. Each solve starts cold: daqp warm-started
     from the previous step's active set (``dual_start``) was no faster on the step's own
     problems (``benchmarks/bench_limits.py``), so nothing is carried between steps.

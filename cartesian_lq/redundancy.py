@@ -55,7 +55,7 @@ __all__ = [
 
 RANGE_BARRIER = 0.3
 """Default barrier width d0 [rad or m]: the distance from a range limit at which the
-null space starts to push a joint away (``CartesianLQController(limit_barrier=...)``)."""
+null space starts to push a joint away (``Limits(barrier=...)``)."""
 
 INNER_FRACTION = 0.1
 """Below d = INNER_FRACTION × d0 the potential continues along its tangent (finite push)."""

@@ -222,7 +222,7 @@ class Plant:
         disturbance: object | None = None,
         integrator: str = "auto",
     ) -> None:
-        arm.require_dynamics(actuators)  # issue 11: masses needed, M + J_a regular
+        arm.require_dynamics(actuators)  # masses needed, M + J_a regular
         self.arm = arm
         self._actuators = actuators if actuators is not None else arm.actuators
         self._disturbance = (
@@ -753,19 +753,17 @@ class _Recorder:
 
 
 def _settings(controller: object) -> dict[str, object]:
-    names = (
-        "riccati",
-        "feedforward",
-        "iterations",
-        "horizon",
-        "preview_terminal",
-        "preview_sweep",
-        "costate",
-        "discretization",
-        "dt",
-        "limits",
-    )
-    return {n: getattr(controller, n) for n in names if hasattr(controller, n)}
+    """The controller's settings as flat values for the run's record.
+
+    Its ``settings_record()`` where it has one (:meth:`CartesianLQController.
+    settings_record <cartesian_lq.controller.CartesianLQController.settings_record>`),
+    and its ``dt``.
+    """
+    record = getattr(controller, "settings_record", None)
+    settings: dict[str, object] = dict(record()) if callable(record) else {}
+    if "dt" not in settings and hasattr(controller, "dt"):
+        settings["dt"] = controller.dt
+    return settings
 
 
 def _progress_bar(progress, steps: int):

@@ -1,10 +1,10 @@
 r"""Weights from the task: the least-torque torque weight that meets an accuracy target.
 
 The default weights (:func:`cartesian_lq.defaults.default_weights`) are tolerances:
-0.1 mm is worth 2 % of each joint's effort. On a real arm that loop is soft (TALOS's
-arm, default circle at 1 ms: 1.6 mm, the closed loop's slowest mode at 3.3 rad/s),
-while dividing the torque weight P by 100 tracks to 0.03 mm at the same peak torque,
-which gravity sets. :func:`tune_weights` makes that choice from the task itself:
+0.1 mm is worth 2 % of each joint's effort. On a real arm that loop can be soft (a
+slow closed-loop mode, millimetres of error on the default circle), while a torque
+weight P a hundred times smaller tracks far closer at the same peak torque, which
+gravity sets. :func:`tune_weights` makes that choice from the task itself:
 
 * the candidates are the default weights with P multiplied by each scale of a ladder,
   :data:`TORQUE_SCALES` = 1, 10^-1/2, 10^-1, ..., 10^-4 (softest first; everything but
@@ -17,12 +17,11 @@ which gravity sets. :func:`tune_weights` makes that choice from the task itself:
   none); it *meets the target* if also its largest tip position error is at most the
   target (:data:`TARGET_ERROR`);
 * a rung is *too soft* if its run is finite, unsaturated and less accurate than the
-  target. Stiffening shrinks the error (measured: strictly, on every rung of every
-  arm of the menagerie), so the too-soft rungs come first; the first rung that is not
-  too soft, the *boundary*, is found by a bracketing search over the ladder: the
-  middle rung first, then the rung where the model "error ∝ √scale" puts the
-  boundary, then bisection (2 or 3 rehearsals on the menagerie, at most 5 for the 9
-  rungs); the order of the probes does not change the boundary;
+  target. Stiffening shrinks the error (on every rung of every catalog arm), so the
+  too-soft rungs come first; the first rung that is not too soft, the *boundary*, is
+  found by a bracketing search over the ladder: the middle rung first, then the rung
+  where the model "error ∝ √scale" puts the boundary, then bisection (at most 5
+  rehearsals for the 9 rungs); the order of the probes does not change the boundary;
 * if the boundary rung meets the target (admissible and accurate), it is chosen:
   the least-torque (largest P) weights that meet the target, ``met = True``;
 * otherwise the target cannot be met with the margin (the stiffest rung is still too
@@ -33,7 +32,7 @@ which gravity sets. :func:`tune_weights` makes that choice from the task itself:
   none is, the default (scale 1).
 
 The peak torque is set by gravity and the motion, not by the gains: along the ladder it
-moves by a few hundredths of the limit (measured), which is why admissibility is judged
+moves by a few hundredths of the limit, which is why admissibility is judged
 on the boundary rung only. The chosen rung's rehearsal is returned (controller and
 record) so that a caller can use it as the run itself: on the default track circle
 the tuning costs 1 or 2 extra runs (4 at most).
@@ -57,10 +56,11 @@ import numpy as np
 from . import lq
 from ._checks import positive_float
 from .arm import Arm
-from .controller import AccelerationEstimate, CartesianLQController, RiccatiScheme
+from .controller import CartesianLQController, ReferenceModel, RiccatiScheme
 from .coordinates import ExtraCoordinate, TaskCoordinates
 from .defaults import default_weights, effort_scale, task_coordinates
 from .errors import CartesianLQError, ParameterError
+from .limits import Limits
 from .references import Reference
 from .simulation import SimulationResult, simulate
 from .weights import Weights
@@ -324,11 +324,9 @@ def tune_weights(
     effort_fraction: float = EFFORT_FRACTION,
     scales: tuple[float, ...] = TORQUE_SCALES,
     riccati: str | RiccatiScheme = "warm",
-    feedforward: str | None = None,
-    acceleration_estimate: AccelerationEstimate | None = None,
+    model: ReferenceModel | None = None,
     progress: bool | Callable[[int, int], None] = False,
-    limits: str = "torque",
-    limit_barrier: float | None = None,
+    limits: str | Limits = "torque",
 ) -> Tuning:
     """The least-torque weights that track ``reference`` within ``target_error``.
 
@@ -364,13 +362,11 @@ def tune_weights(
         effort_fraction: admissible peak torque over effort scale, in (0, 1].
         scales: the ladder: positive factors on P, strictly decreasing.
         riccati: the controller's Riccati scheme (:class:`CartesianLQController`).
-        feedforward: the controller's reference model.
-        acceleration_estimate: the accelerating model's estimate
-            (:class:`CartesianLQController`; None: its default).
+        model: the controller's reference model (:class:`CartesianLQController`;
+            None: its default).
         progress: passed to each rehearsal's :func:`simulate`.
-        limits: the rehearsals' ``limits`` (:class:`CartesianLQController`).
-        limit_barrier: the rehearsals' ``limit_barrier`` (the range barrier on the
-            extra coordinates, :mod:`cartesian_lq.redundancy`; None: its default).
+        limits: the rehearsals' ``limits`` (:class:`CartesianLQController`: a
+            :class:`~cartesian_lq.limits.Limits` or a mode's name).
 
     Returns:
         The :class:`Tuning`; its ``controller`` and ``result`` are the chosen rung's
@@ -413,10 +409,8 @@ def tune_weights(
             weights=scaled,
             extra=extra,
             riccati=riccati,
-            feedforward=feedforward,
-            acceleration_estimate=acceleration_estimate,
+            model=model,
             limits=limits,
-            limit_barrier=limit_barrier,
         )
         result = simulate(arm, controller, reference, q0, duration=duration, progress=progress)
         metrics = result.metrics(axes=axes)

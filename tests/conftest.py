@@ -21,7 +21,7 @@ from types import ModuleType
 import pytest
 
 from cartesian_lq import Arm, CartesianLQController, load_arm
-from cartesian_lq.controller.schemes import scheme_from_options
+from cartesian_lq.apps.settings import limits_from_options, model_from_options, scheme_from_options
 
 # --------------------------------------------------------------------------- arms
 PANDA_FROM_LINK2 = {"base": "panda_link2", "locked_joints": (("panda_joint1", 0.7),)}
@@ -67,26 +67,44 @@ def panda() -> Arm:
 
 
 # ------------------------------------------------------------------- controllers
-LEGACY_SCHEME_KEYWORDS = ("iterations", "costate", "horizon", "preview_terminal")
-"""The Riccati keywords of earlier releases (deprecated: the scheme is one typed option)."""
+FLAT_SCHEME_KEYWORDS = ("iterations", "costate", "horizon", "preview_terminal")
+"""The Riccati scheme's settings as flat keywords (the command line's flags)."""
+FLAT_MODEL_KEYWORDS = ("acceleration", "acceleration_time", "acceleration_estimate")
+"""The accelerating model's settings as flat keywords (the command line's flags)."""
 
 
 def typed_options(options: dict[str, object]) -> dict[str, object]:
-    """Controller options with ``riccati="warm"|"exact"|"preview"`` + its keywords typed.
+    """Controller options with the flat spellings of the scheme, model and limits typed.
 
-    The tests name a scheme the short way (``riccati="warm", iterations=3``); this makes
-    it the typed scheme (``riccati=Warm(3)``) with the library's own conversion, so that
-    no test calls the deprecated spelling unless it asserts its warning. Options
+    The tests name settings the short way (``riccati="warm", iterations=3``,
+    ``feedforward="moving"``, ``limits="all", limit_barrier=0``); this makes them the
+    typed settings (``riccati=Warm(3)``, ``model=Moving()``, ``limits=Limits("all", 0)``)
+    with the library's own conversion (:mod:`cartesian_lq.apps.settings`). Options
     without those keywords are returned as given (an invalid ``riccati`` still reaches
     the controller, whose error a test may assert).
     """
     options = dict(options)
-    legacy = {name: options.pop(name) for name in LEGACY_SCHEME_KEYWORDS if name in options}
+    flat = {name: options.pop(name) for name in FLAT_SCHEME_KEYWORDS if name in options}
     riccati = options.get("riccati", "warm")
-    if legacy and isinstance(riccati, str):
-        options["riccati"] = scheme_from_options(riccati, **legacy)  # type: ignore[arg-type]
+    if flat and isinstance(riccati, str):
+        options["riccati"] = scheme_from_options(riccati, **flat)  # type: ignore[arg-type]
     else:
-        options.update(legacy)
+        options.update(flat)
+    model = {name: options.pop(name) for name in FLAT_MODEL_KEYWORDS if name in options}
+    if "feedforward" in options or model:
+        scheme = options.get("riccati", "warm")
+        if isinstance(scheme, str):
+            scheme = scheme_from_options(scheme)
+        options["model"] = model_from_options(
+            options.pop("feedforward", None),  # type: ignore[arg-type]
+            scheme,  # type: ignore[arg-type]
+            **model,  # type: ignore[arg-type]
+        )
+    if "limit_barrier" in options:
+        options["limits"] = limits_from_options(
+            options.get("limits", "torque"),  # type: ignore[arg-type]
+            options.pop("limit_barrier"),  # type: ignore[arg-type]
+        )
     return options
 
 

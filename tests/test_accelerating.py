@@ -1,4 +1,4 @@
-"""The accelerating reference model: the task's acceleration in the LQ model (issue 13).
+"""The accelerating reference model: the task's acceleration in the LQ model.
 
 * :func:`cartesian_lq.lq.accelerating_passes` and
   :func:`~cartesian_lq.lq.stationary_accelerating_costate` against a long backward
@@ -12,6 +12,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 
@@ -19,21 +20,24 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import scipy.linalg
+from conftest import typed_options
 
 from cartesian_lq import lq
+from cartesian_lq.apps.settings import default_feedforward, model_from_options
 from cartesian_lq.apps.track import run_track
 from cartesian_lq.controller import (
-    DEFAULT_FEEDFORWARD,
+    Accelerating,
     CartesianLQController,
+    Moving,
     Preview,
     SchemeError,
     Warm,
-    default_feedforward,
+    default_model,
 )
-from cartesian_lq.controller.reference_step import _task_acceleration
+from cartesian_lq.controller.numpy_step import _task_acceleration
 from cartesian_lq.controller.state import ServoState
 from cartesian_lq.defaults import default_extra, default_weights
-from cartesian_lq.errors import CartesianLQDeprecationWarning, ParameterError
+from cartesian_lq.errors import ParameterError
 from cartesian_lq.simulation import simulate
 
 
@@ -109,8 +113,8 @@ def _position_controller(arm, **options):
         dt=1e-3,
         weights=_weights(),
         extra=(),
-        implementation="reference",
-        **options,
+        implementation="numpy",
+        **typed_options(options),
     )
 
 
@@ -187,8 +191,8 @@ def _estimate_error(arm, estimate: str, dt: float, t: float = 0.37) -> tuple[flo
         dt=dt,
         weights=_weights(),
         extra=(),
-        implementation="reference",
-        acceleration_estimate=estimate,
+        implementation="numpy",
+        model=Accelerating(estimate=estimate),
     )
 
     def J(s: float) -> np.ndarray:
@@ -227,7 +231,7 @@ def test_second_order_estimate_starts_like_the_first_order_one(panda):
     """a = 0 with no sample of this chart before; first order with one; second with two."""
     controller = _position_controller(panda)
     config = controller.config
-    assert controller.acceleration_estimate == config.acceleration_estimate == "second_order"
+    assert controller.model.estimate == config.acceleration_estimate == "second_order"
     rng = np.random.default_rng(8)
     r2, r2_1, r2_2 = rng.standard_normal((3, 3))
     J, J_1, J_2 = rng.standard_normal((3, 3, panda.nv))
@@ -247,7 +251,7 @@ def test_second_order_estimate_starts_like_the_first_order_one(panda):
     assert np.abs(a - first).max() <= tolerance
 
 
-@pytest.mark.parametrize("implementation", ["reference", "fast"])
+@pytest.mark.parametrize("implementation", ["numpy", "compiled"])
 def test_the_state_carries_the_last_two_samples(circle_run, implementation):
     """After a step: previous = this sample's (r2, J), before = the last step's previous."""
     controller = _like(circle_run, implementation=implementation)
@@ -284,12 +288,12 @@ def _like(circle_run, **options) -> CartesianLQController:
         dt=base.dt,
         weights=base.weights,
         extra=base.coordinates.extra,
-        **options,
+        **typed_options(options),
     )
 
 
 def _replay(circle_run, **options):
-    controller = _like(circle_run, implementation="reference", **options)
+    controller = _like(circle_run, implementation="numpy", **options)
     return simulate(circle_run.arm, controller, circle_run.reference, circle_run.q0, duration=0.3)
 
 
@@ -321,58 +325,53 @@ def test_acceleration_cuts_the_circle_error(circle_run):
 
 
 def test_bad_acceleration_options_raise(four_link):
+    """The model's settings are checked where it is made; the flat options (the command
+    line's, :mod:`cartesian_lq.apps.settings`) name the model they need."""
     options = {"coordinates": "planar", "dt": 1e-3, "weights": _weights()}
     with pytest.raises(ParameterError, match="feedforward='accelerating'"):
-        CartesianLQController(
-            four_link, feedforward="moving", acceleration=("reference",), **options
-        )
+        model_from_options("moving", Warm(), acceleration=("reference",))
     with pytest.raises(ParameterError, match="distinct names"):
-        CartesianLQController(
-            four_link, feedforward="accelerating", acceleration=("jerk",), **options
-        )
+        Accelerating(terms=("jerk",))
     with pytest.raises(ParameterError, match="sequence"):
-        CartesianLQController(
-            four_link, feedforward="accelerating", acceleration="drift", **options
-        )
-    with pytest.raises(ParameterError, match="acceleration_time must be"):
-        CartesianLQController(
-            four_link, feedforward="accelerating", acceleration_time=0.0, **options
-        )
+        Accelerating(terms="drift")  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="sequence"):
+        model_from_options("accelerating", Warm(), acceleration="drift")
+    with pytest.raises(ParameterError, match="time must be"):
+        Accelerating(time=0.0)
     with pytest.raises(ParameterError, match=r"acceleration_time=0\.1 needs"):
-        CartesianLQController(four_link, feedforward="paper", acceleration_time=0.1, **options)
-    with pytest.raises(ParameterError, match="acceleration_estimate must be one of"):
-        CartesianLQController(four_link, acceleration_estimate="bdf3", **options)  # type: ignore[arg-type]
+        model_from_options("paper", Warm(), acceleration_time=0.1)
+    with pytest.raises(ParameterError, match="estimate must be one of"):
+        Accelerating(estimate="bdf3")  # type: ignore[arg-type]
     with pytest.raises(ParameterError, match="acceleration_estimate='first_order' needs"):
-        CartesianLQController(
-            four_link, feedforward="moving", acceleration_estimate="first_order", **options
-        )
+        model_from_options("moving", Warm(), acceleration_estimate="first_order")
     with pytest.raises(SchemeError, match="window already carries"):
         CartesianLQController(
-            four_link, feedforward="accelerating", riccati=Preview(horizon=5), **options
+            four_link, model=Accelerating(), riccati=Preview(horizon=5), **options
         )
+    with pytest.raises(ParameterError, match="model must be"):
+        CartesianLQController(four_link, model="moving", **options)  # type: ignore[arg-type]
     warm = CartesianLQController(
-        four_link, feedforward="accelerating", riccati=Warm(costate="stationary"), **options
+        four_link, model=Accelerating(), riccati=Warm(costate="stationary"), **options
     )
-    assert warm.acceleration == ("reference", "drift")
+    assert warm.model.terms == ("reference", "drift")
+    assert Accelerating(terms=("drift", "reference")).terms == ("reference", "drift")
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        warm.model.time = 1.0  # type: ignore[misc]
 
 
 def test_the_default_model_is_accelerating_and_moving_with_a_preview(four_link):
-    """feedforward=None: the accelerating model, except with a preview (its window)."""
+    """model=None: the accelerating model, except with a preview (its window)."""
     options = {"coordinates": "planar", "dt": 1e-3, "weights": _weights()}
-    assert CartesianLQController(four_link, **options).feedforward == "accelerating"
-    assert CartesianLQController(four_link, riccati="exact", **options).feedforward == (
-        "accelerating"
-    )
+    assert CartesianLQController(four_link, **options).model == Accelerating()
+    assert CartesianLQController(four_link, riccati="exact", **options).model == Accelerating()
     preview = CartesianLQController(four_link, riccati=Preview(horizon=5), **options)
-    assert preview.feedforward == "moving"
-    with pytest.warns(CartesianLQDeprecationWarning):
-        legacy = CartesianLQController(four_link, riccati="preview", horizon=5, **options)
-    assert legacy.feedforward == "moving"
-    assert default_feedforward(Warm()) == DEFAULT_FEEDFORWARD == "accelerating"
+    assert preview.model == Moving()
+    assert default_model(Warm()) == Accelerating() and default_model(Preview(5)) == Moving()
+    assert default_feedforward(Warm()) == "accelerating"
     assert default_feedforward("preview") == "moving"
-    explicit = CartesianLQController(four_link, feedforward="moving", **options)
-    assert explicit.feedforward == "moving"
-    assert explicit.with_weights().feedforward == "moving"
+    explicit = CartesianLQController(four_link, model=Moving(), **options)
+    assert explicit.model == Moving()
+    assert explicit.with_weights().model == Moving()
 
 
 @pytest.mark.parametrize("estimate", ["second_order", "first_order"])
@@ -388,10 +387,10 @@ def test_a_reference_that_jumps_every_sample_gives_finite_equal_torques(panda, e
         dt=1e-3,
         weights=default_weights(panda, "pose", extra),
         extra=extra,
-        acceleration_estimate=estimate,
+        model=Accelerating(estimate=estimate),
     )
-    fast = CartesianLQController(panda, implementation="fast", **options)
-    reference = CartesianLQController(panda, implementation="reference", **options)
+    fast = CartesianLQController(panda, implementation="compiled", **options)
+    reference = CartesianLQController(panda, implementation="numpy", **options)
     q = np.array(panda.q_nominal)
     q[5] += 0.4  # away from the Z-Y-Z singularity of the nominal tool pose
     v = np.zeros(panda.nv)

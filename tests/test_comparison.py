@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from cartesian_lq import CartesianLQController
+from cartesian_lq import CartesianLQController, Moving
 from cartesian_lq.controller import Preview
 from cartesian_lq.simulation import simulate
 from cartesian_lq.studies.comparison import (
@@ -118,7 +118,7 @@ def test_lq_preview_with_a_stationary_terminal_cost_stays_bounded(name):
         weights=scenario.weights,
         extra=scenario.extra,
         riccati=Preview(PREVIEW_HORIZON, terminal="stationary", sweep="riccati"),
-        feedforward="moving",
+        model=Moving(),
     )
     result = simulate(
         scenario.arm, controller, scenario.reference, scenario.q0, duration=scenario.duration

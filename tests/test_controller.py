@@ -24,7 +24,7 @@ from conftest import cached_arm, lq_controller
 
 import cartesian_lq as cl
 from cartesian_lq import lq
-from cartesian_lq.controller import Preview, ServoState, fast_step
+from cartesian_lq.controller import Preview, ServoState, compiled_step
 from cartesian_lq.controller import state as servo_state
 from cartesian_lq.defaults import default_extra
 from cartesian_lq.errors import (
@@ -382,7 +382,7 @@ def test_zero_correction_on_a_constant_reference_at_rest(name, feedforward):
             u_a, gravity, rtol=1e-10, atol=1e-9, err_msg=f"{name}: u_a vs gravity"
         )
         assert not d.saturated.any()
-    assert d.passes == controller.iterations
+    assert d.passes == controller.scheme.iterations
 
 
 # ------------------------------------------------------------ set-point, closed loop
@@ -606,7 +606,7 @@ def test_chart_switches_through_vertical_and_back(costate, jump_tolerance):
         for controller in (carrying, forgetting, exact):
             with contextlib.ExitStack() as stack:
                 if controller is forgetting:
-                    for module in (servo_state, fast_step):
+                    for module in (servo_state, compiled_step):
                         stack.enter_context(mock.patch.object(module, "carry_warm_start", forget))
                 controller.step(*arguments)
             assert controller.chart == charts_used[k]
@@ -913,7 +913,7 @@ def test_with_weights_is_a_fresh_controller_with_the_same_settings():
     u = original.step(q, np.zeros(4), r1, r2)
     copy = original.with_weights()
     assert copy is not original and copy.state.R is None  # no warm start carried
-    for name in ("scheme", "feedforward", "discretization", "implementation", "dt"):
+    for name in ("scheme", "model", "discretization", "implementation", "dt"):
         assert getattr(copy, name) == getattr(original, name), name
     np.testing.assert_array_equal(copy.step(q, np.zeros(4), r1, r2), u)
     paper = cl.Weights.paper()

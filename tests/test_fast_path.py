@@ -1,4 +1,4 @@
-"""The compiled fast path (implementation="fast") against the numpy reference, step by step.
+"""The compiled fast path (implementation="compiled") against the numpy reference, step by step.
 
 Each case replays the states of a short closed-loop run (``run_track``) through two
 controllers with the same settings, one per implementation, each keeping its own warm
@@ -26,15 +26,16 @@ import pickle
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import typed_options
 
 import cartesian_lq as cl
-from cartesian_lq import _kernels
 from cartesian_lq._compiled import layout as kernel_layout
+from cartesian_lq._compiled import servo
 from cartesian_lq.actuators import Actuators
 from cartesian_lq.apps.track import run_track
 from cartesian_lq.controller import Exact, Preview, Warm
-from cartesian_lq.controller.fast_step import FastStep, compile_config
-from cartesian_lq.controller.reference_step import ReferenceStep
+from cartesian_lq.controller.compiled_step import CompiledStep, compile_config
+from cartesian_lq.controller.numpy_step import NumpyStep
 from cartesian_lq.errors import NonFiniteError, ShapeError
 
 ARMS = cl.catalog_names()
@@ -55,7 +56,7 @@ def controller(run, implementation: str, **options) -> cl.CartesianLQController:
     """The run's controller with ``options`` (and ``limits="torque"`` unless given: the
     track run's ``"all"`` is not carried; its other options are the defaults)."""
     return run.controller.with_options(
-        implementation=implementation, **{"limits": "torque", **options}
+        **typed_options({"implementation": implementation, "limits": "torque", **options})
     )
 
 
@@ -125,10 +126,10 @@ def replay(
     Where the step compiles, a third controller with ``servo_buffers=True`` takes the
     same steps and must equal the fast one bit for bit (:func:`same_step`).
     """
-    fast = controller(run, "fast", **options)
-    reference = controller(run, "reference", **options)
+    fast = controller(run, "compiled", **options)
+    reference = controller(run, "numpy", **options)
     assert fast.compiled == (not isinstance(options.get("riccati"), Exact))
-    servo = controller(run, "fast", servo_buffers=True, **options) if fast.compiled else None
+    servo = controller(run, "compiled", servo_buffers=True, **options) if fast.compiled else None
     result = run.result
     q, v = (result.q, result.v) if states is None else states
     horizon = fast.horizon  # a preview's N, 1 for the next-sample estimate
@@ -223,10 +224,10 @@ def test_preview_with_the_stationary_terminal_cost(name, options):
 
 def test_terminal_cost_with_the_stationary_costate_runs_the_reference():
     run = tracked("four_link_planar")
-    assert controller(run, "fast", riccati=Preview(5, terminal="stationary")).compiled
+    assert controller(run, "compiled", riccati=Preview(5, terminal="stationary")).compiled
     for sweep in ("costate", "riccati"):
         stationary = Preview(5, terminal=Warm(costate="stationary"), sweep=sweep)
-        assert not controller(run, "fast", riccati=stationary).compiled
+        assert not controller(run, "compiled", riccati=stationary).compiled
 
 
 @pytest.mark.parametrize("name", ["four_link_planar", "panda"])
@@ -280,9 +281,9 @@ def test_a_reference_state_with_two_samples_enters_the_kernel():
     state with both samples, which the compiled step then takes at the fourth sample.
     """
     run = tracked("panda")
-    config = controller(run, "fast").config
-    reference = ReferenceStep(config)
-    path = FastStep(config, compile_config(config), ReferenceStep(config))
+    config = controller(run, "compiled").config
+    reference = NumpyStep(config)
+    path = CompiledStep(config, compile_config(config), NumpyStep(config))
     result = run.result
     state = cl.controller.ServoState(config.chart_policy.preferred)
     arrays = None
@@ -302,9 +303,9 @@ def test_a_reference_state_with_two_samples_enters_the_kernel():
 
 def test_accelerating_model_with_the_stationary_costate_runs_the_reference():
     run = tracked("four_link_planar")
-    assert controller(run, "fast", feedforward="accelerating").compiled
+    assert controller(run, "compiled", feedforward="accelerating").compiled
     stationary = Warm(costate="stationary")
-    assert not controller(run, "fast", feedforward="accelerating", riccati=stationary).compiled
+    assert not controller(run, "compiled", feedforward="accelerating", riccati=stationary).compiled
 
 
 def test_saturation_and_non_ideal_actuators():
@@ -374,8 +375,8 @@ def test_range_barrier_moves_the_extra_reference_alike(name, joint, side):
 def test_step_input_forms_agree():
     """SE3, (4, 4) and (position, rotation) pair inputs, and lists, give the same torques."""
     run = tracked("panda")
-    fast = controller(run, "fast")
-    reference = controller(run, "reference")
+    fast = controller(run, "compiled")
+    reference = controller(run, "numpy")
     q, v = run.result.q, run.result.v
     for k in range(5):
         sample = run.reference.sample(k * 1e-3)
@@ -390,7 +391,7 @@ def test_step_input_forms_agree():
 
 def test_bad_input_raises_the_reference_errors_on_the_fast_path():
     run = tracked("panda")
-    fast = controller(run, "fast")
+    fast = controller(run, "compiled")
     q, v = run.result.q[0], run.result.v[0]
     sample = run.reference.sample(0.0)
     fast.step_reference(q, v, sample)  # the first step (exact start) is the reference's
@@ -410,12 +411,12 @@ def test_bad_input_raises_the_reference_errors_on_the_fast_path():
 
 def test_status_bits_are_distinct_powers_of_two():
     bits = [
-        _kernels.NON_FINITE,
-        _kernels.CHART_SINGULAR,
-        _kernels.NOT_POSITIVE_DEFINITE,
-        _kernels.COSTATE_SINGULAR,
-        _kernels.CHART_SWITCH,
-        _kernels.WRONG_SIZES,
+        servo.NON_FINITE,
+        servo.CHART_SINGULAR,
+        servo.NOT_POSITIVE_DEFINITE,
+        servo.COSTATE_SINGULAR,
+        servo.CHART_SWITCH,
+        servo.WRONG_SIZES,
     ]
     assert sorted(bits) == [1, 2, 4, 8, 16, 32]
 
@@ -423,13 +424,13 @@ def test_status_bits_are_distinct_powers_of_two():
 def test_the_kernel_refuses_buffers_and_configurations_that_do_not_fit():
     """No index is checked inside the kernel: sizes and indices are, once, at its entry."""
     run = tracked("panda")
-    fast = controller(run, "fast")
+    fast = controller(run, "compiled")
     for k in range(2):  # the second step goes through the kernel
         fast.step_reference(run.result.q[k], run.result.v[k], run.reference.sample(k * 1e-3))
     q, v = run.result.q[1], run.result.v[1]
     config = fast.config
     layout = compile_config(config)
-    path = FastStep(config, layout, ReferenceStep(config))
+    path = CompiledStep(config, layout, NumpyStep(config))
     path.parse_reference(run.reference.sample(1e-3))  # ws holds a sample
     model, data, frame = run.arm.model, run.arm.create_data(), config.frame_id
     pin.computeJointJacobians(model, data, q)
@@ -446,10 +447,8 @@ def test_the_kernel_refuses_buffers_and_configurations_that_do_not_fit():
 
     def call(**changes):
         a = {**good, **changes}
-        chart = 0 + _kernels.CHART_FIXED
-        return _kernels.servo_step(
-            H, J, q, v, M, nle, a["prev"], a["out"], chart, a["cfg_i"], a["ws"]
-        )
+        chart = 0 + servo.CHART_FIXED
+        return servo.servo_step(H, J, q, v, M, nle, a["prev"], a["out"], chart, a["cfg_i"], a["ws"])
 
     assert call() == 0, "a step that fits runs"
 
@@ -460,18 +459,18 @@ def test_the_kernel_refuses_buffers_and_configurations_that_do_not_fit():
         return cfg_i
 
     extra_joint = layout.cfg_i.copy()
-    extra_joint[_kernels.I_EXTRA + 1] = run.arm.nv  # the Panda's extra is a joint position
+    extra_joint[kernel_layout.I_EXTRA + 1] = run.arm.nv  # the Panda's extra is a joint position
     terminal_without_sweep = layout.cfg_i.copy()
-    terminal_without_sweep[_kernels.I_TERMINAL] = 1
+    terminal_without_sweep[kernel_layout.I_TERMINAL] = 1
     for what, change in {
         "out one short": dict(out=np.empty(layout.block_size - 1)),
         "prev one short": dict(prev=good["prev"][:-1].copy()),
         "ws one short": dict(ws=path.ws[:-1].copy()),
-        "cfg_i cut": dict(cfg_i=read_only(layout.cfg_i[: _kernels.I_EXTRA].copy())),
+        "cfg_i cut": dict(cfg_i=read_only(layout.cfg_i[: kernel_layout.I_EXTRA].copy())),
         "extra joint out of range": dict(cfg_i=read_only(extra_joint)),
         "terminal cost with one sample": dict(cfg_i=read_only(terminal_without_sweep)),
     }.items():
-        assert call(**change) == _kernels.WRONG_SIZES, what
+        assert call(**change) == servo.WRONG_SIZES, what
     m, nv, p = config.m, run.arm.nv, config.p
     nx = m + nv
     # u_a, u, saturated; error; J_A; R; h; the accelerating model's g, the last two
@@ -482,7 +481,7 @@ def test_the_kernel_refuses_buffers_and_configurations_that_do_not_fit():
 
 def test_reference_implementation_is_selectable_and_validated():
     run = tracked("four_link_planar")
-    assert not controller(run, "reference").compiled
+    assert not controller(run, "numpy").compiled
     with pytest.raises(cl.ParameterError, match="implementation"):
         controller(run, "turbo")
 
@@ -494,7 +493,7 @@ def test_kept_commands_and_diagnostics_are_never_overwritten_by_later_steps():
     while the controller goes on stepping (checked against copies taken at once).
     """
     run = tracked("panda")
-    fast = controller(run, "fast")
+    fast = controller(run, "compiled")
     result = run.result
     kept, copies = [], []
     for k in range(40):
@@ -532,8 +531,8 @@ def test_an_unpickled_state_takes_the_compiled_input_path():
     """Arrays that crossed a pickle (a process pool, a saved run) carry an equal float64
     dtype that is another object: still plain inputs, as numpy's own are."""
     run = tracked("panda")
-    fast = controller(run, "fast")
+    fast = controller(run, "compiled")
     q, v = pickle.loads(pickle.dumps((run.result.q[3], run.result.v[3])))
     assert q.dtype is not np.dtype(np.float64)  # what makes this case
-    assert fast._fast.plain(q, v) and fast._fast.plain(run.result.q[3], run.result.v[3])
-    assert not fast._fast.plain(q.astype(">f8"), v)  # byte-swapped: not the kernel's
+    assert fast._compiled.plain(q, v) and fast._compiled.plain(run.result.q[3], run.result.v[3])
+    assert not fast._compiled.plain(q.astype(">f8"), v)  # byte-swapped: not the kernel's

@@ -129,17 +129,11 @@ def test_the_plant_imports_only_the_shared_dense_module():
     assert imported == {"_compiled.dense"}, imported
 
 
-def test_the_facade_reexports_the_layout_names():
-    """One list: every configuration constant of the layout is in its __all__, which the
-    facade cartesian_lq._kernels re-exports as is."""
-    from cartesian_lq import _kernels
-
+def test_the_layout_lists_its_names():
+    """One list: every configuration constant of the layout is in its __all__."""
     constants = {
         name
         for name in vars(layout)
         if name.startswith(("I_", "KIND_", "EXTRA_")) and isinstance(getattr(layout, name), int)
     }
     assert constants <= set(layout.__all__), sorted(constants - set(layout.__all__))
-    for name in layout.__all__:
-        assert getattr(_kernels, name) is getattr(layout, name), name
-        assert name in _kernels.__all__, name

@@ -18,17 +18,7 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "cartesian_lq"
 
-SHIMS = {
-    "cartesian_lq.paper": "cartesian_lq.studies.paper",
-    "cartesian_lq.comparison": "cartesian_lq.studies.comparison",
-    "cartesian_lq.baselines": "cartesian_lq.studies.baselines",
-    "cartesian_lq.figures": "cartesian_lq.studies.figures",
-    "cartesian_lq.tracking": "cartesian_lq.apps.track",
-    "cartesian_lq.cli": "cartesian_lq.apps.cli",
-}
-"""Deprecated module paths and the layer they alias: importing one is importing that."""
-
-NOT_CORE = {"cartesian_lq.view", "cartesian_lq._moved", *SHIMS}
+NOT_CORE = {"cartesian_lq.view"}
 """Modules outside the core besides the two subpackages (menagerie: a study, to move)."""
 
 NAMED_CORE = (
@@ -96,10 +86,10 @@ def imports(name: str, path: Path) -> set[str]:
             else:
                 target = node.module or ""
             found.add(target)
-            # ``from . import paper`` imports the submodule cartesian_lq.paper
+            # ``from . import studies`` imports the subpackage cartesian_lq.studies
             found.update(f"{target}.{alias.name}" for alias in node.names)
     known = modules()
-    return {SHIMS.get(module, module) for module in found if module in known}
+    return {module for module in found if module in known}
 
 
 INTERFACES = ("cartesian_lq.sweep", "cartesian_lq.ros", "cartesian_lq.franka")
@@ -116,7 +106,6 @@ def _in_package(name: str, package: str) -> bool:
 
 def layer(name: str) -> int:
     """0 core, 1 viewer, 2 studies, 3 applications, 4 interfaces."""
-    name = SHIMS.get(name, name)
     if any(_in_package(name, interface) for interface in INTERFACES):
         return 4
     if name.startswith("cartesian_lq.apps"):
@@ -142,12 +131,18 @@ def test_the_import_reader_sees_relative_and_lazy_imports(tmp_path):
     assert {"cartesian_lq.studies.paper", "cartesian_lq.apps.track", "cartesian_lq.errors"} <= found
     source = tmp_path / "fake.py"
     source.write_text(
-        "from . import paper\n"
+        "from . import studies\n"
+        "from .studies import paper\n"
         "def f():\n    from .apps.track import run_track\n"
         "if __name__ == '__main__':\n    from .apps.view import main\n"
     )
     found = imports("cartesian_lq.fake", source)
-    assert found == {"cartesian_lq", "cartesian_lq.studies.paper", "cartesian_lq.apps.track"}
+    assert found == {
+        "cartesian_lq",
+        "cartesian_lq.studies",
+        "cartesian_lq.studies.paper",
+        "cartesian_lq.apps.track",
+    }
 
 
 def test_the_core_holds_the_named_modules():
@@ -162,9 +157,7 @@ def test_the_core_imports_no_study_and_no_application(name):
     assert not upward, f"{name} imports {upward}: the core may import only the core"
 
 
-@pytest.mark.parametrize(
-    "name", sorted(n for n in modules() if layer(n) in (1, 2) and n not in SHIMS)
-)
+@pytest.mark.parametrize("name", sorted(n for n in modules() if layer(n) in (1, 2)))
 def test_the_viewer_and_the_studies_import_no_application(name):
     own = layer(name)
     upward = sorted(

@@ -179,7 +179,7 @@ def replay_pair(run, first, second, states):
         yield a, b, first.diagnostics, second.diagnostics
 
 
-@pytest.mark.parametrize("implementation", ["fast", "reference"])
+@pytest.mark.parametrize("implementation", ["compiled", "numpy"])
 @pytest.mark.parametrize("name", ["four_link_planar", "panda"])
 def test_no_active_limit_is_todays_command(name, implementation):
     run = tracked(name)
@@ -203,7 +203,7 @@ def driven_states(run, joint: int, speed: float):
 def test_compiled_and_numpy_agree_under_active_limits():
     run = tracked("panda")
     states = driven_states(run, 3, 1.5)
-    fast, reference = controller(run, "fast", "all"), controller(run, "reference", "all")
+    fast, reference = controller(run, "compiled", "all"), controller(run, "numpy", "all")
     active = 0
     for a, b, d, e in replay_pair(run, fast, reference, states):
         scale = float(np.max(np.abs(b)))
@@ -215,7 +215,7 @@ def test_compiled_and_numpy_agree_under_active_limits():
     assert active >= 10, "joint 4 must meet its range limit in most steps"
 
 
-@pytest.mark.parametrize("implementation", ["fast", "reference"])
+@pytest.mark.parametrize("implementation", ["compiled", "numpy"])
 def test_bad_states_give_finite_commands_within_the_limits(implementation):
     run = tracked("panda")
     arm = run.arm
@@ -237,7 +237,7 @@ def test_panda_driven_into_joint_4_stays_inside():
     reference, q0, duration = joint_limit_reference(arm)
     peaks = {}
     for mode in ("all", "torque"):
-        run = controller(tracked("panda"), "fast", mode)
+        run = controller(tracked("panda"), "compiled", mode)
         result = cl.simulate(arm, run, reference, q0, duration=duration)
         metrics = result.metrics()
         assert metrics["all_finite"]

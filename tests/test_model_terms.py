@@ -6,6 +6,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from cartesian_lq import Moving
 from cartesian_lq.studies.model_terms import VARIANTS, format_table, run_model_terms, track_cases
 
 
@@ -28,7 +29,7 @@ def test_every_variant_runs_and_the_shares_are_against_the_moving_model():
 
 
 def test_the_variants_switch_one_term_each():
-    assert VARIANTS["moving"] == {"feedforward": "moving"}
-    assert VARIANTS["reference"]["acceleration"] == ("reference",)
-    assert VARIANTS["drift"]["acceleration"] == ("drift",)
-    assert VARIANTS["exact"] == {"feedforward": "moving", "discretization": "zoh"}
+    assert VARIANTS["moving"] == {"model": Moving()}
+    assert VARIANTS["reference"]["model"].terms == ("reference",)  # type: ignore[attr-defined]
+    assert VARIANTS["drift"]["model"].terms == ("drift",)  # type: ignore[attr-defined]
+    assert VARIANTS["exact"] == {"model": Moving(), "discretization": "zoh"}

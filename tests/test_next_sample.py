@@ -20,9 +20,10 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import typed_options
 
-from cartesian_lq.controller import CartesianLQController, Preview, SchemeError
-from cartesian_lq.controller.reference_step import _task_acceleration
+from cartesian_lq.controller import Accelerating, CartesianLQController, Preview, SchemeError
+from cartesian_lq.controller.numpy_step import _task_acceleration
 from cartesian_lq.controller.state import ServoState
 from cartesian_lq.errors import ParameterError, PreviewWindowError
 from cartesian_lq.studies import comparison
@@ -41,13 +42,12 @@ def _controller(
         dt=DT,
         weights=Weights(task=1e8, velocity=1e4, torque=torque, joint_velocity=joint_velocity),
         extra=(),
-        acceleration_estimate="next_sample",
-        **options,
+        **typed_options({"acceleration_estimate": "next_sample", **options}),
     )
 
 
 def test_the_estimate_is_the_forward_difference_from_the_first_sample(panda):
-    config = _controller(panda, "position", joint_velocity=1.0, implementation="reference").config
+    config = _controller(panda, "position", joint_velocity=1.0, implementation="numpy").config
     rng = np.random.default_rng(4)
     r2, r2_next, r2_1, r2_2 = rng.standard_normal((4, 3))
     J, J_1, J_2 = rng.standard_normal((3, 3, panda.nv))
@@ -66,7 +66,7 @@ def test_the_estimate_is_the_forward_difference_from_the_first_sample(panda):
     assert config.samples == 2 and config.window and not config.preview
 
 
-@pytest.mark.parametrize("implementation", ["fast", "reference"])
+@pytest.mark.parametrize("implementation", ["compiled", "numpy"])
 def test_the_first_command_accelerates_the_joints_as_the_reference_asks(ur5, implementation):
     """At rest at a regular pose, a reference accelerating at a = (3 m/s² linear and 6
     rad/s² angular, mixed axes): M⁻¹(u − g) → J⁻¹ a as P falls; the backward estimate's
@@ -96,7 +96,7 @@ def test_the_first_command_accelerates_the_joints_as_the_reference_asks(ur5, imp
         errors.append(np.abs(np.linalg.solve(M, u - gravity) - exact).max() / np.abs(exact).max())
     assert errors[1] <= 1e-3 and errors[1] <= 0.05 * errors[0], errors
     backward = _controller(ur5, limits="off", implementation=implementation)
-    backward = backward.with_options(acceleration_estimate="second_order")
+    backward = backward.with_options(model=Accelerating(estimate="second_order"))
     u = backward.step(q, v, poses[0], r2[0])
     assert np.abs(u - gravity).max() <= 1e-9 * np.abs(gravity).max()
 
@@ -104,7 +104,7 @@ def test_the_first_command_accelerates_the_joints_as_the_reference_asks(ur5, imp
 def test_the_step_takes_the_current_and_the_next_sample(ur5):
     controller = _controller(ur5)
     assert controller.needs_window and controller.horizon == 1
-    assert controller.acceleration_estimate == "next_sample"
+    assert controller.model.estimate == "next_sample"
     q = np.array(ur5.q_nominal)
     pose = ur5.frame_placement(q)
     with pytest.raises(PreviewWindowError, match=r"next_sample.*needs a window of poses"):
@@ -112,14 +112,14 @@ def test_the_step_takes_the_current_and_the_next_sample(ur5):
     one = np.zeros((1, 6))
     with pytest.raises(PreviewWindowError, match=r"next_sample.*needs 2 reference samples, got 1"):
         controller.step(q, np.zeros(ur5.nv), pose.homogeneous[None], one)
-    plain = controller.with_options(acceleration_estimate="first_order")
+    plain = controller.with_options(model=Accelerating(estimate="first_order"))
     assert not plain.needs_window and plain.horizon is None
 
 
 def test_the_next_sample_needs_the_accelerating_model_and_no_preview(ur5):
     with pytest.raises(ParameterError, match="acceleration_estimate='next_sample' needs"):
         _controller(ur5, feedforward="moving")
-    with pytest.raises(SchemeError, match="accelerating' with a Preview"):
+    with pytest.raises(SchemeError, match=r"Accelerating\(\) with a Preview"):
         _controller(ur5, feedforward="accelerating", riccati=Preview(5))
 
 

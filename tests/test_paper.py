@@ -14,7 +14,7 @@ import analytic_four_link as afl
 import numpy as np
 import pytest
 
-from cartesian_lq import ParameterError, Weights
+from cartesian_lq import Paper, ParameterError, Preview, Warm, Weights
 from cartesian_lq.simulation import SimulationResult
 from cartesian_lq.studies import paper
 from cartesian_lq.studies.figures import PAPER_FIGURES, write_paper_figures
@@ -71,12 +71,14 @@ def test_the_setup_is_section_4():
     )
     controller = paper.paper_controller(arm)
     assert controller.weights == Weights.paper()
-    assert (controller.riccati, controller.feedforward, controller.iterations) == (
+    record = controller.settings_record()
+    assert (record["riccati"], record["feedforward"], record["iterations"]) == (
         "warm",
         "paper",
         2,
     )
-    assert (controller.costate, controller.dt) == ("passes", 1e-3)
+    assert (record["costate"], controller.dt) == ("passes", 1e-3)
+    assert (controller.scheme, controller.model) == (Warm(), Paper())
 
 
 def test_run_records_its_settings(run, values):
@@ -95,9 +97,9 @@ def test_bad_settings_raise():
     with pytest.raises(ParameterError, match="duration"):
         paper.run_paper_experiment(duration=-1.0)
     with pytest.raises(ParameterError, match="horizon"):
-        paper.run_paper_experiment(duration=0.01, riccati="preview")
-    with pytest.raises(ParameterError, match="feedforward"):
-        paper.run_paper_experiment(duration=0.01, feedforward="psychic")
+        paper.run_paper_experiment(duration=0.01, riccati=Preview(0))
+    with pytest.raises(ParameterError, match="model"):
+        paper.run_paper_experiment(duration=0.01, model="psychic")  # type: ignore[arg-type]
     with pytest.raises(ParameterError, match="substeps"):
         paper.run_paper_experiment(duration=0.01, substeps=0)
 

@@ -166,7 +166,7 @@ def test_first_step_equals_the_riccati_preview_from_the_stationary_terminal():
             dt=c.dt,
             weights=c.weights,
             extra=c.coordinates.extra,
-            implementation="reference",
+            implementation="numpy",
             riccati=Preview(horizon, "stationary", sweep),  # type: ignore[arg-type]
         )
 
@@ -213,7 +213,7 @@ def test_a_failed_or_diverging_costate_sweep_falls_back_to_the_terminal_costate(
         dt=c.dt,
         weights=c.weights,
         extra=c.coordinates.extra,
-        implementation="reference",
+        implementation="numpy",
         riccati=Preview(5),
     )
     q, v = run.result.q, run.result.v

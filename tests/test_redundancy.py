@@ -218,20 +218,20 @@ def test_barrier_option():
     kwargs = dict(coordinates=c.task, dt=c.dt, weights=c.weights)
     extra = c.coordinates.extra
     arm = run.arm
-    assert cl.CartesianLQController(arm, extra=extra, limits="all", **kwargs).limit_barrier == 0.3
-    assert cl.CartesianLQController(arm, extra=extra, limits="torque", **kwargs).limit_barrier == 0
-    on = cl.CartesianLQController(arm, extra=extra, limit_barrier=0.2, **kwargs)
-    assert on.limit_barrier == 0.2 and on.with_weights().limit_barrier == 0.2
-    off = cl.CartesianLQController(arm, extra=extra, limits="all", limit_barrier=0, **kwargs)
+    assert cl.CartesianLQController(arm, extra=extra, limits="all", **kwargs).limits.barrier == 0.3
+    assert cl.CartesianLQController(arm, extra=extra, limits="torque", **kwargs).limits.barrier == 0
+    on = cl.CartesianLQController(arm, extra=extra, limits=cl.Limits(barrier=0.2), **kwargs)
+    assert on.limits.barrier == 0.2 and on.with_weights().limits.barrier == 0.2
+    off = cl.CartesianLQController(arm, extra=extra, limits=cl.Limits("all", barrier=0), **kwargs)
     assert off.config.barrier is None
     ur5 = tracked("ur5").controller  # 6 joints, a pose: no extra coordinates
     six = dict(coordinates=ur5.task, dt=ur5.dt, weights=ur5.weights)
-    assert cl.CartesianLQController(ur5.arm, limits="all", **six).limit_barrier == 0.0
+    assert cl.CartesianLQController(ur5.arm, limits="all", **six).limits.barrier == 0.0
     with pytest.raises(ParameterError, match="no extra coordinates"):
-        cl.CartesianLQController(ur5.arm, limit_barrier=0.3, **six)
+        cl.CartesianLQController(ur5.arm, limits=cl.Limits(barrier=0.3), **six)
     for bad in (-1.0, float("nan"), "x"):
-        with pytest.raises(ParameterError, match="limit_barrier"):
-            cl.CartesianLQController(arm, extra=extra, limit_barrier=bad, **kwargs)
+        with pytest.raises(ParameterError, match="Limits: barrier"):
+            cl.CartesianLQController(arm, extra=extra, limits=cl.Limits(barrier=bad), **kwargs)
 
 
 def test_panda_run_into_joint_1_keeps_a_margin_with_the_barrier():
@@ -248,8 +248,7 @@ def test_panda_run_into_joint_1_keeps_a_margin_with_the_barrier():
             dt=DT,
             weights=LQ_WEIGHTS,
             extra=extra,
-            limits="all",
-            limit_barrier=barrier,
+            limits=cl.Limits("all", barrier=barrier),
         )
         bound = [0]
 

@@ -29,8 +29,10 @@ from cartesian_lq import (
     CartesianLQError,
     ChainError,
     FrameNotFoundError,
+    Moving,
     NonFiniteError,
     NoStationarySolutionError,
+    Paper,
     ParameterError,
     PreviewWindowError,
     RelativePosition,
@@ -271,7 +273,7 @@ def _condition(arm, spec):
 @pytest.mark.parametrize("condition", list(MODEL_ERRORS))
 def test_paper_experiment_error_stays_bounded_under_model_error(condition, four_link):
     spec, bound_mm = MODEL_ERRORS[condition]
-    controller = paper.paper_controller(four_link, feedforward="moving")
+    controller = paper.paper_controller(four_link, model=Moving())
     result = simulate(
         four_link,
         controller,
@@ -290,7 +292,7 @@ def test_paper_experiment_error_stays_bounded_under_model_error(condition, four_
 @pytest.mark.parametrize("condition", ["inertia x0.8", "inertia x1.2", "disturbance"])
 def test_paper_feedforward_error_stays_bounded_under_model_error(condition, four_link):
     spec, _ = MODEL_ERRORS[condition]
-    controller = paper.paper_controller(four_link, feedforward="paper")
+    controller = paper.paper_controller(four_link, model=Paper())
     result = simulate(
         four_link,
         controller,

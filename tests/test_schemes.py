@@ -1,8 +1,9 @@
-"""The Riccati scheme as one typed option: Warm, Exact, Preview, and the deprecated keywords.
+"""The Riccati scheme as one typed option: Warm, Exact, Preview, and the flat options.
 
 Every option a scheme would ignore, and every contradictory combination, raises
-SchemeError; the keywords of earlier releases still work, warn with the new spelling,
-and build the same controller as the new spelling.
+SchemeError; the flat options of the command line (``riccati="preview", horizon=10``,
+:mod:`cartesian_lq.apps.settings`) give the typed scheme, which builds the same
+controller, and a scheme's record reads back into the same scheme.
 """
 
 from __future__ import annotations
@@ -15,13 +16,9 @@ import pytest
 from conftest import cached_arm
 
 import cartesian_lq as cl
-from cartesian_lq.controller import (
-    Exact,
-    Preview,
-    SchemeError,
-    Warm,
-    scheme_from_options,
-)
+from cartesian_lq.apps.settings import scheme_from_options
+from cartesian_lq.controller import Exact, Preview, SchemeError, Warm
+from cartesian_lq.controller.schemes import scheme_record
 from cartesian_lq.coordinates import TaskCoordinates
 
 DT = 1e-3
@@ -42,12 +39,6 @@ def make(**options) -> cl.CartesianLQController:
         extra=EXTRA,
         **options,
     )
-
-
-def quiet(**options) -> cl.CartesianLQController:
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", DeprecationWarning)
-        return make(**options)
 
 
 # ------------------------------------------------------------------ the typed schemes
@@ -86,7 +77,7 @@ def test_the_new_spelling_builds_without_warnings():
             ("exact", "exact"),
         ):
             controller = make(riccati=scheme)
-            assert controller.riccati == name
+            assert controller.scheme.name == name
     assert make(riccati="warm").scheme == Warm()
     assert make(riccati="exact").scheme == Exact()
 
@@ -102,8 +93,8 @@ def test_the_new_spelling_builds_without_warnings():
     ],
     ids=repr,
 )
-def test_a_scheme_with_the_old_keywords_is_contradictory(options):
-    with pytest.raises(SchemeError, match="inside"):
+def test_the_schemes_settings_are_no_constructor_keywords(options):
+    with pytest.raises(TypeError, match="unexpected keyword"):
         make(**options)
 
 
@@ -111,7 +102,6 @@ def test_a_scheme_with_the_old_keywords_is_contradictory(options):
     ("options", "match"),
     [
         (dict(riccati="warm", horizon=10), "horizon"),
-        (dict(horizon=10), "horizon"),
         (dict(riccati="exact", horizon=10), "horizon"),
         (dict(riccati="warm", preview_terminal="stationary"), "preview_terminal"),
         (dict(riccati="exact", preview_terminal="stationary"), "preview_terminal"),
@@ -119,10 +109,9 @@ def test_a_scheme_with_the_old_keywords_is_contradictory(options):
     ],
     ids=repr,
 )
-def test_contradictory_old_keywords_raise_a_scheme_error(options, match):
-    with pytest.raises(SchemeError, match=match), warnings.catch_warnings():
-        warnings.simplefilter("ignore", DeprecationWarning)
-        make(**options)
+def test_contradictory_flat_options_raise_a_scheme_error(options, match):
+    with pytest.raises(SchemeError, match=match):
+        scheme_from_options(**options)
 
 
 def test_scheme_errors_are_parameter_errors():
@@ -137,13 +126,13 @@ def test_unknown_scheme_names_and_types_raise():
         make(riccati=3)
 
 
-# ------------------------------------------------------------- the deprecated keywords
+# ------------------------------------------------------------------ the flat options
 
 
 @pytest.mark.parametrize(
     ("old", "new"),
     [
-        (dict(iterations=3), Warm(3)),
+        (dict(riccati="warm", iterations=3), Warm(3)),
         (dict(riccati="warm", costate="stationary"), Warm(costate="stationary")),
         (dict(riccati="exact", iterations=4), Exact(fallback_iterations=4)),
         (dict(riccati="preview", horizon=10), Preview(10)),
@@ -155,9 +144,10 @@ def test_unknown_scheme_names_and_types_raise():
     ],
     ids=repr,
 )
-def test_old_keywords_warn_with_the_new_spelling_and_mean_the_same(old, new):
-    with pytest.warns(DeprecationWarning, match=r"riccati=(Warm|Exact|Preview)\("):
-        controller = make(**old)
+def test_flat_options_give_the_typed_scheme_and_mean_the_same(old, new):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        controller = make(riccati=scheme_from_options(**old))
     assert controller.scheme == new
     reference = make(riccati=new)
     # the same steps: identical commands
@@ -174,45 +164,47 @@ def test_old_keywords_warn_with_the_new_spelling_and_mean_the_same(old, new):
         np.testing.assert_array_equal(a, b)
 
 
-def test_old_defaults_forwarded_by_the_cli_are_accepted():
+def test_flag_defaults_forwarded_by_the_cli_are_accepted():
     """The CLI forwards every flag (iterations 2, costate 'passes') whatever the scheme."""
-    exact = quiet(riccati="exact", iterations=2, costate="passes", horizon=None)
-    assert exact.scheme == Exact()
-    preview = quiet(riccati="preview", iterations=2, costate="passes", horizon=25)
-    assert preview.scheme == Preview(25)
+    exact = scheme_from_options("exact", iterations=2, costate="passes", horizon=None)
+    assert exact == Exact()
+    preview = scheme_from_options("preview", iterations=2, costate="passes", horizon=25)
+    assert preview == Preview(25)
 
 
-def test_the_old_attributes_read_the_scheme():
-    warm = make(riccati=Warm(3, costate="stationary"))
-    assert (warm.riccati, warm.iterations, warm.costate, warm.horizon) == (
+def test_the_record_reads_the_scheme():
+    warm = make(riccati=Warm(3, costate="stationary")).settings_record()
+    assert (warm["riccati"], warm["iterations"], warm["costate"], warm["horizon"]) == (
         "warm",
         3,
         "stationary",
         None,
     )
-    assert warm.preview_terminal is None
-    preview = make(riccati=Preview(7, terminal=Warm(1)))
-    assert (preview.riccati, preview.horizon, preview.preview_terminal) == (
+    assert warm["preview_terminal"] is None
+    controller = make(riccati=Preview(7, terminal=Warm(1)))
+    preview = controller.settings_record()
+    assert (preview["riccati"], preview["horizon"], preview["preview_terminal"]) == (
         "preview",
         7,
         "stationary",
     )
-    assert preview.iterations == 1 and preview.needs_window
-    exact = make(riccati=Exact(fallback_iterations=3))
-    assert (exact.iterations, exact.costate) == (3, "stationary")
-    # what a caller reads back builds the same controller again
-    for controller in (warm, preview, exact):
-        again = quiet(
-            riccati=controller.riccati,
-            iterations=controller.iterations,
-            costate=controller.costate,
-            horizon=controller.horizon,
-            preview_terminal=controller.preview_terminal,
+    assert preview["iterations"] == 1 and controller.needs_window
+    exact = scheme_record(Exact(fallback_iterations=3))
+    assert (exact["iterations"], exact["costate"]) == (3, "stationary")
+    # what a record holds builds the same scheme again
+    for scheme in (Warm(3, costate="stationary"), Preview(7, terminal=Warm(1)), Exact(3)):
+        record = scheme_record(scheme)
+        again = scheme_from_options(
+            record["riccati"],  # type: ignore[arg-type]
+            iterations=record["iterations"],  # type: ignore[arg-type]
+            costate=record["costate"],  # type: ignore[arg-type]
+            horizon=record["horizon"],  # type: ignore[arg-type]
+            preview_terminal=record["preview_terminal"],  # type: ignore[arg-type]
         )
-        assert again.scheme == controller.scheme
+        assert again == scheme
 
 
-def test_scheme_from_options_is_the_old_reading():
+def test_scheme_from_options_reads_the_flags():
     assert scheme_from_options("warm") == Warm()
     assert scheme_from_options("preview", horizon=3, preview_terminal="stationary") == Preview(
         3, terminal=Warm()
@@ -228,10 +220,10 @@ def test_an_unknown_task_kind_is_never_compiled_as_another():
         def __post_init__(self) -> None:
             pass
 
-    from cartesian_lq.controller import fast_step
+    from cartesian_lq.controller import compiled_step
 
     config = make().config
     odd = dataclasses.replace(config, task=Odd("planar"))
     object.__setattr__(odd.task, "kind", "cylindrical")
     with pytest.raises(cl.ParameterError, match="cylindrical"):
-        fast_step.compile_config(odd)
+        compiled_step.compile_config(odd)

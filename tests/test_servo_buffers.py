@@ -90,7 +90,7 @@ def measured_steps(controller, run, *, samples: bool = True):
 CASES = [
     ("panda", "pose", dict(limits="all"), True),
     ("ur5", "pose", dict(limits="off"), True),
-    ("macro_mini_spatial", "position", dict(feedforward="moving"), False),
+    ("macro_mini_spatial", "position", dict(model=cl.Moving()), False),
 ]
 
 
@@ -115,7 +115,7 @@ def test_the_probe_sees_one_object_added_to_the_step():
     """The same measurement, one list made per step inside the compiled path: 56 B each."""
     run = tracked("panda", "pose")
     servo = controller_like(run, servo_buffers=True, limits="all")
-    fast = servo._fast
+    fast = servo._compiled
     assert fast is not None
 
     class Allocating(KinematicTerms):
@@ -179,7 +179,7 @@ def test_the_option_is_checked_and_carried():
     with pytest.raises(ParameterError, match="servo_buffers must be True or False") as error:
         controller_like(run, servo_buffers=1)
     assert_one_line(error)
-    for options in (dict(riccati=Exact()), dict(implementation="reference")):
+    for options in (dict(riccati=Exact()), dict(implementation="numpy")):
         with pytest.raises(ParameterError, match="needs the compiled step") as error:
             controller_like(run, servo_buffers=True, **options)
         assert_one_line(error)

@@ -23,9 +23,11 @@ import textwrap
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import typed_options
 
 import cartesian_lq as cl
-from cartesian_lq import _kernels, lq
+from cartesian_lq import lq
+from cartesian_lq._compiled import dense, servo
 from cartesian_lq.apps.track import run_track
 from cartesian_lq.controller import Preview, SlowKernelWarning, Warm
 
@@ -48,7 +50,7 @@ def panda_controller(
 ) -> cl.CartesianLQController:
     """The track run's controller with ``options`` (``limits="torque"`` unless given)."""
     return tracked(name).controller.with_options(
-        implementation=implementation, **{"limits": "torque", **options}
+        **typed_options({"implementation": implementation, "limits": "torque", **options})
     )
 
 
@@ -74,7 +76,7 @@ def fail(*args, **kwargs):
     raise np.linalg.LinAlgError("S is not positive definite (injected)")
 
 
-@pytest.mark.parametrize("implementation", ["fast", "reference"])
+@pytest.mark.parametrize("implementation", ["compiled", "numpy"])
 def test_a_warm_pass_failure_falls_back_to_the_previous_warm_start(monkeypatch, implementation):
     run = panda_run()
     controller = panda_controller(implementation)
@@ -84,8 +86,8 @@ def test_a_warm_pass_failure_falls_back_to_the_previous_warm_start(monkeypatch, 
     R_before = np.array(controller.state.R)
     monkeypatch.setattr(lq, "warm_passes", fail)  # the moving and paper models' passes
     monkeypatch.setattr(lq, "accelerating_passes", fail)  # the default model's
-    if implementation == "fast":  # the kernel meets the same failure: S not positive definite
-        monkeypatch.setattr(_kernels, "servo_step", lambda *a: _kernels.NOT_POSITIVE_DEFINITE)
+    if implementation == "compiled":  # the kernel meets the same failure: S not positive definite
+        monkeypatch.setattr(servo, "servo_step", lambda *a: servo.NOT_POSITIVE_DEFINITE)
     command = controller.step_reference(q[2], v[2], run.reference.sample(2 * DT))
     d = controller.diagnostics
     assert np.all(np.isfinite(command))
@@ -99,7 +101,7 @@ def test_a_warm_pass_failure_falls_back_to_the_previous_warm_start(monkeypatch, 
 
 def test_a_control_failure_commands_the_feedback_linearisation_alone(monkeypatch):
     run = panda_run()
-    controller = panda_controller("reference")
+    controller = panda_controller("numpy")
     q, v = run.result.q, run.result.v
     controller.step_reference(q[0], v[0], run.reference.sample(0.0))
     monkeypatch.setattr(lq, "warm_passes", fail)
@@ -125,7 +127,7 @@ def test_a_mass_matrix_that_cannot_be_factorised_does_not_escape(monkeypatch):
         gain=np.ones(nv),
         command_limit=np.asarray(run.arm.effort_limits, dtype=float),
     )
-    controller = panda_controller("reference", actuators=actuators)
+    controller = panda_controller("numpy", actuators=actuators)
     q, v = run.result.q, run.result.v
     controller.step_reference(q[0], v[0], run.reference.sample(0.0))
     import scipy.linalg
@@ -140,8 +142,8 @@ def test_a_mass_matrix_that_cannot_be_factorised_does_not_escape(monkeypatch):
 def test_a_preview_sample_on_the_chart_singularity_does_not_raise(sample):
     """The UR5 tracks in Z-Y-Z; a window sample with θ = 0 exactly (the identity)."""
     horizon = 5
-    fast = panda_controller("fast", "ur5", riccati=Preview(horizon))
-    reference = panda_controller("reference", "ur5", riccati=Preview(horizon))
+    fast = panda_controller("compiled", "ur5", riccati=Preview(horizon))
+    reference = panda_controller("numpy", "ur5", riccati=Preview(horizon))
     run = tracked("ur5")
     q, v = run.result.q, run.result.v
     for k in range(4):
@@ -163,7 +165,7 @@ def test_a_preview_sample_on_the_chart_singularity_does_not_raise(sample):
 
 def test_a_single_sample_on_the_chart_singularity_does_not_raise():
     run = tracked("ur5")
-    controller = panda_controller("fast", "ur5", riccati=Warm())
+    controller = panda_controller("compiled", "ur5", riccati=Warm())
     q, v = run.result.q, run.result.v
     controller.step_reference(q[0], v[0], run.reference.sample(0.0))
     assert controller.chart == "zyz"
@@ -185,7 +187,7 @@ def test_everything_a_step_returns_is_the_callers(options):
     """Commands, diagnostics (arrays and the linear model) and states are never written
     again, whether the caller keeps them or drops them."""
     run = panda_run()
-    controller = panda_controller("fast", **options)
+    controller = panda_controller("compiled", **options)
     horizon = options["riccati"].horizon if options else None
     q, v = run.result.q, run.result.v
     kept = []
@@ -211,7 +213,7 @@ def test_everything_a_step_returns_is_the_callers(options):
 
 def test_the_state_is_read_only():
     run = panda_run()
-    controller = panda_controller("fast")
+    controller = panda_controller("compiled")
     for k in range(3):
         controller.step_reference(run.result.q[k], run.result.v[k], run.reference.sample(k * DT))
     state = controller.state
@@ -228,7 +230,7 @@ def test_the_state_is_read_only():
 
 
 def test_the_kernel_is_compiled_without_numbas_runtime_here():
-    assert _kernels._runtime_switch() == {"_nrt": False}
+    assert dense._runtime_switch() == {"_nrt": False}
 
 
 def test_a_numba_without_the_runtime_switch_warns_at_import():
@@ -240,7 +242,7 @@ def test_a_numba_without_the_runtime_switch_warns_at_import():
         delattr(owner, "_nrt")  # a numba without the private switch
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            import cartesian_lq._kernels as kernels
+            import cartesian_lq._compiled.dense as kernels
         names = [type(w.message).__name__ for w in caught if "_nrt" in str(w.message)]
         print(names, kernels._WITHOUT_RUNTIME)
         """

@@ -19,6 +19,7 @@ import pytest
 from cartesian_lq import (
     Actuators,
     CartesianLQController,
+    Moving,
     NonFiniteError,
     ParameterError,
     RelativePosition,
@@ -78,7 +79,7 @@ def paper_controller(arm, dt=1e-3):
         dt=dt,
         weights=Weights.paper(),
         extra=[RelativePosition("hand", "link2_end", "xy", reference=[0.1414, 0.0])],
-        feedforward="moving",
+        model=Moving(),
     )
 
 

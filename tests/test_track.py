@@ -565,6 +565,6 @@ def test_make_trajectory_rejects_bad_inputs(ur5):
 def test_controller_options_are_forwarded(options):
     run = run_track("four_link_planar", duration=0.2, dt=DT, **options)
     for key, value in options.items():
-        assert getattr(run.controller, key) == value
+        assert run.controller.settings_record()[key] == value
         assert run.summary[key] == value
     assert run.summary["all_finite"]

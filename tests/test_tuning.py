@@ -15,7 +15,7 @@ import warnings
 import numpy as np
 import pytest
 
-from cartesian_lq import ParameterError, load_arm, lq
+from cartesian_lq import Accelerating, Moving, ParameterError, load_arm, lq
 from cartesian_lq.apps.track import run_track
 from cartesian_lq.defaults import (
     default_extra,
@@ -50,14 +50,14 @@ def task_setup():
 
 
 def _tune(task_setup, **options):
-    """tune_weights on the setup; the moving model unless ``feedforward`` is given.
+    """tune_weights on the setup; the moving model unless ``model`` is given.
 
     The search's tests need an error that falls along the ladder, as the moving model's
     does; the accelerating model's (the default) is flat at 0.41-0.54 µm on this arm, so
     every rung meets any target above that and the search takes the softest.
     """
     arm, task, q0, extra, reference = task_setup
-    options.setdefault("feedforward", "moving")
+    options.setdefault("model", Moving())
     return tune_weights(
         arm, reference, q0, dt=DT, duration=DURATION, coordinates=task, extra=extra, **options
     )
@@ -101,9 +101,9 @@ def test_the_pick_is_the_least_torque_rung_that_meets_the_target(
 def test_the_chosen_rehearsal_is_the_run(task_setup):
     arm, _task, q0, _extra, reference = task_setup
     # the default model (None), met by the first rung
-    tuning = _tune(task_setup, scales=LADDER, target_error=1.0, feedforward=None)
+    tuning = _tune(task_setup, scales=LADDER, target_error=1.0, model=None)
     assert tuning.met and tuning.scale == 1.0
-    assert tuning.controller.feedforward == "accelerating"
+    assert tuning.controller.model == Accelerating()
     again = tuning.controller.__class__(
         arm,
         coordinates=tuning.controller.task,

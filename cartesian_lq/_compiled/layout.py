@@ -7,7 +7,7 @@ each block's shape is written as a function of the sizes (:data:`SIZES`), and on
 function, :func:`extent`, turns a block's position in its group and the sizes into its
 start and shape. The kernel calls it (compiled and inlined: numba freezes the groups,
 module globals, as constants and LLVM folds the sums), the Python glue
-(:mod:`cartesian_lq.controller.fast_step`) calls the same function uncompiled
+(:mod:`cartesian_lq.controller.compiled_step`) calls the same function uncompiled
 (:func:`blocks`, :func:`views`), so that the views the glue writes and the ones the
 kernel reads cannot differ.
 
@@ -20,7 +20,7 @@ blocks laid out one after the other:
   reference samples, then the scratch space;
 * :data:`ROWS_X` and :data:`ROWS_V`, the rows of the two scratch matrices ``WX`` (nx
   columns) and ``WV`` (nv columns): matrices with the same number of columns are row
-  blocks of one 2-D view (a reshape costs ~45 ns in numba, a row slice ~1 ns);
+  blocks of one 2-D view (a row slice costs far less than a reshape in numba);
 * :data:`OUTPUT`, a step's output block.
 
 The integer configuration ``cfg_i`` is the ``I_*`` offsets below. Changing a block is
@@ -41,7 +41,7 @@ from numba import njit
 from .dense import _WITHOUT_RUNTIME, compiled
 from .views import view
 
-__all__ = [  # the facade cartesian_lq._kernels re-exports these (its one list of them)
+__all__ = [  # the one list of the layout's names
     "EXTRA_JOINT",
     "EXTRA_RELATIVE",
     "FLOATS",

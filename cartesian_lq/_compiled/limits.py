@@ -152,7 +152,7 @@ def qp_bounds(nle, v, table, window, buffer):
 
 
 @compiled
-def fast_qp_terms(C, B_rows, row_scale, minus_x, nle, v, table, window, buffer):
+def qp_terms(C, B_rows, row_scale, minus_x, nle, v, table, window, buffer):
     """The QP from the compiled step's work: S' = C Cᵀ, Γ₂⁻¹, x* = −g, f = −S' x*, bounds.
 
     C: the lower Cholesky factor of S' (only its lower triangle read); B_rows: M_a (or N

@@ -166,10 +166,10 @@ def acceleration_terms(flags, dt, Q22, J, v, r2, previous, zoh, ds, dc, c0, a):
     nv)). With x = r2 and J over the task rows, ẋ(k) ≈ (3 x(k) − 4 x(k−1) + x(k−2)) /
     (2 dt) (second order, with bit 8 and two samples), else (x(k) − x(k−1)) / dt; with
     bit 16 ṙ2 ≈ (r2(k+1) − r2(k)) / dt, also at the first sample; J̇q̇ ≈ J̇ q̇(k)
-    (:func:`cartesian_lq.controller.reference_step._task_acceleration`); the backward
+    (:func:`cartesian_lq.controller.numpy_step._task_acceleration`); the backward
     differences are 0 without a previous sample. ds = −[0; dt Jᵀ Q22 a], dc = −[dt² a;
     0]; with the zero-order hold c0 −= dt²/2 a
-    (:func:`~cartesian_lq.controller.reference_step._slope_terms`).
+    (:func:`~cartesian_lq.controller.numpy_step._slope_terms`).
     """
     count, r2_1, J_1, r2_2, J_2 = previous
     m, nv = J.shape

@@ -15,7 +15,7 @@ import numpy as np
 from .._checks import choice, positive_float
 from ..arm import Arm
 from ..catalog import load_arm
-from ..controller import AccelerationEstimate, CartesianLQController, scheme_from_options
+from ..controller import AccelerationEstimate, CartesianLQController
 from ..coordinates import ExtraCoordinate, TaskCoordinates
 from ..defaults import (
     RAMP_FRACTION,
@@ -34,8 +34,21 @@ from ..references import Reference
 from ..simulation import SimulationResult, simulate
 from ..tuning import TARGET_ERROR, start_margins, tune_weights
 from ..weights import Weights
+from .settings import limits_from_options, model_from_options, scheme_from_options
 
 __all__ = ["WEIGHT_CHOICES", "TrackRun", "TrackSetup", "run_track", "setup_track"]
+
+_RECORDED = (
+    "riccati",
+    "iterations",
+    "feedforward",
+    "acceleration_estimate",
+    "horizon",
+    "limits",
+    "limit_barrier",
+)
+"""The controller's settings a run's summary holds (:meth:`~cartesian_lq.controller.
+CartesianLQController.settings_record`)."""
 
 WEIGHT_CHOICES = ("tuned", "bryson")
 """``run_track(weights=...)``: tuned by :func:`~cartesian_lq.tuning.tune_weights` or the
@@ -204,7 +217,7 @@ def run_track(
         iterations: warm Riccati passes per sample, >= 1.
         feedforward: ``"accelerating"``, ``"moving"`` or ``"paper"``
             (:class:`CartesianLQController`); default
-            :func:`~cartesian_lq.controller.default_feedforward` (``"accelerating"``,
+            :func:`~cartesian_lq.apps.settings.default_feedforward` (``"accelerating"``,
             ``"moving"`` with a preview).
         acceleration_estimate: ``"second_order"``, ``"first_order"`` or
             ``"next_sample"``, how the accelerating model estimates the task
@@ -270,6 +283,8 @@ def run_track(
     scheme = scheme_from_options(
         riccati, iterations=iterations, horizon=horizon, preview_sweep=preview_sweep
     )
+    model = model_from_options(feedforward, scheme, acceleration_estimate=acceleration_estimate)
+    kept = limits_from_options(limits, limit_barrier)
     tuning = None
     if weights == "tuned":
         tuning = tune_weights(
@@ -283,11 +298,9 @@ def run_track(
             weights=bryson,
             target_error=target_error,
             riccati=scheme,
-            feedforward=feedforward,
-            acceleration_estimate=acceleration_estimate,
+            model=model,
             progress=progress,
-            limits=limits,
-            limit_barrier=limit_barrier,
+            limits=kept,
         )
         controller, result, margins = tuning.controller, tuning.result, tuning.chosen.margins
     else:
@@ -298,10 +311,8 @@ def run_track(
             weights=bryson,
             extra=extra,
             riccati=scheme,
-            feedforward=feedforward,
-            acceleration_estimate=acceleration_estimate,
-            limits=limits,
-            limit_barrier=limit_barrier,
+            model=model,
+            limits=kept,
         )
         result = simulate(arm, controller, reference, start, duration=duration, progress=progress)
         margins = start_margins(controller, start, reference)
@@ -314,6 +325,7 @@ def run_track(
     if not happened:  # the errors of a run that did not happen are no errors
         for key in ("max_position_error_mm", "rms_position_error_mm", "max_orientation_error_rad"):
             metrics[key] = None
+    record = controller.settings_record()
     summary: dict[str, object] = {
         "arm": arm.name,
         "nv": arm.nv,
@@ -325,15 +337,7 @@ def run_track(
         "ramp_time": RAMP_FRACTION * period if kind in ("circle", "figure8", "sine") else 0.0,
         "duration": duration,
         "dt": dt,
-        "riccati": controller.riccati,
-        "iterations": controller.iterations,
-        "feedforward": controller.feedforward,
-        "acceleration_estimate": (
-            controller.acceleration_estimate if controller.feedforward == "accelerating" else None
-        ),
-        "horizon": controller.horizon,
-        "limits": controller.limits,
-        "limit_barrier": controller.limit_barrier,
+        **{name: record[name] for name in _RECORDED},
         "q0": start.tolist(),
         "max_position_error_mm": metrics["max_position_error_mm"],
         "rms_position_error_mm": metrics["rms_position_error_mm"],

@@ -1,58 +1,59 @@
-"""The servo step: :class:`CartesianLQController`, its Riccati schemes and its diagnostics.
+"""The servo step: :class:`CartesianLQController`, its typed settings and its diagnostics.
 
 Modules:
 
 * :mod:`~cartesian_lq.controller.cartesian`: the controller (construction, validation,
-  :meth:`~CartesianLQController.step`);
-* :mod:`~cartesian_lq.controller.schemes`: :class:`Warm`, :class:`Exact`,
-  :class:`Preview` (frozen, typed);
+  :meth:`~CartesianLQController.step`) and its :class:`ControllerOptions`;
+* :mod:`~cartesian_lq.controller.schemes`: the Riccati schemes :class:`Warm`,
+  :class:`Exact`, :class:`Preview` (frozen, typed);
+* :mod:`~cartesian_lq.controller.models`: the reference models :class:`Paper`,
+  :class:`Moving`, :class:`Accelerating` (frozen, typed);
 * :mod:`~cartesian_lq.controller.state`: the frozen configuration and the
   :class:`ServoState` (R, h, chart) both implementations share;
-* :mod:`~cartesian_lq.controller.reference_step`, :mod:`~cartesian_lq.controller.fast_step`:
-  the numpy and the compiled implementation of one step, each taking the state and the
-  inputs and returning the command, the new state and the diagnostics;
+* :mod:`~cartesian_lq.controller.numpy_step`, :mod:`~cartesian_lq.controller.compiled_step`:
+  the numpy (the oracle) and the compiled implementation of one step, each taking the
+  state and the inputs and returning the command, the new state and the diagnostics;
 * :mod:`~cartesian_lq.controller.inputs`, :mod:`~cartesian_lq.controller.diagnostics`:
   reference parsing; what a step did;
 * :mod:`~cartesian_lq.controller.threads`: :func:`servo_threads`.
 """
 
-from .._kernels import SlowKernelWarning
-from .cartesian import (
-    ACCELERATION_ESTIMATES,
-    COSTATE_MODES,
-    DEFAULT_FEEDFORWARD,
-    FEEDFORWARD_MODES,
-    IMPLEMENTATIONS,
-    PREVIEW_TERMINALS,
-    RICCATI_MODES,
-    AccelerationEstimate,
-    CartesianLQController,
-    default_feedforward,
-)
+from .._compiled.dense import SlowKernelWarning
+from ..limits import Limits
+from .cartesian import IMPLEMENTATIONS, CartesianLQController, ControllerOptions
 from .diagnostics import StepDiagnostics
-from .schemes import Exact, Preview, RiccatiScheme, SchemeError, Warm, scheme_from_options
+from .models import (
+    ACCELERATION_ESTIMATES,
+    Accelerating,
+    AccelerationEstimate,
+    Moving,
+    Paper,
+    ReferenceModel,
+    default_model,
+)
+from .schemes import Exact, Preview, RiccatiScheme, SchemeError, Warm
 from .state import ServoState
 from .threads import servo_threads
 
 __all__ = [
     "ACCELERATION_ESTIMATES",
-    "COSTATE_MODES",
-    "DEFAULT_FEEDFORWARD",
-    "FEEDFORWARD_MODES",
     "IMPLEMENTATIONS",
-    "PREVIEW_TERMINALS",
-    "RICCATI_MODES",
+    "Accelerating",
     "AccelerationEstimate",
     "CartesianLQController",
+    "ControllerOptions",
     "Exact",
+    "Limits",
+    "Moving",
+    "Paper",
     "Preview",
+    "ReferenceModel",
     "RiccatiScheme",
     "SchemeError",
     "ServoState",
     "SlowKernelWarning",
     "StepDiagnostics",
     "Warm",
-    "default_feedforward",
-    "scheme_from_options",
+    "default_model",
     "servo_threads",
 ]

@@ -2,12 +2,13 @@
 
 Pinocchio (:class:`~cartesian_lq.controller.kinematics.KinematicTerms`: two calls that
 return nothing, the results read through views of its data), then one call of the
-kernel (:func:`cartesian_lq._kernels.servo_step`).
+kernel (:func:`cartesian_lq._compiled.servo.servo_step`, called through its module so
+that a test can replace it in one place).
 
 :func:`compile_config` decides once what can be decided once (the kernel's integer and
 float configuration, the frames the extra coordinates need, the output block's layout)
-into a frozen :class:`FastConfig`, or finds that the configuration cannot be compiled.
-:class:`FastStep` holds that and its buffers (the work array and its views, Pinocchio's
+into a frozen :class:`CompiledConfig`, or finds that the configuration cannot be compiled.
+:class:`CompiledStep` holds that and its buffers (the work array and its views, Pinocchio's
 data); every step the kernel reports as unusual (non-finite input, an exact chart
 singularity, S not positive definite) is redone by the reference implementation, so
 that errors and fallbacks are exactly the reference's.
@@ -20,7 +21,7 @@ again: whatever a caller keeps stays as it was. With ``servo_buffers`` the step 
 instead into one of two banks made once (:mod:`~cartesian_lq.controller.servo_buffers`),
 the one that does not hold the state it starts from, and returns that bank's command,
 state and diagnostics: a compiled step then makes no Python object (what still does is
-listed in :meth:`FastStep.step`). The work array (the reference samples and the
+listed in :meth:`CompiledStep.step`). The work array (the reference samples and the
 kernel's scratch), H, J and n + g are the step's own and nothing returned refers to them.
 """
 
@@ -33,14 +34,16 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .. import _kernels, charts
-from .._compiled import layout
+from .. import charts
+from .._compiled import layout, servo
+from .._compiled import limits as compiled_limits
 from ..errors import ParameterError
 from ..references import ReferenceSample
 from .diagnostics import FastDiagnostics, StepResult
 from .inputs import Arrays, raise_non_finite
 from .kinematics import KinematicTerms
-from .reference_step import ReferenceStep
+from .models import Paper
+from .numpy_step import NumpyStep
 from .schemes import Warm
 from .servo_buffers import ServoBank
 from .state import ServoConfig, ServoState, carry_warm_start, select_chart
@@ -49,14 +52,14 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _NDARRAY = np.ndarray
 _FLOAT64 = np.dtype(np.float64)
 _UNIT_STRIDE = (8,)
-_REDO = _kernels.NON_FINITE | _kernels.CHART_SINGULAR | _kernels.NOT_POSITIVE_DEFINITE
-_REDO_OR_WRONG = _REDO | _kernels.WRONG_SIZES
+_REDO = servo.NON_FINITE | servo.CHART_SINGULAR | servo.NOT_POSITIVE_DEFINITE
+_REDO_OR_WRONG = _REDO | servo.WRONG_SIZES
 _KINDS = {
-    "pose": _kernels.KIND_POSE,
-    "position": _kernels.KIND_POSITION,
-    "planar": _kernels.KIND_PLANAR,
+    "pose": layout.KIND_POSE,
+    "position": layout.KIND_POSITION,
+    "planar": layout.KIND_PLANAR,
 }
-_EXTRA_KINDS = {"joint": _kernels.EXTRA_JOINT, "relative": _kernels.EXTRA_RELATIVE}
+_EXTRA_KINDS = {"joint": layout.EXTRA_JOINT, "relative": layout.EXTRA_RELATIVE}
 _SAMPLE_BLOCKS = ("g", "r2", "r2_before", "J_A", "J_before", "valid")
 """The output blocks of the accelerating model's state: the costate's slope, then the
 last two samples (r2, J_A) and their valid flags (:data:`~cartesian_lq._compiled.layout.
@@ -64,7 +67,7 @@ OUTPUT`)."""
 
 
 @dataclass(frozen=True, eq=False)
-class FastConfig:
+class CompiledConfig:
     """What the compiled step decides once (read-only by rule).
 
     Attributes:
@@ -97,7 +100,7 @@ class FastConfig:
     plain_policy: bool
 
 
-def compile_config(config: ServoConfig) -> FastConfig | None:
+def compile_config(config: ServoConfig) -> CompiledConfig | None:
     """The kernel's configuration for ``config``, or None if it cannot be compiled.
 
     Not compiled: the exact scheme, the ``"accelerating"`` reference model with the
@@ -107,13 +110,13 @@ def compile_config(config: ServoConfig) -> FastConfig | None:
     Raises:
         ParameterError: a task kind the kernel does not know (never compiled as another).
     """
-    K = _kernels
+    K = layout
     scheme, arm, cmap = config.scheme, config.arm, config.coordinates
     if config.exact:
         return None
     preview = config.preview
     warm = config.warm
-    accelerating = config.feedforward == "accelerating"
+    accelerating = config.accelerating
     if accelerating and (preview or warm is None or warm.costate == "stationary"):
         return None  # the accelerating model compiles for Warm(costate="passes") only
     costate_only = preview and scheme.costate_only  # type: ignore[union-attr]
@@ -135,9 +138,9 @@ def compile_config(config: ServoConfig) -> FastConfig | None:
     for i, component in enumerate(cmap.components[:3]):
         cfg_i[K.I_COMPONENTS + i] = component
     cfg_i[K.I_ZOH] = config.discretization == "zoh"
-    cfg_i[K.I_MOVING] = config.feedforward in ("moving", "accelerating")
+    cfg_i[K.I_MOVING] = not isinstance(config.model, Paper)
     if accelerating:
-        terms = config.acceleration
+        terms = config.acceleration_terms
         second_order = config.acceleration_estimate != "first_order"
         cfg_i[K.I_ACCELERATION] = (
             1
@@ -200,7 +203,7 @@ def compile_config(config: ServoConfig) -> FastConfig | None:
     output = layout.blocks(layout.OUTPUT, sizes)
     keeps_warm_start = terminal or costate_only or not preview
     horizon = samples - 1 if preview else 0
-    return FastConfig(
+    return CompiledConfig(
         cfg_i=cfg_i,
         cfg_f=cfg_f,
         sizes=sizes,
@@ -220,7 +223,7 @@ def _base_is_world(arm) -> bool:
     return bool(arm.base_in_world.isIdentity(1e-14))
 
 
-class FastStep:
+class CompiledStep:
     """The compiled step of one controller: its frozen configuration and its buffers.
 
     Args:
@@ -280,11 +283,11 @@ class FastStep:
     def __init__(
         self,
         config: ServoConfig,
-        fast: FastConfig,
-        reference: ReferenceStep,
+        fast: CompiledConfig,
+        reference: NumpyStep,
         servo_buffers: bool = False,
     ) -> None:
-        arm, K = config.arm, _kernels
+        arm = config.arm
         self.config, self.fast, self.reference = config, fast, reference
         m, p, nv = config.m, config.p, arm.nv
         self.pose = config.task.has_orientation
@@ -299,7 +302,7 @@ class FastStep:
         blocks = layout.blocks(layout.OUTPUT, fast.sizes)
         start, (count,) = blocks["saturated"]
         self.saturated_at = (start, start + count)  # the clipped flags in the output block
-        if config.feedforward == "accelerating":  # g, the samples, valid of the block
+        if config.accelerating:  # g, the samples, valid of the block
             self.slope_blocks = tuple(
                 (start, start + math.prod(shape), shape)
                 for start, shape in (blocks[name] for name in _SAMPLE_BLOCKS)
@@ -311,7 +314,7 @@ class FastStep:
             self.slope_state = (g, g + self.nx, (*offsets, p, nv))
         self.sizes = (m, nv, fast.passes)
         self.build_model = self._linear_model  # bound once (the diagnostics' builder)
-        self.chart_fixed = 0 if fast.plain_policy else K.CHART_FIXED
+        self.chart_fixed = 0 if fast.plain_policy else servo.CHART_FIXED
         self.q_shape, self.v_shape = (arm.nq,), (nv,)
         self.model, self.frame = arm.model, config.frame_id
         self.data = arm.create_data()
@@ -544,24 +547,22 @@ class FastStep:
         if prev is None:  # a state from the reference (or none: the plain preview)
             prev = self._packed(state, block, spare)
         chart = (0 if state.chart == "zyz" else 1) + self.chart_fixed
-        status = _kernels.servo_step(
-            H, J_frame, q, v, M, nle, prev, block, chart, self.cfg_i, self.ws
-        )
-        if status and status & _kernels.CHART_SWITCH:  # call again in the other chart, fixed
+        status = servo.servo_step(H, J_frame, q, v, M, nle, prev, block, chart, self.cfg_i, self.ws)
+        if status and status & servo.CHART_SWITCH:  # call again in the other chart, fixed
             new = "rpy" if state.chart == "zyz" else "zyz"
             state = carry_warm_start(self.config, state, self._base_rotation(H), new)
             switched = True
             prev = self._packed(state, block, spare)
-            chart = (0 if new == "zyz" else 1) + _kernels.CHART_FIXED
-            status = _kernels.servo_step(
+            chart = (0 if new == "zyz" else 1) + servo.CHART_FIXED
+            status = servo.servo_step(
                 H, J_frame, q, v, M, nle, prev, block, chart, self.cfg_i, self.ws
             )
         if status and status & _REDO_OR_WRONG:  # (status 0: nothing unusual, no test)
-            if status & _kernels.WRONG_SIZES:
+            if status & servo.WRONG_SIZES:
                 raise RuntimeError(
                     "cartesian_lq internal error: the fast path's buffers do not fit"
                 )
-            if status & _kernels.NON_FINITE:
+            if status & servo.NON_FINITE:
                 raise_non_finite(self.config, q, v, positions, rotations, velocities)
             command, new_state, diagnostics = self.reference.step(
                 state, q, v, positions, rotations, velocities
@@ -583,7 +584,7 @@ class FastStep:
                 flags = block[start:stop]
             else:
                 flags = bank.flags
-            if not _kernels.admissible(
+            if not compiled_limits.admissible(
                 q,
                 v,
                 M,
@@ -605,7 +606,7 @@ class FastStep:
             command = bank.command
         if switched:
             diagnostics.chart_switched = True
-        if status and status & _kernels.COSTATE_SINGULAR:
+        if status and status & servo.COSTATE_SINGULAR:
             diagnostics.fallback = "singular: costate from passes"
         if limit_fallback is not None:
             before = diagnostics.fallback
@@ -620,11 +621,11 @@ class FastStep:
         """The constrained command into ``block`` (u_a, u, flags): (limited, fallback).
 
         The QP from what the kernel left (:func:`~cartesian_lq._compiled.limits.
-        fast_qp_terms`: S' = C Cᵀ, Γ₂⁻¹ from M_a or N, x* = −g).
+        qp_terms`: S' = C Cᵀ, Γ₂⁻¹ from M_a or N, x* = −g).
         """
         config = self.config
         qp = self.reference.qp
-        _kernels.fast_qp_terms(
+        compiled_limits.qp_terms(
             self.C,
             self.B_rows,
             self.row_scale,

@@ -2,7 +2,7 @@
 
 :func:`reference_arrays` validates any accepted form into three arrays (positions,
 rotations, velocities) with a leading sample axis; the compiled path reads the common
-forms without these checks (:mod:`cartesian_lq.controller.fast_step`) and calls
+forms without these checks (:mod:`cartesian_lq.controller.compiled_step`) and calls
 :func:`raise_non_finite` for what its kernel finds non-finite, so that both raise the
 same errors.
 """
@@ -135,7 +135,7 @@ def _window_owner(config: ServoConfig) -> str | None:
     if config.preview:
         return f"riccati='preview' (horizon {config.samples - 1})"
     if config.next_sample:
-        return "acceleration_estimate='next_sample' (the current and the next sample)"
+        return "Accelerating(estimate='next_sample') (the current and the next sample)"
     return None
 
 
@@ -184,7 +184,7 @@ def _single_sample(name: str, array: np.ndarray, size: int) -> np.ndarray:
     if array.shape != (size,):
         raise ShapeError(
             f"{name} must have shape ({size},) (one sample; only riccati='preview' and "
-            f"acceleration_estimate='next_sample' take a window), got shape {array.shape}"
+            f"Accelerating(estimate='next_sample') take a window), got shape {array.shape}"
         )
     return array[None]
 

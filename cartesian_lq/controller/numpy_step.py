@@ -3,7 +3,7 @@
 It runs with ``implementation="reference"``, for the exact scheme, and for every step
 the kernel hands back.
 
-One step, in :meth:`ReferenceStep.step`: Pinocchio's kinematics and dynamics at (q, q̇),
+One step, in :meth:`NumpyStep.step`: Pinocchio's kinematics and dynamics at (q, q̇),
 the chart (:func:`~cartesian_lq.controller.state.select_chart`), z = [Δx1A; q̇], Φ, Γ
 (:func:`cartesian_lq.state_space.discretize`), Qbar, s, c, R and h by the scheme
 (:mod:`cartesian_lq.lq`), then u (eq. 11) and u_a (eq. 5), saturated.
@@ -24,6 +24,7 @@ from .. import charts, limits, lq, redundancy
 from ..errors import NoStationarySolutionError, ParameterError
 from ..state_space import discretize
 from .diagnostics import LinearModel, StepDiagnostics, StepResult
+from .models import Paper
 from .schemes import Preview, Warm
 from .state import ServoConfig, ServoState, select_chart
 
@@ -33,7 +34,7 @@ _START_DISCOUNT = 1.0 - 1e-3
 _LinAlgError = np.linalg.LinAlgError  # scipy.linalg.LinAlgError is the same class
 
 
-class ReferenceStep:
+class NumpyStep:
     """The numpy step for one controller's configuration.
 
     Args:
@@ -101,11 +102,11 @@ class ReferenceStep:
         s_all = np.zeros((r2_task.shape[0], config.nx))
         s_all[:, m:] = -(r2_task * config.Q22) @ J_task  # eq. (14): −[0; JᵀQ22 r2]
         c_all = None
-        if config.feedforward != "paper":
+        if not isinstance(config.model, Paper):
             c_all = np.zeros_like(s_all)
             c_all[:, :p] = -dt * r2_task
         slope = None
-        if config.feedforward == "accelerating":
+        if config.accelerating:
             r2_next = r2_task[1] if config.next_sample else None
             a = _task_acceleration(config, state, switched, r2_task[0], J_task, v, r2_next)
             slope = _slope_terms(config, a, J_task)
@@ -543,22 +544,22 @@ def _task_acceleration(
     one and ``config.acceleration_estimate`` ``"second_order"`` or ``"next_sample"``;
     else (x(k) − x(k−1)) / dt, the derivative at k − 1/2. J̇q̇ ≈ J̇ q̇(k). With
     ``"next_sample"``, ṙ2 ≈ (r2(k+1) − r2(k)) / dt instead, from the first sample on.
-    Each term only if it is in ``config.acceleration``; the backward differences are
+    Each term only if it is in ``config.acceleration_terms``; the backward differences are
     zero at the first sample and right after a chart switch (no previous sample in
     this chart).
     """
     a = np.zeros(config.p)
     dt = config.dt
-    forward = r2_next is not None and "reference" in config.acceleration
+    forward = r2_next is not None and "reference" in config.acceleration_terms
     if forward:
         a += (r2_next - r2) / dt
     previous = state.previous
     if previous is None or switched:
         return a
     before = state.before if config.acceleration_estimate != "first_order" else None
-    if "reference" in config.acceleration and not forward:
+    if "reference" in config.acceleration_terms and not forward:
         a += _backward_rate(r2, previous[0], None if before is None else before[0], dt)
-    if "drift" in config.acceleration:
+    if "drift" in config.acceleration_terms:
         a -= _backward_rate(J_task, previous[1], None if before is None else before[1], dt) @ v
     return a
 

@@ -17,8 +17,8 @@ ignore, or one that contradicts another, cannot be written:
   last sample kept up by warm passes (``terminal="stationary"``, or a :class:`Warm`
   to choose its passes; the costate sweep always has that terminal).
 
-:func:`scheme_from_options` reads the spelling of earlier releases (``riccati="preview",
-horizon=50, preview_terminal="stationary"``, the CLI's flags) into a scheme.
+The flat options of the command line and of the interfaces' settings (``riccati="preview",
+horizon=50``) become a scheme in :func:`cartesian_lq.apps.settings.scheme_from_options`.
 """
 
 from __future__ import annotations
@@ -43,9 +43,9 @@ DEFAULT_SWEEP: Literal["costate", "riccati"] = "costate"
 class SchemeError(ParameterError):
     """A Riccati scheme option that the scheme does not use or that contradicts another.
 
-    E.g. a horizon without preview, a costate with the exact scheme, or a scheme object
-    together with the deprecated keywords. A :class:`~cartesian_lq.ParameterError` (and
-    so a ``ValueError``).
+    E.g. a horizon without preview, a costate with the exact scheme, or the accelerating
+    reference model with a preview. A :class:`~cartesian_lq.ParameterError` (and so a
+    ``ValueError``).
     """
 
 
@@ -178,127 +178,35 @@ RiccatiScheme = Union[Warm, Exact, Preview]  # noqa: UP007 (a runtime alias on P
 """Any of the three schemes."""
 
 SCHEMES: dict[str, type] = {"warm": Warm, "exact": Exact, "preview": Preview}
-"""The schemes by name (the ``riccati`` strings of earlier releases and of the CLI)."""
-
-_LEGACY_DEFAULTS = {"iterations": 2, "costate": "passes", "preview_terminal": "zero"}
+"""The schemes by name (``riccati="warm"`` and ``"exact"`` name their defaults)."""
 
 
-def scheme_from_options(
-    riccati: str,
-    *,
-    iterations: int | None = None,
-    costate: str | None = None,
-    horizon: int | None = None,
-    preview_terminal: str | None = None,
-    preview_sweep: str | None = None,
-) -> RiccatiScheme:
-    """The scheme of the earlier spelling ``riccati="warm"|"exact"|"preview"`` + keywords.
+def scheme_record(scheme: RiccatiScheme) -> dict[str, object]:
+    """The scheme as flat values, for a run's record (JSON) and its summary tables.
 
-    A keyword left at None, or at its earlier default (``iterations=2``,
-    ``costate="passes"``, ``preview_terminal="zero"``), asks for nothing: that is what
-    callers that forward every option (the CLI) pass. A keyword set to anything else
-    that the named scheme does not use raises :class:`SchemeError`. (With ``"exact"``,
-    ``costate="stationary"`` is what the scheme does and ``"passes"`` the default: both
-    are accepted.)
+    ``riccati`` (the scheme's name), ``iterations`` (warm passes per sample; Exact: of
+    its fallback; a preview from R(N) = 0: none, recorded as 2), ``costate``
+    (``"passes"`` or ``"stationary"``; always ``"stationary"`` for Exact), ``horizon``
+    (None without a preview), ``preview_terminal`` (``"zero"`` or ``"stationary"``,
+    None without a preview) and ``preview_sweep`` (``"costate"`` or ``"riccati"``, None
+    without a preview).
 
     Args:
-        riccati: ``"warm"``, ``"exact"`` or ``"preview"``.
-        iterations: warm passes per sample (warm; exact: its fallback; preview: the
-            stationary terminal's passes).
-        costate: ``"passes"`` or ``"stationary"`` (warm, and the stationary terminal).
-        horizon: preview horizon [samples] (preview only, required there).
-        preview_terminal: ``"zero"`` or ``"stationary"`` (preview only; the costate
-            sweep always has the stationary terminal, ``"zero"`` there asks nothing).
-        preview_sweep: ``"costate"`` or ``"riccati"`` (preview only; None: the
-            default, :data:`DEFAULT_SWEEP`).
-
-    Returns:
-        :class:`Warm`, :class:`Exact` or :class:`Preview`.
-
-    Raises:
-        ParameterError: an unknown name or a value out of range.
-        SchemeError: an option the scheme does not use, or preview without a horizon.
+        scheme: a :class:`Warm`, :class:`Exact` or :class:`Preview`.
     """
-    if not isinstance(riccati, str) or riccati not in SCHEMES:
-        raise ParameterError(
-            f"riccati must be one of {', '.join(map(repr, SCHEMES))}, a Warm, Exact or "
-            f"Preview; got {riccati!r}"
-        )
-    if costate is not None:
-        _option("costate", costate, COSTATES, "riccati")
-    if preview_terminal is not None:
-        _option("preview_terminal", preview_terminal, TERMINALS, "riccati")
-    if preview_sweep is not None:
-        _option("preview_sweep", preview_sweep, SWEEPS, "riccati")
-    asked = {
-        name: value
-        for name, value in (
-            ("iterations", iterations),
-            ("costate", costate),
-            ("preview_terminal", preview_terminal),
-        )
-        if value is not None and (isinstance(value, bool) or value != _LEGACY_DEFAULTS[name])
+    if isinstance(scheme, Exact):
+        iterations, costate = scheme.fallback_iterations, "stationary"
+    else:
+        warm = scheme if isinstance(scheme, Warm) else scheme.terminal_passes
+        iterations, costate = (2, "passes") if warm is None else (warm.iterations, warm.costate)
+    preview = scheme if isinstance(scheme, Preview) else None
+    return {
+        "riccati": scheme.name,
+        "iterations": iterations,
+        "costate": costate,
+        "horizon": None if preview is None else preview.horizon,
+        "preview_terminal": None
+        if preview is None
+        else ("zero" if preview.terminal_passes is None else "stationary"),
+        "preview_sweep": None if preview is None else preview.sweep,
     }
-
-    def unused(names: tuple[str, ...], why: str) -> None:
-        given = [f"{n}={asked[n]!r}" for n in names if n in asked]
-        if given:
-            raise SchemeError(f"{', '.join(given)} {'is' if len(given) == 1 else 'are'} {why}")
-
-    if riccati != "preview":
-        if horizon is not None:
-            raise SchemeError(
-                f"horizon is only used with riccati='preview' (got horizon={horizon!r} "
-                f"with riccati={riccati!r}); pass riccati=Preview(horizon={horizon!r})"
-            )
-        unused(("preview_terminal",), f"only used with riccati='preview', not {riccati!r}")
-        if preview_sweep is not None:
-            raise SchemeError(
-                f"preview_sweep={preview_sweep!r} is only used with riccati='preview', "
-                f"not {riccati!r}"
-            )
-    if riccati == "warm":
-        return Warm(2 if iterations is None else iterations, _costate(costate))
-    if riccati == "exact":
-        # costate: "stationary" is what Exact does, "passes" the earlier default: neither asks
-        return Exact(2 if iterations is None else iterations)
-    if horizon is None or isinstance(horizon, bool):
-        raise SchemeError(f"riccati='preview' needs an integer horizon >= 1, got {horizon!r}")
-    sweep = preview_sweep or DEFAULT_SWEEP
-    if sweep == "riccati" and preview_terminal != "stationary":
-        unused(
-            ("iterations", "costate"),
-            "only used by the preview's stationary terminal (preview_terminal='stationary')",
-        )
-        return Preview(horizon, "zero", "riccati")
-    warm = Warm(2 if iterations is None else iterations, _costate(costate))
-    return Preview(horizon, warm, sweep)  # type: ignore[arg-type]
-
-
-def _costate(costate: str | None) -> Literal["passes", "stationary"]:
-    """The old keyword's costate (Warm checks the value itself)."""
-    return costate or "passes"  # type: ignore[return-value]
-
-
-def new_spelling(scheme: RiccatiScheme) -> str:
-    """The scheme as it is written now, e.g. ``Preview(horizon=50, terminal=Warm())``."""
-    if isinstance(scheme, Preview):
-        options = [f"horizon={scheme.horizon}"]
-        passes = scheme.terminal_passes
-        if passes is None:
-            options.append("terminal='zero'")
-        elif passes != Warm() or scheme.sweep == "riccati":
-            options.append(f"terminal={new_spelling(passes)}")
-        if scheme.sweep != DEFAULT_SWEEP:
-            options.append(f"sweep={scheme.sweep!r}")
-        return f"Preview({', '.join(options)})"
-    if isinstance(scheme, Warm):
-        options = []
-        if scheme.iterations != 2:
-            options.append(f"iterations={scheme.iterations}")
-        if scheme.costate != "passes":
-            options.append(f"costate={scheme.costate!r}")
-        return f"Warm({', '.join(options)})"
-    if scheme.fallback_iterations != 2:
-        return f"Exact(fallback_iterations={scheme.fallback_iterations})"
-    return "Exact()"

@@ -68,11 +68,11 @@ class ServoBank:
         nv: joints.
         at: where R starts in the block (then h), nx: the state size.
         slope_state: the accelerating model's (g start, stop, the samples' history)
-            in the block (``FastStep.slope_state``), or None.
+            in the block (``CompiledStep.slope_state``), or None.
         sizes: (m, nv, passes) of the diagnostics.
         build_model: the diagnostics' builder of the linear model.
         saturated_at: (start, stop) of the clipped flags in the block
-            (``FastStep.saturated_at``).
+            (``CompiledStep.saturated_at``).
     """
 
     __slots__ = ("M", "block", "command", "diagnostics", "flags", "state")

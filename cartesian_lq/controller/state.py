@@ -20,6 +20,7 @@ from .. import charts
 from ..actuators import Actuators
 from ..arm import Arm
 from ..coordinates import CoordinateMap, TaskCoordinates
+from .models import Accelerating, ReferenceModel
 from .schemes import Exact, Preview, RiccatiScheme, Warm
 
 
@@ -33,15 +34,10 @@ class ServoConfig:
         coordinates: task and extra coordinates bound to the arm.
         dt: sample time [s].
         scheme: the Riccati scheme.
-        feedforward: ``"moving"``, ``"accelerating"`` or ``"paper"``.
-        acceleration: the task accelerations the ``"accelerating"`` model includes,
-            a subset of ``("reference", "drift")`` (empty for the other models).
-        acceleration_decay: λ = exp(−dt / acceleration_time), the acceleration's
-            persistence per sample over the model's horizon (1: constant).
-        acceleration_estimate: ``"second_order"`` or ``"first_order"``, the backward
-            difference the ``"accelerating"`` model estimates the task acceleration by,
-            or ``"next_sample"``: ṙ2 by the forward difference to the next sample
-            (J̇q̇ by the second-order backward one).
+        model: the reference model (:mod:`~cartesian_lq.controller.models`).
+        acceleration_decay: λ = exp(−dt / τ), the accelerating model's persistence of
+            the task acceleration per sample over its horizon (1: constant; 1 for the
+            other models, unused).
         discretization: ``"euler"`` or ``"zoh"``.
         actuators: the actuator model (eq. 2).
         chart_policy: when to switch between Z-Y-Z and roll-pitch-yaw.
@@ -55,7 +51,7 @@ class ServoConfig:
         friction: V + C_a, shape (nv,) [N m s/rad].
         frame_id: Pinocchio index of the tracked frame.
         angle_rows: rows of x1A that are angles, shape (≤ 3,).
-        limits: ``"off"``, ``"torque"`` or ``"all"`` (:mod:`cartesian_lq.limits`).
+        limits: ``"off"``, ``"torque"`` or ``"all"`` (:attr:`cartesian_lq.limits.Limits.mode`).
         limit_table: what :func:`cartesian_lq.limits.velocity_window` reads, shape
             (TABLE_ROWS, nv).
         barrier: the range barrier of the extra coordinates' reference
@@ -67,10 +63,8 @@ class ServoConfig:
     coordinates: CoordinateMap
     dt: float
     scheme: RiccatiScheme
-    feedforward: str
-    acceleration: tuple[str, ...]
+    model: ReferenceModel
     acceleration_decay: float
-    acceleration_estimate: str
     discretization: str
     actuators: Actuators
     chart_policy: charts.ChartPolicy
@@ -110,9 +104,24 @@ class ServoConfig:
         return isinstance(self.scheme, Preview)
 
     @cached_property
+    def accelerating(self) -> bool:
+        """Whether the model is :class:`~cartesian_lq.controller.models.Accelerating`."""
+        return isinstance(self.model, Accelerating)
+
+    @cached_property
+    def acceleration_terms(self) -> tuple[str, ...]:
+        """The accelerations the model includes (empty but for the accelerating model)."""
+        return self.model.terms if isinstance(self.model, Accelerating) else ()
+
+    @cached_property
+    def acceleration_estimate(self) -> str | None:
+        """The accelerating model's estimate (None for the other models)."""
+        return self.model.estimate if isinstance(self.model, Accelerating) else None
+
+    @cached_property
     def next_sample(self) -> bool:
         """Whether the accelerating model takes ṙ2 from the next sample (forward)."""
-        return self.acceleration_estimate == "next_sample" and self.feedforward == "accelerating"
+        return self.acceleration_estimate == "next_sample"
 
     @cached_property
     def window(self) -> bool:
@@ -228,8 +237,8 @@ class ServoState:
         """The keyword-built state of a compiled step, built without the keyword call.
 
         ``ServoState(chart, block=block, at=at, nx=nx, slope=slope, history=history)``.
-        The compiled path makes one state per step; this costs about half the keyword
-        construction (``benchmarks/README.md``, "Step time against 74dca25").
+        The compiled path makes one state per step; this skips the keyword call's
+        argument handling (``benchmarks/bench_step.py`` times the step).
         """
         state = _new(cls)
         state.chart = chart

@@ -54,9 +54,10 @@ from pathlib import Path
 import numpy as np
 
 from .._checks import choice, positive_float
+from ..apps.settings import FEEDFORWARDS, model_from_options, scheme_from_options
 from ..arm import Arm
 from ..catalog import load_arm
-from ..controller import FEEDFORWARD_MODES, CartesianLQController, scheme_from_options
+from ..controller import CartesianLQController
 from ..defaults import (
     DEFAULT_PERIOD,
     SIZE_FRACTION,
@@ -195,7 +196,7 @@ class ControllerSettings:
         positive_float("diagnostics_period", self.diagnostics_period)
         choice("riccati", self.riccati, ("warm", "exact", "preview"))
         if self.feedforward:
-            choice("feedforward", self.feedforward, FEEDFORWARD_MODES)
+            choice("feedforward", self.feedforward, FEEDFORWARDS)
         choice("weights", self.weights, WEIGHT_RULES)
         if self.coordinates:
             choice("coordinates", self.coordinates, ("pose", "position", "planar"))
@@ -231,6 +232,7 @@ class ControllerSettings:
             iterations=self.iterations if self.riccati != "preview" else None,
             horizon=self.horizon if self.riccati == "preview" else None,
         )
+        model = model_from_options(self.feedforward or None, scheme)
         weights = default_weights(arm, task, extra)
         tuning = None
         if self.weights == "tuned":
@@ -248,7 +250,7 @@ class ControllerSettings:
                 weights=weights,
                 target_error=self.target_error,
                 riccati=scheme,
-                feedforward=self.feedforward or None,
+                model=model,
             )
             weights, tuning = tuned.controller.weights, tuned.as_dict()
         explicit = {
@@ -276,7 +278,7 @@ class ControllerSettings:
             weights=weights,
             extra=extra,
             riccati=scheme,
-            feedforward=self.feedforward or None,
+            model=model,
             **options,  # type: ignore[arg-type]
         )
         return Built(arm, controller, joints, tuning)

@@ -1,4 +1,4 @@
-"""Cartesian LQ tracking side by side with the classical controllers (issue 7).
+"""Cartesian LQ tracking side by side with the classical controllers.
 
 :func:`run_comparison` runs eight controllers on seven scenarios, on the same plant
 (the controller's own Pinocchio model, RK4, or a perturbed one), the same references
@@ -7,18 +7,18 @@ and the same actuator limits, and measures each run:
 Controllers:
 
 * ``LQ warm/paper``: the paper's method as printed (``riccati="warm"``,
-  ``feedforward="paper"``);
+  ``model=Paper()``);
 * ``LQ moving``: warm Riccati passes with the reference's motion in the model
-  (``feedforward="moving"``);
+  (``model=Moving()``);
 * ``LQ accelerating``: the same with the task's acceleration in the model
-  (``feedforward="accelerating"``: the reference's acceleration and the J̇q̇ drift),
+  (``model=Accelerating()``: the reference's acceleration and the J̇q̇ drift),
   the library's default controller;
 * ``LQ next-sample``: the same with the reference's acceleration from the next sample
-  (``acceleration_estimate="next_sample"``: (r2(k+1) − r2(k))/dt, the mean over the
+  (``Accelerating(estimate="next_sample")``: (r2(k+1) − r2(k))/dt, the mean over the
   hold interval, known from the first sample on), for a reference known one sample
   ahead;
 * ``LQ preview``: finite-horizon preview over the next :data:`PREVIEW_HORIZON`
-  samples (``riccati="preview"``, ``feedforward="moving"``), R(N) = 0 as the paper;
+  samples (``Preview(N, sweep="riccati")``, ``model=Moving()``), R(N) = 0 as the paper;
 * ``LQ preview+terminal``: the same with the stationary terminal cost
   (``preview_terminal="stationary"``);
 * ``RR+PD``: resolved-rate IK (damped least squares) + computed-torque joint PD
@@ -70,7 +70,15 @@ import pinocchio as pin
 
 from ..arm import Arm
 from ..catalog import load_arm
-from ..controller import AccelerationEstimate, CartesianLQController, Preview, Warm
+from ..controller import (
+    Accelerating,
+    CartesianLQController,
+    Moving,
+    Paper,
+    Preview,
+    ReferenceModel,
+    Warm,
+)
 from ..coordinates import ExtraCoordinate
 from ..defaults import default_extra
 from ..errors import CartesianLQError
@@ -411,20 +419,16 @@ def make_controller(
 ) -> CartesianLQController | ResolvedRateController | OperationalSpaceController:
     """Build the controller ``name`` (one of :data:`CONTROLLERS`) for ``scenario``."""
     arm, coordinates = scenario.arm, scenario.coordinates
-    lq_settings: dict[str, tuple[Warm | Preview, str, AccelerationEstimate | None]] = {
-        "LQ warm/paper": (Warm(), "paper", None),
-        "LQ moving": (Warm(), "moving", None),
-        "LQ accelerating": (Warm(), "accelerating", None),
-        "LQ next-sample": (Warm(), "accelerating", "next_sample"),
-        "LQ preview": (Preview(PREVIEW_HORIZON, "zero", "riccati"), "moving", None),
-        "LQ preview+terminal": (
-            Preview(PREVIEW_HORIZON, "stationary", "riccati"),
-            "moving",
-            None,
-        ),
+    lq_settings: dict[str, tuple[Warm | Preview, ReferenceModel]] = {
+        "LQ warm/paper": (Warm(), Paper()),
+        "LQ moving": (Warm(), Moving()),
+        "LQ accelerating": (Warm(), Accelerating()),
+        "LQ next-sample": (Warm(), Accelerating(estimate="next_sample")),
+        "LQ preview": (Preview(PREVIEW_HORIZON, "zero", "riccati"), Moving()),
+        "LQ preview+terminal": (Preview(PREVIEW_HORIZON, "stationary", "riccati"), Moving()),
     }
     if name in lq_settings:
-        scheme, feedforward, estimate = lq_settings[name]
+        scheme, model = lq_settings[name]
         return CartesianLQController(
             arm,
             coordinates=coordinates,
@@ -432,8 +436,7 @@ def make_controller(
             weights=scenario.weights,
             extra=scenario.extra,
             riccati=scheme,
-            feedforward=feedforward,
-            acceleration_estimate=estimate,
+            model=model,
         )
     if name == "RR+PD":
         return ResolvedRateController(arm, coordinates=coordinates, dt=DT)

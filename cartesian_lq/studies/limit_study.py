@@ -13,7 +13,7 @@ Controllers (the same weights for both LQ rows, :data:`~.comparison.LQ_WEIGHTS`)
 * ``LQ limits``: ``limits="all"``, the constrained step of :mod:`cartesian_lq.limits`,
   with the range barrier on the extra coordinates where there are any
   (:mod:`cartesian_lq.redundancy`: the null space keeps a joint off its limit);
-* ``LQ limits, no barrier``: the same with ``limit_barrier=0`` (only in the scenarios
+* ``LQ limits, no barrier``: the same with ``Limits("all", barrier=0)`` (only in the scenarios
   with extra coordinates): what the barrier adds;
 * ``RR+PD``: resolved rate with its usual limit handling: the joint reference's speed
   scaled to the velocity limits, the joint reference clipped to the ranges, the torque
@@ -46,6 +46,7 @@ from ..controller import CartesianLQController, Warm
 from ..coordinates import ExtraCoordinate, JointPositions
 from ..defaults import default_extra, task_coordinates
 from ..errors import CartesianLQError
+from ..limits import Limits
 from ..simulation import SimulationResult
 from . import limit_scenarios as drives
 from .baselines import OperationalSpaceController, ResolvedRateController
@@ -138,8 +139,10 @@ def make_limit_controller(name: str, scenario: Scenario) -> Any:
             weights=scenario.weights,
             extra=scenario.extra,
             riccati=Warm(),
-            limits="torque" if name == "LQ clipped" else "all",
-            limit_barrier=0.0 if name == "LQ limits, no barrier" else None,
+            limits=Limits(
+                "torque" if name == "LQ clipped" else "all",
+                barrier=0.0 if name == "LQ limits, no barrier" else None,
+            ),
         )
     if name == "RR+PD":
         return ResolvedRateController(arm, coordinates=coordinates, dt=DT, limit_joint_range=True)

@@ -1,6 +1,6 @@
-"""What the moving reference model leaves out, each term measured (issue 13, item 2).
+"""What the moving reference model leaves out, each term measured.
 
-The moving model (``feedforward="moving"``) propagates the error with the reference
+The moving model (``model=Moving()``) propagates the error with the reference
 velocity of the sample, c = [−dt r2; 0], frozen over its horizon, and the task velocity
 with the Jacobian of the sample. Three terms are left out:
 
@@ -23,14 +23,14 @@ from __future__ import annotations
 import time
 import warnings
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 from ..arm import Arm
 from ..catalog import catalog_names
-from ..controller import CartesianLQController, Warm
+from ..controller import Accelerating, CartesianLQController, Moving, Warm
 from ..coordinates import ExtraCoordinate, TaskCoordinates
 from ..references import Reference
 from ..simulation import simulate
@@ -39,12 +39,12 @@ from ..weights import Weights
 __all__ = ["VARIANTS", "Case", "comparison_cases", "format_table", "run_model_terms", "track_cases"]
 
 VARIANTS: dict[str, dict[str, object]] = {
-    "moving": {"feedforward": "moving"},
-    "reference": {"feedforward": "accelerating", "acceleration": ("reference",)},
-    "drift": {"feedforward": "accelerating", "acceleration": ("drift",)},
-    "exact": {"feedforward": "moving", "discretization": "zoh"},
-    "reference+drift": {"feedforward": "accelerating"},
-    "all": {"feedforward": "accelerating", "discretization": "zoh"},
+    "moving": {"model": Moving()},
+    "reference": {"model": Accelerating(terms=("reference",))},
+    "drift": {"model": Accelerating(terms=("drift",))},
+    "exact": {"model": Moving(), "discretization": "zoh"},
+    "reference+drift": {"model": Accelerating()},
+    "all": {"model": Accelerating(), "discretization": "zoh"},
 }
 """The controller options of each variant (the rest is the case's)."""
 
@@ -195,8 +195,9 @@ def run_model_terms(
             warnings.simplefilter("ignore")  # e.g. a slow-kernel warning of the numpy step
             for variant in variants:
                 options = dict(VARIANTS[variant])
-                if acceleration_time is not None and options["feedforward"] == "accelerating":
-                    options["acceleration_time"] = acceleration_time
+                model = options["model"]
+                if acceleration_time is not None and isinstance(model, Accelerating):
+                    options["model"] = replace(model, time=acceleration_time)
                 rows[variant] = _run(case, options)
         base = rows.get("moving", {}).get("max_error_mm")
         for metrics in rows.values():

@@ -25,11 +25,11 @@ Choices the paper leaves open, made here and reported with every run:
   slowly in x while the arm travels 0.1 m/s in y, which the paper's "amplitude" of the
   fast motion does not mean. The plain max − min is reported too.
 
-The default run is the method as printed (``riccati="warm"``, ``feedforward="paper"``).
+The default run is the method as printed (``riccati=Warm()``, ``model=Paper()``).
 Its control deviation is not the paper's < 0.2 mm: the stationary costate of eq. (14)
 is h = [Q22 r2 / dt; 0], whose feedforward Γᵀh is exactly zero, so the reference's
 motion is followed through the position error alone (see :mod:`cartesian_lq.lq`).
-``feedforward="moving"`` puts the reference's motion into the model and reaches it.
+``model=Moving()`` puts the reference's motion into the model and reaches it.
 The claims table reports what was measured; nothing here is tuned toward the paper.
 """
 
@@ -44,7 +44,8 @@ import numpy as np
 from .._checks import positive_float
 from ..arm import Arm
 from ..catalog import load_arm
-from ..controller import CartesianLQController, scheme_from_options
+from ..controller import CartesianLQController, Paper, ReferenceModel, RiccatiScheme
+from ..controller.schemes import scheme_record
 from ..coordinates import RelativePosition
 from ..references import PaperReference
 from ..simulation import SimulationResult, simulate
@@ -138,34 +139,26 @@ def paper_controller(
     arm: Arm,
     *,
     dt: float = DEFAULT_DT,
-    riccati: str = "warm",
-    iterations: int = 2,
-    feedforward: str = "paper",
-    horizon: int | None = None,
-    costate: str = "passes",
-    preview_sweep: str | None = None,
+    riccati: str | RiccatiScheme = "warm",
+    model: ReferenceModel | None = None,
 ) -> CartesianLQController:
     """The controller of section 4 with the given solver settings (defaults: as printed).
 
-    A preview is the paper's finite-horizon Riccati sweep unless ``preview_sweep`` says
-    ``"costate"``.
+    Args:
+        arm: the four-link arm (:func:`paper_arm`).
+        dt: sample time [s], > 0.
+        riccati: the Riccati scheme (:class:`CartesianLQController`); the paper's is
+            ``Warm()``, its preview ``Preview(N, sweep="riccati")``.
+        model: the reference model; default (None) ``Paper()``, eq. (8)-(14) as printed.
     """
-    if riccati == "preview" and preview_sweep is None:
-        preview_sweep = "riccati"  # the method as printed
     return CartesianLQController(
         arm,
         coordinates="planar",
         dt=dt,
         weights=Weights.paper(),
         extra=paper_extra(),
-        riccati=scheme_from_options(
-            riccati,
-            iterations=iterations,
-            costate=costate,
-            horizon=horizon,
-            preview_sweep=preview_sweep,
-        ),
-        feedforward=feedforward,
+        riccati=riccati,
+        model=Paper() if model is None else model,
     )
 
 
@@ -223,12 +216,8 @@ def run_paper_experiment(
     *,
     dt: float = DEFAULT_DT,
     duration: float = DEFAULT_DURATION,
-    riccati: str = "warm",
-    iterations: int = 2,
-    feedforward: str = "paper",
-    horizon: int | None = None,
-    costate: str = "passes",
-    preview_sweep: str | None = None,
+    riccati: str | RiccatiScheme = "warm",
+    model: ReferenceModel | None = None,
     substeps: int = 2,
     progress: bool | Callable[[int, int], None] = False,
 ) -> PaperRun:
@@ -237,13 +226,9 @@ def run_paper_experiment(
     Args:
         dt: sample time [s], > 0.
         duration: simulated time [s], > 0.
-        riccati: ``"warm"`` (the paper), ``"exact"`` or ``"preview"``.
-        iterations: Riccati passes per sample for ``"warm"``, >= 1.
-        feedforward: ``"paper"`` (eq. 8-14 as printed) or ``"moving"``.
-        horizon: preview horizon [samples] (``riccati="preview"`` only).
-        costate: ``"passes"`` (the paper) or ``"stationary"`` (warm only).
-        preview_sweep: ``"riccati"`` (the paper's finite-horizon sweep, the default of
-            a preview here) or ``"costate"`` (preview only).
+        riccati: the Riccati scheme: ``Warm()`` (the paper, ``"warm"``), ``Exact()`` or
+            a :class:`Preview` (the paper's is ``Preview(N, sweep="riccati")``).
+        model: the reference model; default (None) ``Paper()`` (eq. 8-14 as printed).
         substeps: RK4 steps of the plant per sample (:func:`simulate`), >= 1.
         progress: show a progress bar, or a callback ``(k, K)``.
 
@@ -251,20 +236,11 @@ def run_paper_experiment(
         The :class:`PaperRun`.
 
     Raises:
-        ParameterError: a bad dt, duration, iterations, horizon, substeps or option name.
+        ParameterError: a bad dt, duration, substeps or controller setting.
     """
     duration = positive_float("duration", duration)
     arm = paper_arm()
-    controller = paper_controller(
-        arm,
-        dt=dt,
-        riccati=riccati,
-        iterations=iterations,
-        feedforward=feedforward,
-        horizon=horizon,
-        costate=costate,
-        preview_sweep=preview_sweep,
-    )
+    controller = paper_controller(arm, dt=dt, riccati=riccati, model=model)
     result = simulate(
         arm,
         controller,
@@ -274,16 +250,17 @@ def run_paper_experiment(
         substeps=substeps,
         progress=progress,
     )
+    record = scheme_record(controller.scheme)
     return PaperRun(
         result=result,
         link2_end_position=arm.frame_positions(result.q, LINK2_END),
         dt=controller.dt,
         duration=duration,
-        riccati=controller.riccati,
-        iterations=controller.iterations,
-        feedforward=controller.feedforward,
+        riccati=record["riccati"],  # type: ignore[arg-type]
+        iterations=record["iterations"],  # type: ignore[arg-type]
+        feedforward=controller.model.name,
         horizon=controller.horizon,
-        costate=controller.costate,
+        costate=record["costate"],  # type: ignore[arg-type]
         effort_limit=np.asarray(arm.effort_limits, dtype=float),
     )
 

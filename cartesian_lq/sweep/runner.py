@@ -20,11 +20,12 @@ from typing import Any
 
 import numpy as np
 
+from ..apps.settings import model_from_options, scheme_from_options
 from ..apps.track import TrackSetup, setup_track
 from ..apps.warmup import compile_kernels
 from ..arm import Arm
 from ..catalog import load_arm
-from ..controller import CartesianLQController, scheme_from_options, servo_threads
+from ..controller import CartesianLQController, servo_threads
 from ..defaults import effort_scale
 from ..simulation import simulate
 from ..tuning import tune_weights
@@ -189,6 +190,7 @@ def _measure(settings: RunSettings) -> dict[str, Any]:
     scheme = scheme_from_options(
         settings.riccati, iterations=settings.iterations, horizon=settings.horizon
     )
+    model = model_from_options(settings.feedforward, scheme)
     weights = scaled_weights(setup.weights, settings)
     factor, met = settings.torque_scale, None
     if settings.weights == "tuned":
@@ -203,7 +205,7 @@ def _measure(settings: RunSettings) -> dict[str, Any]:
             weights=weights,
             target_error=settings.target_error,
             riccati=scheme,
-            feedforward=settings.feedforward,
+            model=model,
         )
         weights, factor, met = tuning.weights, factor * tuning.scale, tuning.met
     perturbation = settings.perturbation_model().sample(arm.nv, settings.seed)
@@ -214,7 +216,7 @@ def _measure(settings: RunSettings) -> dict[str, Any]:
         weights=weights,
         extra=setup.extra,
         riccati=scheme,
-        feedforward=settings.feedforward,
+        model=model,
     )
     plant = None if perturbation.is_nominal else perturbation.plant(arm)
     clock = time.perf_counter()

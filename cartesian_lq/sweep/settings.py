@@ -18,8 +18,8 @@ from pathlib import Path
 from typing import Any
 
 from .._checks import choice, positive_float
+from ..apps.settings import FEEDFORWARDS, RICCATI, default_feedforward
 from ..apps.track import WEIGHT_CHOICES
-from ..controller import FEEDFORWARD_MODES, RICCATI_MODES, default_feedforward
 from ..defaults import TRAJECTORIES
 from ..errors import ParameterError
 from ..perturbations import PerturbationModel
@@ -27,10 +27,6 @@ from ..tuning import TARGET_ERROR
 
 __all__ = ["COORDINATES", "FEEDFORWARDS", "RICCATI", "Grid", "RunSettings", "run_key"]
 
-RICCATI = RICCATI_MODES
-"""The Riccati schemes of :class:`~cartesian_lq.controller.CartesianLQController`."""
-FEEDFORWARDS = FEEDFORWARD_MODES
-"""The reference models of :class:`~cartesian_lq.controller.CartesianLQController`."""
 COORDINATES = ("pose", "position", "planar")
 """Task coordinates by name (None: the arm's default)."""
 
@@ -68,7 +64,7 @@ class RunSettings:
         iterations: warm Riccati passes per sample, >= 1.
         feedforward: one of :data:`FEEDFORWARDS`; None (default) for the controller's
             default for ``riccati``
-            (:func:`~cartesian_lq.controller.default_feedforward`), written into the
+            (:func:`~cartesian_lq.apps.settings.default_feedforward`), written into the
             settings so that the table names it.
         horizon: preview horizon [samples] (``riccati="preview"`` only), else None.
         weights: ``"bryson"`` or ``"tuned"``.
