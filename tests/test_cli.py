@@ -15,6 +15,7 @@ from test_paper import ISSUE_KEYS  # the JSON keys the issue asks for, listed on
 
 from cartesian_lq import CATALOG
 from cartesian_lq.apps import cli
+from cartesian_lq.apps.commands._options import DEFAULT_PREVIEW_HORIZON
 from cartesian_lq.apps.warmup import compile_kernels
 from cartesian_lq.studies import figures, paper
 from cartesian_lq.studies.figures import PAPER_FIGURES
@@ -83,7 +84,7 @@ def test_paper_prints_the_claims_table_and_passes_the_options(tmp_path, capsys, 
         ["paper", "--riccati", "preview", "--feedforward", "moving", "--out", str(tmp_path)]
     )
     assert code == 0
-    assert seen["riccati"] == "preview" and seen["horizon"] == cli.DEFAULT_PREVIEW_HORIZON
+    assert seen["riccati"] == "preview" and seen["horizon"] == DEFAULT_PREVIEW_HORIZON
     assert seen["feedforward"] == "moving" and seen["dt"] == 1e-3
     out = capsys.readouterr().out
     assert "claim of the paper" in out and "control deviation below 0.2 mm" in out

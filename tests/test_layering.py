@@ -105,9 +105,11 @@ def imports(name: str, path: Path) -> set[str]:
 INTERFACES = ("cartesian_lq.sweep", "cartesian_lq.ros", "cartesian_lq.franka")
 """Interface packages, each behind its extra: they import the library; nothing imports them."""
 
-INTERFACE_ENTRY_POINTS = {"cartesian_lq.apps.cli"}
-"""Modules that may import an interface: the command line, whose subcommand runs it (lazily,
-inside the command's handler, so that the other commands work without the extra)."""
+INTERFACE_ENTRY_POINTS = {
+    f"cartesian_lq.apps.commands.{command}" for command in ("sweep", "tune", "ros", "franka")
+}
+"""Modules that may import an interface: the commands that run one (lazily, inside the
+command's run function, so that the other commands work without the extra)."""
 
 
 def _in_package(name: str, package: str) -> bool:
@@ -137,9 +139,15 @@ def core() -> dict[str, Path]:
 
 
 def test_the_import_reader_sees_relative_and_lazy_imports(tmp_path):
-    found = imports("cartesian_lq.apps.cli", PACKAGE / "apps" / "cli.py")
-    # lazy imports inside the command handlers: two levels up, and sideways
-    assert {"cartesian_lq.studies.paper", "cartesian_lq.apps.track", "cartesian_lq.errors"} <= found
+    found = imports("cartesian_lq.apps.commands.track", PACKAGE / "apps" / "commands" / "track.py")
+    # lazy imports inside the command's run function: three levels up, two up, and sideways
+    expected = {
+        "cartesian_lq.studies.paper",
+        "cartesian_lq.apps.track",
+        "cartesian_lq.errors",
+        "cartesian_lq.apps.commands._options",
+    }
+    assert expected <= found, sorted(found)
     source = tmp_path / "fake.py"
     source.write_text(
         "from . import paper\n"

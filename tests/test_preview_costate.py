@@ -235,6 +235,7 @@ def test_a_failed_or_diverging_costate_sweep_falls_back_to_the_terminal_costate(
 
 def test_the_cli_forwards_the_preview_sweep(monkeypatch):
     from cartesian_lq.apps import cli, track
+    from cartesian_lq.apps.commands import track as track_command
 
     parser = cli.build_parser()
     preview = ["track", "panda", "--riccati", "preview", "--preview-sweep"]
@@ -250,7 +251,7 @@ def test_the_cli_forwards_the_preview_sweep(monkeypatch):
         raise Stop
 
     monkeypatch.setattr(track, "run_track", spy)
-    monkeypatch.setattr(cli, "_compile_kernels", lambda *a, **k: None)
+    monkeypatch.setattr(track_command, "prepare_kernels", lambda *a, **k: None)
     with pytest.raises(Stop):
         cli.main([*preview, "costate", "--quiet"])
     assert seen["preview_sweep"] == "costate" and seen["riccati"] == "preview"

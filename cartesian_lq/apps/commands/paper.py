@@ -1,0 +1,89 @@
+"""``cartesian-lq paper``: the paper's four-link experiment, its figures and its claims."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ...errors import DivergedError
+from ._options import add_output_options, add_solver_options, preview_horizon
+from ._run import check_times, prepare_kernels, progress_callback, say, write_json
+
+__all__ = ["register", "run"]
+
+
+def register(commands: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add ``paper`` to the command line.
+
+    Args:
+        commands: the subcommands of ``cartesian-lq``.
+    """
+    parser = commands.add_parser(
+        "paper",
+        help="run the paper's four-link experiment (section 4) and check its claims",
+        description="Run section 4 of the paper, write figures 3-8, print each claim "
+        "with what this run measured. Defaults: the method as printed.",
+    )
+    parser.add_argument(
+        "--duration", type=float, default=1.0, help="simulated time [s] (default 1)"
+    )
+    add_solver_options(parser, feedforward="paper")
+    parser.add_argument(
+        "--costate",
+        choices=("passes", "stationary"),
+        default="passes",
+        help="warm only: iterate h like R (the paper) or solve its stationary equation",
+    )
+    add_output_options(parser, "out/paper")
+    parser.set_defaults(handler=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the experiment, write its figures, print the claims and the summary.
+
+    Args:
+        args: the parsed command line.
+
+    Returns:
+        The exit code (0).
+
+    Raises:
+        DivergedError: the run became non-finite.
+    """
+    from ...studies import figures, paper
+
+    check_times(args)
+    prepare_kernels(args.quiet, friction=False)  # the paper's arm has no friction
+    experiment = paper.run_paper_experiment(
+        dt=args.dt,
+        duration=args.duration,
+        riccati=args.riccati,
+        iterations=args.iterations,
+        feedforward=args.feedforward,
+        horizon=preview_horizon(args.riccati, args.horizon),
+        costate=args.costate,
+        preview_sweep=args.preview_sweep,
+        progress=progress_callback(args.quiet) or False,
+    )
+    values = paper.summary(experiment)
+    if not values["all_finite"]:
+        values = {k: None if "error" in k else v for k, v in values.items()}
+        write_json(args.json, values, True)
+        raise DivergedError(
+            f"the paper's run diverged (non-finite state) after "
+            f"{experiment.result.t[-1]:.4g} s of {args.duration:g} s; no error to report "
+            "(try a smaller --dt)"
+        )
+    claims = paper.claims(values)
+    paths = figures.write_paper_figures(experiment, args.out)
+    say(args.quiet, paper.format_claims_table(claims))
+    say(args.quiet)
+    say(args.quiet, paper.format_summary(values))
+    say(args.quiet)
+    say(args.quiet, f"{len(paths)} figures written to {Path(args.out)}")
+    values["claims"] = [
+        {"claim": c.text, "measured": c.measured, "holds": c.holds, "criterion": c.note}
+        for c in claims
+    ]
+    write_json(args.json, values, args.quiet)
+    return 0
