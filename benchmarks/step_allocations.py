@@ -92,7 +92,7 @@ def sources(run) -> dict[str, float]:
     """Peak [B] of each operation of the ordinary compiled step, made on its own."""
     import pinocchio as pin
 
-    from cartesian_lq.controller.diagnostics import FastDiagnostics
+    from cartesian_lq.controller.diagnostics import CompiledDiagnostics
     from cartesian_lq.controller.state import ServoState
 
     controller = controller_like(run)
@@ -116,7 +116,7 @@ def sources(run) -> dict[str, float]:
         "np.empty(block_size) (the output block)": lambda: np.empty(fast.block_size),
         "a view (command block[:nv], each state view)": lambda: block[:nv],
         "ServoState.of_block": lambda: ServoState.of_block("zyz", block, fast.at, fast.nx),
-        "FastDiagnostics(...)": lambda: FastDiagnostics(
+        "CompiledDiagnostics(...)": lambda: CompiledDiagnostics(
             fast.sizes, "zyz", block, (fast.build_model, M, block), None
         ),
         "pin.computeAllTerms (the servo path's)": lambda: pin.computeAllTerms(model, data, q, v),

@@ -405,4 +405,4 @@ def test_a_reference_that_jumps_every_sample_gives_finite_equal_torques(panda, e
         assert np.all(np.abs(u_fast) <= limits * (1 + 1e-12)), (k, u_fast)
         scale = np.abs(u_reference).max()
         assert np.abs(u_fast - u_reference).max() <= 1e-9 * scale, (k, u_fast, u_reference)
-    assert fast.compiled and type(fast.diagnostics).__name__ == "FastDiagnostics"
+    assert fast.compiled and type(fast.diagnostics).__name__ == "CompiledDiagnostics"

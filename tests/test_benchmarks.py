@@ -42,14 +42,14 @@ def test_step_benchmark_writes_every_variant_with_its_ratio(scripts, tmp_path):
         for r in rows
     }
     assert variants == {
-        ("exact", "reference", None, None, None, None),
-        ("warm", "fast", 1, None, None, None),
-        ("warm", "fast", 2, None, None, None),
-        ("warm", "fast", 3, None, None, None),
-        ("warm", "reference", 2, None, None, None),
-        *(("preview", "fast", None, n, "stationary", "costate") for n in (25, 50, 100)),
-        *(("preview", "fast", None, n, "zero", "riccati") for n in (25, 50, 100)),
-        ("preview", "fast", None, 50, "stationary", "riccati"),
+        ("exact", "numpy", None, None, None, None),
+        ("warm", "compiled", 1, None, None, None),
+        ("warm", "compiled", 2, None, None, None),
+        ("warm", "compiled", 3, None, None, None),
+        ("warm", "numpy", 2, None, None, None),
+        *(("preview", "compiled", None, n, "stationary", "costate") for n in (25, 50, 100)),
+        *(("preview", "compiled", None, n, "zero", "riccati") for n in (25, 50, 100)),
+        ("preview", "compiled", None, 50, "stationary", "riccati"),
     }
     assert [r["estimate"] for r in rows].count("next_sample") == 1  # warm 2, its window
     summary = bench_step.summary_markdown(report).splitlines()

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 from test_paper import ISSUE_KEYS  # the JSON keys the issue asks for, listed once
 
-from cartesian_lq import CATALOG
+from cartesian_lq import CATALOG, Moving, Preview
 from cartesian_lq.apps import cli
 from cartesian_lq.apps.commands._options import DEFAULT_PREVIEW_HORIZON
 from cartesian_lq.apps.warmup import compile_kernels
@@ -84,8 +84,9 @@ def test_paper_prints_the_claims_table_and_passes_the_options(tmp_path, capsys, 
         ["paper", "--riccati", "preview", "--feedforward", "moving", "--out", str(tmp_path)]
     )
     assert code == 0
-    assert seen["riccati"] == "preview" and seen["horizon"] == DEFAULT_PREVIEW_HORIZON
-    assert seen["feedforward"] == "moving" and seen["dt"] == 1e-3
+    # the paper study's preview: its finite-horizon Riccati sweep (as printed)
+    assert seen["riccati"] == Preview(DEFAULT_PREVIEW_HORIZON, "zero", "riccati")
+    assert seen["model"] == Moving() and seen["dt"] == 1e-3
     out = capsys.readouterr().out
     assert "claim of the paper" in out and "control deviation below 0.2 mm" in out
     assert "max_error_x_mm" in out
@@ -209,7 +210,7 @@ def test_compare_is_wired_to_the_comparison_module(tmp_path, capsys, monkeypatch
 
 
 def test_the_acceleration_estimate_choices_are_the_controllers():
-    from cartesian_lq.controller import ACCELERATION_ESTIMATES
+    from cartesian_lq.controller.models import ACCELERATION_ESTIMATES
 
     parser = cli.build_parser()
     for estimate in ACCELERATION_ESTIMATES:

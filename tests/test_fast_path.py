@@ -1,4 +1,4 @@
-"""The compiled fast path (implementation="compiled") against the numpy reference, step by step.
+"""The compiled step (implementation="compiled") against the numpy one, step by step.
 
 Each case replays the states of a short closed-loop run (``run_track``) through two
 controllers with the same settings, one per implementation, each keeping its own warm
@@ -152,7 +152,7 @@ def replay(
                 servo.reset()
             same_step(servo, fast, servo.step_reference(q[k], v[k], target), u_fast, where)
         if fast.compiled and k not in (0, restart_at):  # a start is the exact solution
-            assert type(fast.diagnostics).__name__ == "FastDiagnostics", f"not compiled: {where}"
+            assert type(fast.diagnostics).__name__ == "CompiledDiagnostics", f"not compiled: {where}"
         compare_step(fast, reference, u_fast, u_reference, where)
         if k % residual_every == residual_every - 1:
             a, b = fast.diagnostics.riccati_residual, reference.diagnostics.riccati_residual
@@ -295,7 +295,7 @@ def test_a_reference_state_with_two_samples_enters_the_kernel():
     assert state.before is not None and state.block is None
     u_fast, fast_state, diagnostics = path.step(state, result.q[3], result.v[3], *arrays)
     u_reference, reference_state, _ = reference.step(state, result.q[3], result.v[3], *arrays)
-    assert type(diagnostics).__name__ == "FastDiagnostics", "the kernel took the step"
+    assert type(diagnostics).__name__ == "CompiledDiagnostics", "the kernel took the step"
     close(u_fast, u_reference, TORQUE_RTOL, "torque after a packed reference state")
     for x, y in zip(fast_state.before, reference_state.before, strict=True):
         close(x, y, 1e-15, "the sample before, carried")

@@ -115,8 +115,8 @@ def test_costate_preview_bad_windows():
 
 
 def test_preview_scheme_options():
-    from cartesian_lq.controller import Preview, SchemeError, Warm, scheme_from_options
-    from cartesian_lq.controller.schemes import new_spelling
+    from cartesian_lq.apps.settings import scheme_from_options, spelling
+    from cartesian_lq.controller import Preview, SchemeError, Warm
 
     costate = Preview(10, sweep="costate")
     assert costate.terminal == Warm() and costate.costate_only
@@ -128,7 +128,7 @@ def test_preview_scheme_options():
     with pytest.raises(ValueError, match="sweep"):
         Preview(10, sweep="both")  # type: ignore[arg-type]
     for scheme in (costate, Preview(7, Warm(3), "costate"), Preview(4, sweep="riccati")):
-        assert eval(new_spelling(scheme), {"Preview": Preview, "Warm": Warm}) == scheme
+        assert eval(spelling(scheme), {"Preview": Preview, "Warm": Warm}) == scheme
     assert scheme_from_options("preview", horizon=5, preview_sweep="costate") == costate.__class__(
         5, sweep="costate"
     )
@@ -185,16 +185,20 @@ def test_first_step_equals_the_riccati_preview_from_the_stationary_terminal():
     assert costate.diagnostics.fallback is None
 
 
-def test_the_paper_study_keeps_the_paper_sweep_and_track_the_costate_default():
+def test_the_paper_command_keeps_the_paper_sweep_and_track_the_costate_default():
+    from cartesian_lq.apps import cli
+    from cartesian_lq.apps.commands.paper import paper_scheme
     from cartesian_lq.controller import Preview
     from cartesian_lq.studies import paper
 
+    parser = cli.build_parser()
     arm = paper.paper_arm()
-    printed = paper.paper_controller(arm, riccati="preview", horizon=5)
-    assert printed.scheme == Preview(5, "zero", "riccati")
-    costate = paper.paper_controller(arm, riccati="preview", horizon=5, preview_sweep="costate")
-    assert costate.scheme == Preview(5) and costate.preview_sweep == "costate"
-    assert paper.paper_controller(arm).preview_sweep is None
+    printed = paper_scheme(parser.parse_args(["paper", "--riccati", "preview", "--horizon", "5"]))
+    assert paper.paper_controller(arm, riccati=printed).scheme == Preview(5, "zero", "riccati")
+    argv = ["paper", "--riccati", "preview", "--horizon", "5", "--preview-sweep", "costate"]
+    costate = paper.paper_controller(arm, riccati=paper_scheme(parser.parse_args(argv)))
+    assert costate.scheme == Preview(5) and costate.scheme.sweep == "costate"
+    assert not isinstance(paper.paper_controller(arm).scheme, Preview)
 
 
 def test_a_failed_or_diverging_costate_sweep_falls_back_to_the_terminal_costate(monkeypatch):

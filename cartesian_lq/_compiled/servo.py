@@ -1,13 +1,13 @@
 r"""The compiled servo step: :func:`servo_step`, its status bits and its entry checks.
 
-:class:`cartesian_lq.CartesianLQController` with ``implementation="fast"`` (the default)
+:class:`cartesian_lq.CartesianLQController` with ``implementation="compiled"`` (the default)
 runs Pinocchio, then one call of :func:`servo_step`, which does everything the plain
-numpy reference (``implementation="reference"``) does in :mod:`cartesian_lq.lq`,
+numpy oracle (``implementation="numpy"``) does in :mod:`cartesian_lq.lq`,
 :mod:`cartesian_lq.state_space` and :mod:`cartesian_lq.coordinates`, in the stages of
 :mod:`cartesian_lq._compiled.stages`. The tests check that both give the same torques
 step by step (``tests/test_fast_path.py``).
 
-Structure exploited (the reference builds the dense matrices):
+Structure exploited (the numpy step builds the dense matrices):
 
 * Φ = [[I, J dt], [0, I]] is never formed.
 * Input change u' = B u with B = (M + J_a)⁻¹ B_a dt, invertible: the LQ problem in u'
@@ -22,7 +22,7 @@ Structure exploited (the reference builds the dense matrices):
 
 The work array and the output block are cut as :mod:`cartesian_lq._compiled.layout`
 declares. For any of the first three status bits the caller redoes the step with the
-reference implementation, so that errors and fallbacks are exactly the reference's.
+numpy implementation, so that errors and fallbacks are exactly the numpy step's.
 """
 
 from __future__ import annotations
@@ -364,7 +364,7 @@ def servo_step(H, J_frame, q, v, M, nle, prev, out, chart, cfg_i, ws):
     costate_only = preview and cfg_i[I_SWEEP_COSTATE] != 0
     warm_count = cfg_i[I_ITERATIONS] if (terminal or costate_only or not preview) else 0
     sweep_count = sizes[6] - 1 if preview and not costate_only else 0
-    # the stationary costate is a warm-mode option (the fast path is not built for a
+    # the stationary costate is a warm-mode option (the compiled step is not built for a
     # terminal cost with it; the plain preview has no stationary problem)
     stationary = not preview and cfg_i[I_STATIONARY] != 0
     A = Xv[L.X_A]
@@ -419,7 +419,7 @@ def servo_step(H, J_frame, q, v, M, nle, prev, out, chart, cfg_i, ws):
             h_b,
             vectors[0],
         )
-        if not finite:  # the reference redoes the step (and falls back to h(N+1))
+        if not finite:  # the numpy step redoes it (and falls back to h(N+1))
             return NOT_POSITIVE_DEFINITE
         h_cur = h_a if which == 0 else h_b
 

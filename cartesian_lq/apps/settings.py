@@ -229,7 +229,8 @@ def model_from_options(
             model's option with another model.
         SchemeError: the accelerating model with a preview.
     """
-    if feedforward is None and acceleration is acceleration_time is acceleration_estimate is None:
+    asked = (acceleration, acceleration_time, acceleration_estimate)
+    if feedforward is None and all(value is None for value in asked):
         return None
     name = default_feedforward(scheme) if feedforward is None else feedforward
     if not isinstance(name, str) or name not in MODELS:

@@ -517,7 +517,7 @@ class CartesianLQController:
     def _compiled_step(
         self, compiled: CompiledStep, q: object, v: object, parsed: Arrays | None
     ) -> np.ndarray | None:
-        """The fast path of :meth:`step` and :meth:`step_reference`, or None where it does not go.
+        """The compiled step of :meth:`step` and :meth:`step_reference`, or None where it cannot go.
 
         It goes where the compiled step can start from the state (a warm start, or a
         scheme that keeps none), q and v are float64 vectors of the arm's sizes and the
@@ -547,7 +547,7 @@ def _scheme(riccati: object) -> RiccatiScheme:
     if isinstance(riccati, Warm | Exact | Preview):
         return riccati
     if riccati in ("warm", "exact"):
-        return SCHEMES[riccati]()  # type: ignore[index]
+        return SCHEMES[riccati]()
     raise ParameterError(
         f"riccati must be a Warm, Exact or Preview (or 'warm', 'exact'), got {riccati!r}"
     )

@@ -10,8 +10,8 @@ float configuration, the frames the extra coordinates need, the output block's l
 into a frozen :class:`CompiledConfig`, or finds that the configuration cannot be compiled.
 :class:`CompiledStep` holds that and its buffers (the work array and its views, Pinocchio's
 data); every step the kernel reports as unusual (non-finite input, an exact chart
-singularity, S not positive definite) is redone by the reference implementation, so
-that errors and fallbacks are exactly the reference's.
+singularity, S not positive definite) is redone by the numpy implementation, so
+that errors and fallbacks are exactly the numpy step's.
 
 Buffer ownership: every step writes a fresh output block [u_a (nv), u (nv), error (m),
 saturated flags (nv), J_A (m nv), with a stationary terminal the sweep's R (nx²), then
@@ -39,7 +39,7 @@ from .._compiled import layout, servo
 from .._compiled import limits as compiled_limits
 from ..errors import ParameterError
 from ..references import ReferenceSample
-from .diagnostics import FastDiagnostics, StepResult
+from .diagnostics import CompiledDiagnostics, StepResult
 from .inputs import Arrays, raise_non_finite
 from .kinematics import KinematicTerms
 from .models import Paper
@@ -105,7 +105,7 @@ def compile_config(config: ServoConfig) -> CompiledConfig | None:
 
     Not compiled: the exact scheme, the ``"accelerating"`` reference model with the
     stationary costate, a user-defined extra coordinate, and the stationary terminal
-    cost with the stationary costate (all run the reference).
+    cost with the stationary costate (all run the numpy step).
 
     Raises:
         ParameterError: a task kind the kernel does not know (never compiled as another).
@@ -121,10 +121,10 @@ def compile_config(config: ServoConfig) -> CompiledConfig | None:
         return None  # the accelerating model compiles for Warm(costate="passes") only
     costate_only = preview and scheme.costate_only  # type: ignore[union-attr]
     if preview and warm is not None and warm.costate == "stationary":
-        return None  # the stationary costate of the terminal sample: reference only
+        return None  # the stationary costate of the terminal sample: numpy step only
     terminal = preview and warm is not None and not costate_only  # the Riccati sweep's
     rows = cmap.extra_rows()
-    if rows is None:  # a user-defined extra coordinate: only the reference evaluates it
+    if rows is None:  # a user-defined extra coordinate: only the numpy step evaluates it
         return None
     kind = config.task.kind
     if kind not in _KINDS:
@@ -228,8 +228,8 @@ class CompiledStep:
 
     Args:
         config: the controller's configuration.
-        fast: :func:`compile_config` of it.
-        reference: the reference implementation that redoes the unusual steps.
+        compiled: :func:`compile_config` of it.
+        numpy_step: the numpy implementation that redoes the unusual steps.
         servo_buffers: write every step into two banks of buffers made once, in turn
             (the step returns views of them), instead of fresh arrays.
     """
@@ -247,10 +247,10 @@ class CompiledStep:
         "build_model",
         "cfg_i",
         "chart_fixed",
+        "compiled_config",
         "config",
         "data",
         "extra_frames",
-        "fast",
         "frame",
         "keeps_warm_start",
         "kinematics",
@@ -262,8 +262,8 @@ class CompiledStep:
         "p",
         "pose",
         "position",
+        "numpy_step",
         "q_shape",
-        "reference",
         "rotation",
         "rotation_world_to_base",
         "row_scale",
@@ -283,23 +283,23 @@ class CompiledStep:
     def __init__(
         self,
         config: ServoConfig,
-        fast: CompiledConfig,
-        reference: NumpyStep,
+        compiled: CompiledConfig,
+        numpy_step: NumpyStep,
         servo_buffers: bool = False,
     ) -> None:
         arm = config.arm
-        self.config, self.fast, self.reference = config, fast, reference
+        self.config, self.compiled_config, self.numpy_step = config, compiled, numpy_step
         m, p, nv = config.m, config.p, arm.nv
         self.pose = config.task.has_orientation
         self.p, self.nx = p, m + nv
-        self.window, self.samples = config.window, fast.samples
-        self.cfg_i = fast.cfg_i
-        self.extra_frames = fast.extra_frames
-        self.keeps_warm_start = fast.keeps_warm_start
-        self.block_size, self.at = fast.block_size, fast.at
+        self.window, self.samples = config.window, compiled.samples
+        self.cfg_i = compiled.cfg_i
+        self.extra_frames = compiled.extra_frames
+        self.keeps_warm_start = compiled.keeps_warm_start
+        self.block_size, self.at = compiled.block_size, compiled.at
         self.slope_blocks: tuple[tuple[int, int, tuple[int, ...]], ...] | None = None
         self.slope_state: tuple[int, int, tuple[int, ...]] = (0, 0, ())
-        blocks = layout.blocks(layout.OUTPUT, fast.sizes)
+        blocks = layout.blocks(layout.OUTPUT, compiled.sizes)
         start, (count,) = blocks["saturated"]
         self.saturated_at = (start, start + count)  # the clipped flags in the output block
         if config.accelerating:  # g, the samples, valid of the block
@@ -312,9 +312,9 @@ class CompiledStep:
             g = blocks["g"][0]
             offsets = tuple(blocks[name][0] for name in _SAMPLE_BLOCKS[1:])
             self.slope_state = (g, g + self.nx, (*offsets, p, nv))
-        self.sizes = (m, nv, fast.passes)
+        self.sizes = (m, nv, compiled.passes)
         self.build_model = self._linear_model  # bound once (the diagnostics' builder)
-        self.chart_fixed = 0 if fast.plain_policy else servo.CHART_FIXED
+        self.chart_fixed = 0 if compiled.plain_policy else servo.CHART_FIXED
         self.q_shape, self.v_shape = (arm.nq,), (nv,)
         self.model, self.frame = arm.model, config.frame_id
         self.data = arm.create_data()
@@ -322,9 +322,9 @@ class CompiledStep:
         self.rotation_world_to_base = arm.base_in_world.rotation.T.copy()
         # One work array (layout.PACKED): configuration, extra frames, reference samples,
         # scratch; the views below are made once and written in place every step.
-        self.ws = np.zeros(layout.total(layout.PACKED, fast.sizes))
-        packed = layout.views(self.ws, layout.PACKED, fast.sizes)
-        packed["cfg_f"][:] = fast.cfg_f
+        self.ws = np.zeros(layout.total(layout.PACKED, compiled.sizes))
+        packed = layout.views(self.ws, layout.PACKED, compiled.sizes)
+        packed["cfg_f"][:] = compiled.cfg_f
         self.H_extra = packed["H_extra"]
         self.J_extra = packed["J_extra"]
         self.position = packed["ref_position"]
@@ -332,7 +332,7 @@ class CompiledStep:
         self.velocity = packed["ref_velocity"]
         # what the limits read after the kernel: C (S' = C Cᵀ), the rows of B⁻¹ (M_a, or
         # N under friction) and g = −u' (the control's last vector), rows of WV
-        rows = layout.blocks(layout.ROWS_V, fast.sizes)
+        rows = layout.blocks(layout.ROWS_V, compiled.sizes)
         WV = packed["WV"]
 
         def row_block(name: str) -> np.ndarray:
@@ -353,7 +353,7 @@ class CompiledStep:
             self.position[0],
         )
         self.sample_heads = (self.position[0], self.velocity[0])  # (p,) each
-        for slot in range(len(fast.extra_frames)):
+        for slot in range(len(compiled.extra_frames)):
             self.H_extra[slot, 3] = (0.0, 0.0, 0.0, 1.0)  # frame_terms writes the top rows
         self.kinematics = KinematicTerms(
             self.model,
@@ -361,7 +361,7 @@ class CompiledStep:
             self.frame,
             tuple(
                 (frame, self.H_extra[slot], self.J_extra[slot])
-                for slot, frame in enumerate(fast.extra_frames)
+                for slot, frame in enumerate(compiled.extra_frames)
             ),
         )
         self.M_shape = (nv, nv)
@@ -560,11 +560,11 @@ class CompiledStep:
         if status and status & _REDO_OR_WRONG:  # (status 0: nothing unusual, no test)
             if status & servo.WRONG_SIZES:
                 raise RuntimeError(
-                    "cartesian_lq internal error: the fast path's buffers do not fit"
+                    "cartesian_lq internal error: the compiled step's buffers do not fit"
                 )
             if status & servo.NON_FINITE:
                 raise_non_finite(self.config, q, v, positions, rotations, velocities)
-            command, new_state, diagnostics = self.reference.step(
+            command, new_state, diagnostics = self.numpy_step.step(
                 state, q, v, positions, rotations, velocities
             )
             if switched:
@@ -597,7 +597,7 @@ class CompiledStep:
             ):
                 limited, limit_fallback = self._constrain(q, v, nle, block)
         if bank is None:
-            diagnostics = FastDiagnostics(
+            diagnostics = CompiledDiagnostics(
                 self.sizes, state.chart, block, (self.build_model, M, block), limited
             )
             command = block[: self.sizes[1]]
@@ -624,7 +624,7 @@ class CompiledStep:
         qp_terms`: S' = C Cᵀ, Γ₂⁻¹ from M_a or N, x* = −g).
         """
         config = self.config
-        qp = self.reference.qp
+        qp = self.numpy_step.qp
         compiled_limits.qp_terms(
             self.C,
             self.B_rows,
@@ -696,6 +696,6 @@ class CompiledStep:
 
     def _linear_model(self, J: np.ndarray, M: np.ndarray, block: np.ndarray):
         """(Φ, Γ, Qbar, P, R) of a compiled step from its block (for the diagnostics)."""
-        nx, start = self.nx, self.fast.r_used_at
+        nx, start = self.nx, self.compiled_config.r_used_at
         R = block[start : start + nx * nx].reshape(nx, nx)
-        return self.reference.linear_model(J, M, R)
+        return self.numpy_step.linear_model(J, M, R)

@@ -52,7 +52,7 @@ class StepDiagnostics:
     _model: Callable[[], LinearModel] | LinearModel = field(repr=False)
 
     def linear_model(self) -> LinearModel:
-        """(Φ, Γ, Qbar, P, R) of this step, built on access (the fast path never forms Φ, Γ).
+        """(Φ, Γ, Qbar, P, R) of this step, built on access (the compiled step never forms Φ, Γ).
 
         Shapes (nx, nx), (nx, nv), (nx, nx), (nv, nv), (nx, nx).
         """
@@ -85,7 +85,7 @@ StepResult = tuple[np.ndarray, "ServoState", StepDiagnostics]
 """What an implementation of the step returns: (u_a (nv,), the new state, diagnostics)."""
 
 
-class FastDiagnostics(StepDiagnostics):
+class CompiledDiagnostics(StepDiagnostics):
     """:class:`StepDiagnostics` of a compiled step: arrays sliced from its output block.
 
     Args:

@@ -1,7 +1,7 @@
-"""The plain numpy implementation of one servo step: the reference of the compiled one.
+"""The plain numpy implementation of one servo step: the oracle of the compiled one.
 
-It runs with ``implementation="reference"``, for the exact scheme, and for every step
-the kernel hands back.
+It runs with ``implementation="numpy"``, for the exact scheme, and for every step the
+kernel hands back.
 
 One step, in :meth:`NumpyStep.step`: Pinocchio's kinematics and dynamics at (q, q̇),
 the chart (:func:`~cartesian_lq.controller.state.select_chart`), z = [Δx1A; q̇], Φ, Γ

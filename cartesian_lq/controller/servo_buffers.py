@@ -15,26 +15,26 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .diagnostics import FastDiagnostics
+from .diagnostics import CompiledDiagnostics
 from .state import ServoState
 
 
-class ServoDiagnostics(FastDiagnostics):
-    """:class:`FastDiagnostics` made once per bank and refilled by every step it serves.
+class ServoDiagnostics(CompiledDiagnostics):
+    """:class:`CompiledDiagnostics` made once per bank and refilled by every step it serves.
 
     ``error`` and ``correction`` are views of the bank's block made once (reading them
     makes nothing); ``saturated``, ``limited`` and :meth:`linear_model` are formed on
-    access, as in :class:`FastDiagnostics`.
+    access, as in :class:`CompiledDiagnostics`.
 
     Args:
         sizes: (m, nv, passes).
         block: the bank's output block.
-        model: (build, M, block) as :class:`FastDiagnostics` takes it.
+        model: (build, M, block) as :class:`CompiledDiagnostics` takes it.
     """
 
     def __init__(self, sizes: tuple[int, int, int], block: np.ndarray, model: tuple) -> None:
         super().__init__(sizes, "zyz", block, model, None)
-        self._error = super().error  # the views FastDiagnostics reads, made once
+        self._error = super().error  # the views CompiledDiagnostics reads, made once
         self._correction = super().correction
         self._model_of_block = model
         self.chart_switched = False  # every attribute a step sets exists from here on

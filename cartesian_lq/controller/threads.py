@@ -8,7 +8,7 @@ from typing import Any
 def servo_threads(threads: int = 1) -> Any:
     """Context manager that limits the BLAS thread pool (threadpoolctl), e.g. ``1``.
 
-    The fast path calls no BLAS; the reference implementation and ``"exact"`` do, and
+    The compiled step calls no BLAS; the numpy implementation and ``"exact"`` do, and
     on a loaded machine a multi-threaded BLAS call on a small matrix can stall for
     milliseconds. Use ``with servo_threads(): ...`` around a servo loop or simulation.
     """

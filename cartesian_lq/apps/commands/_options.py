@@ -32,7 +32,7 @@ TRAJECTORY_CHOICES = ("circle", "line", "figure8", "sine", "point")
 ``--help`` should not load the numerics)."""
 LIBRARY_FEEDFORWARD = "library"
 """``feedforward=`` of :func:`add_scheme_options` for the library's default reference model
-(``--feedforward`` then defaults to None: :func:`cartesian_lq.controller.default_feedforward`
+(``--feedforward`` then defaults to None: :func:`cartesian_lq.apps.settings.default_feedforward`
 of the scheme)."""
 
 

@@ -4,12 +4,40 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ...errors import DivergedError
 from ._options import add_output_options, add_solver_options, preview_horizon
 from ._run import check_times, prepare_kernels, progress_callback, say, write_json
 
-__all__ = ["register", "run"]
+if TYPE_CHECKING:
+    from ...controller import RiccatiScheme
+
+__all__ = ["paper_scheme", "register", "run"]
+
+
+def paper_scheme(args: argparse.Namespace) -> RiccatiScheme:
+    """The Riccati scheme of the flags, a preview as the paper's sweep by default.
+
+    A preview is the paper's finite-horizon Riccati sweep (from R(N) = 0, as printed)
+    unless ``--preview-sweep costate``.
+
+    Args:
+        args: the parsed command line (``riccati``, ``iterations``, ``costate``,
+            ``horizon``, ``preview_sweep``).
+    """
+    from ..settings import scheme_from_options
+
+    sweep = args.preview_sweep
+    if args.riccati == "preview" and sweep is None:
+        sweep = "riccati"  # the method as printed
+    return scheme_from_options(
+        args.riccati,
+        iterations=args.iterations,
+        costate=args.costate,
+        horizon=preview_horizon(args.riccati, args.horizon),
+        preview_sweep=sweep,
+    )
 
 
 def register(commands: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -51,18 +79,16 @@ def run(args: argparse.Namespace) -> int:
         DivergedError: the run became non-finite.
     """
     from ...studies import figures, paper
+    from ..settings import model_from_options
 
     check_times(args)
     prepare_kernels(args.quiet, friction=False)  # the paper's arm has no friction
+    scheme = paper_scheme(args)
     experiment = paper.run_paper_experiment(
         dt=args.dt,
         duration=args.duration,
-        riccati=args.riccati,
-        iterations=args.iterations,
-        feedforward=args.feedforward,
-        horizon=preview_horizon(args.riccati, args.horizon),
-        costate=args.costate,
-        preview_sweep=args.preview_sweep,
+        riccati=scheme,
+        model=model_from_options(args.feedforward, scheme),
         progress=progress_callback(args.quiet) or False,
     )
     values = paper.summary(experiment)

@@ -57,7 +57,7 @@ def register(commands: argparse._SubParsersAction[argparse.ArgumentParser]) -> N
     add_solver_options(parser, feedforward=LIBRARY_FEEDFORWARD)
     parser.add_argument(
         "--acceleration-estimate",
-        choices=("second_order", "first_order", "next_sample"),  # controller.ACCELERATION_ESTIMATES
+        choices=("second_order", "first_order", "next_sample"),  # models.ACCELERATION_ESTIMATES
         default=None,
         help="accelerating model only: the task acceleration by the second-order backward "
         "difference of the samples (default), the first-order one (less noise gain), or "
