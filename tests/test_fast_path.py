@@ -152,7 +152,9 @@ def replay(
                 servo.reset()
             same_step(servo, fast, servo.step_reference(q[k], v[k], target), u_fast, where)
         if fast.compiled and k not in (0, restart_at):  # a start is the exact solution
-            assert type(fast.diagnostics).__name__ == "CompiledDiagnostics", f"not compiled: {where}"
+            assert type(fast.diagnostics).__name__ == "CompiledDiagnostics", (
+                f"not compiled: {where}"
+            )
         compare_step(fast, reference, u_fast, u_reference, where)
         if k % residual_every == residual_every - 1:
             a, b = fast.diagnostics.riccati_residual, reference.diagnostics.riccati_residual
