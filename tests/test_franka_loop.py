@@ -606,7 +606,7 @@ def test_the_runners_controller_allocates_nothing_per_cycle():
     arm = cached_arm("panda")
     setup = prepare(arm, np.array(arm.q_nominal), trajectory="circle", size=0.005,
                     period=1.0, duration=DURATION)  # fmt: skip
-    assert setup.controller.servo_buffers and setup.controller.limits == "all"
+    assert setup.controller.servo_buffers and setup.controller.limits.mode == "all"
     outcome, log, probe, _robot = quiet_run(setup, real_controller=True)
     assert outcome.ok and outcome.finished
     labels, peak, growth = probe.rows()

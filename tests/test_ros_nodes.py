@@ -260,7 +260,7 @@ def test_the_servo_callback_refuses_bad_states_and_references_without_raising():
                 parameter_overrides=parameter_overrides({"arm": "ur5", "limits": "all"}),
             )
         )
-        assert node.controller.limits == "all"
+        assert node.controller.limits.mode == "all"
         state = JointState()
         state.name = list(arm.joint_names[:-1])  # the wrist's last joint missing
         state.position = [0.0] * 5
