@@ -13,8 +13,6 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
-from ..._checks import positive_float
-
 __all__ = [
     "EXIT_DIVERGED",
     "EXIT_NOT_MET",
@@ -107,6 +105,8 @@ def check_times(args: argparse.Namespace) -> None:
     Args:
         args: the parsed command line, with ``duration`` [s] and ``dt`` [s].
     """
+    from ..._checks import positive_float  # numpy: not for --help
+
     positive_float("duration", args.duration)
     positive_float("dt", args.dt)
 

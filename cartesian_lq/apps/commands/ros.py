@@ -6,7 +6,6 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from ..._checks import positive_float
 from ...errors import DivergedError
 from ._options import (
     add_description_options,
@@ -121,6 +120,8 @@ def run(args: argparse.Namespace) -> int:
         print(files("cartesian_lq.ros") / "launch" / "cartesian_lq.launch.py")
         return 0
     if args.duration is not None:
+        from ..._checks import positive_float
+
         positive_float("duration", args.duration)
     common = {"arm": args.source, "tip": args.tip, "base": args.base}
     common["controller_name"] = args.controller_name

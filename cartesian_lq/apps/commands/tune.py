@@ -7,7 +7,6 @@ import json
 import sys
 from pathlib import Path
 
-from ..._checks import positive_float
 from ...errors import ParameterError
 from ._options import add_cluster_options
 from ._run import EXIT_NOT_MET, PROG, jsonable, say
@@ -50,6 +49,7 @@ def run(args: argparse.Namespace) -> int:
     """
     import contextlib
 
+    from ..._checks import positive_float
     from ...sweep import dask_executor
     from ...sweep.config import load_config
     from ...sweep.tune import tune
