@@ -8,13 +8,17 @@ import re
 import subprocess
 import sys
 import types
+import warnings
 from pathlib import Path
 
+import description_fixtures
 import pytest
 from test_paper import ISSUE_KEYS  # the JSON keys the issue asks for, listed once
 
-from cartesian_lq import CATALOG
+from cartesian_lq import CATALOG, errors
 from cartesian_lq.apps import cli
+from cartesian_lq.apps.commands import paper as paper_command
+from cartesian_lq.apps.commands import robots
 from cartesian_lq.apps.commands._options import DEFAULT_PREVIEW_HORIZON
 from cartesian_lq.apps.warmup import compile_kernels
 from cartesian_lq.studies import figures, paper
@@ -249,3 +253,66 @@ def test_a_cold_cache_is_compiled_before_the_run_and_announced_once(tmp_path):
     assert cold[0].startswith(COMPILING) and cold[0].endswith(" s)..."), cold
     assert re.fullmatch(r"compiled in \d+\.\d s", cold[1]), cold
     assert not any("compil" in line for line in warm), warm
+
+
+# ------------------------------------------------------------- warnings and errors
+WARNING = "cartesian-lq: warning: "
+MISSING_MESHES = 16
+"""Mesh files the ``missing_meshes`` fixture names and does not ship."""
+SHOWN_MESHES = 8
+"""Missing meshes the warning names before it cuts the list."""
+
+
+def assert_no_source(text: str) -> None:
+    """No Python source path, line number or line of code in what the user reads."""
+    assert "Traceback" not in text, text
+    assert not re.search(r"\.py:\d+", text), text
+    assert "warnings.warn" not in text and "load_arm(" not in text, text
+
+
+def test_a_warning_is_one_line_without_its_source(tmp_path):
+    """The real process: a missing mesh warns in one line, the error follows in one."""
+    urdf = description_fixtures.missing_meshes(tmp_path)
+    command = [sys.executable, "-m", "cartesian_lq.apps.cli", "track", str(urdf), "--q0", "1,2"]
+    command += ["--out", str(tmp_path / "out")]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 2, done.stderr
+    assert_no_source(done.stderr)
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 2, lines
+    warning, error = lines
+    assert warning.startswith(WARNING + f"URDF {urdf}: {MISSING_MESHES} mesh file(s)"), warning
+    assert f"... ({MISSING_MESHES} in all)" in warning, warning  # the list is cut
+    assert warning.count(".dae") + warning.count(".stl") == SHOWN_MESHES, warning
+    assert error == "cartesian-lq: error: q0 must have shape (6,), got shape (2,)", error
+    done = subprocess.run([*command, "--quiet"], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 2 and done.stdout == ""
+    assert done.stderr.strip().splitlines() == [error], done.stderr  # --quiet: errors only
+
+
+def _warn_then_fail(args):
+    warnings.warn("a mesh\n   is missing", errors.MeshWarning, stacklevel=2)
+    warnings.warn("overflow in\nmultiply", RuntimeWarning, stacklevel=2)
+    raise errors.ParameterError("the first line\n  and the second")
+
+
+def test_warnings_and_errors_in_process_are_one_line_each(monkeypatch, capsys):
+    monkeypatch.setattr(robots, "run", _warn_then_fail)
+    assert cli.main(["robots"]) == 2
+    captured = capsys.readouterr()
+    assert_no_source(captured.err)
+    assert captured.err.splitlines() == [
+        WARNING + "a mesh is missing",
+        WARNING + "RuntimeWarning: overflow in multiply",  # another library's: its category
+        "cartesian-lq: error: the first line and the second",
+    ]
+
+
+def test_quiet_silences_warnings_and_the_filters_are_restored(monkeypatch, capsys):
+    monkeypatch.setattr(paper_command, "run", _warn_then_fail)
+    shown_before, filters_before = warnings.showwarning, list(warnings.filters)
+    assert cli.main(["paper", "--quiet"]) == 2
+    assert capsys.readouterr().err.splitlines() == [
+        "cartesian-lq: error: the first line and the second"
+    ]
+    assert warnings.showwarning is shown_before and warnings.filters == filters_before

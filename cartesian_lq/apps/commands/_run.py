@@ -21,6 +21,7 @@ __all__ = [
     "check_times",
     "jsonable",
     "prepare_kernels",
+    "print_error",
     "progress_callback",
     "say",
     "write_json",
@@ -33,6 +34,16 @@ EXIT_DIVERGED = 3
 """Exit code of a command one of whose simulated runs diverged or became non-finite."""
 EXIT_NOT_MET = 4
 """Exit code of ``tune`` when no trial met the accuracy target."""
+
+
+def print_error(message: object) -> None:
+    """Print ``cartesian-lq: error: MESSAGE`` on stderr, the message on one line.
+
+    Args:
+        message: what went wrong (an exception or a string); its whitespace, newlines
+            included, becomes single spaces.
+    """
+    print(f"{PROG}: error: {' '.join(str(message).split())}", file=sys.stderr, flush=True)
 
 
 def say(quiet: bool, text: str = "") -> None:

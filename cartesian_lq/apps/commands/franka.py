@@ -7,7 +7,7 @@ import sys
 from typing import Any
 
 from ._options import add_description_options, add_motion_options, add_summary_options
-from ._run import EXIT_DIVERGED, PROG, say, write_json
+from ._run import EXIT_DIVERGED, PROG, print_error, say, write_json
 
 __all__ = ["register", "run"]
 
@@ -111,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         robot = runner.connect(args.host, realtime=args.realtime)
     except runner.FrankaUnavailableError as error:
-        print(f"{PROG}: error: {error}", file=sys.stderr)
+        print_error(error)
         return 1
     state = robot.read_once()
     setup = runner.prepare(
@@ -172,10 +172,9 @@ def run(args: argparse.Namespace) -> int:
         return 130
     if not result.ok:
         errors = ", ".join(result.outcome.robot_errors)
-        print(
-            f"{PROG}: error: the run did not complete: {result.outcome.reason}"
-            + (f" ({errors})" if errors else ""),
-            file=sys.stderr,
+        print_error(
+            f"the run did not complete: {result.outcome.reason}"
+            + (f" ({errors})" if errors else "")
         )
         return EXIT_DIVERGED
     return 0

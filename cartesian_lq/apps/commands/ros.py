@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from collections.abc import Sequence
 
 from ...errors import DivergedError
@@ -13,7 +12,7 @@ from ._options import (
     add_summary_options,
     add_weights_option,
 )
-from ._run import PROG, say, write_json
+from ._run import print_error, say, write_json
 
 __all__ = ["register", "run", "split_ros_args"]
 
@@ -108,11 +107,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         from ...ros.run import run_nodes
     except ImportError as error:  # rclpy or a message package (the ros2 extra)
-        print(
-            f"{PROG}: error: 'ros' needs the ros2 extra (pip install 'cartesian-lq[ros2]'): "
-            f"{error}",
-            file=sys.stderr,
-        )
+        print_error(f"'ros' needs the ros2 extra (pip install 'cartesian-lq[ros2]'): {error}")
         return 1
     if args.role == "launch-file":
         from importlib.resources import files

@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 from ...errors import ParameterError
 from ._options import add_cluster_options
-from ._run import EXIT_NOT_MET, PROG, jsonable, say
+from ._run import EXIT_NOT_MET, jsonable, print_error, say
 
 __all__ = ["TUNE_KEYS", "register", "run"]
 
@@ -102,6 +101,6 @@ def run(args: argparse.Namespace) -> int:
     say(args.quiet)
     say(args.quiet, f"{len(result.trials)} trials written to {out / 'tuned.json'}")
     if not result.met:
-        print(f"{PROG}: error: {result.message}", file=sys.stderr)
+        print_error(result.message)
         return EXIT_NOT_MET
     return 0
