@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import shlex
 import subprocess
 import sys
 import types
@@ -20,6 +21,7 @@ from cartesian_lq.apps import cli
 from cartesian_lq.apps.commands import paper as paper_command
 from cartesian_lq.apps.commands import robots
 from cartesian_lq.apps.commands._options import DEFAULT_PREVIEW_HORIZON
+from cartesian_lq.apps.commands.ros import split_ros_args
 from cartesian_lq.apps.warmup import compile_kernels
 from cartesian_lq.studies import figures, paper
 from cartesian_lq.studies.figures import PAPER_FIGURES
@@ -316,3 +318,44 @@ def test_quiet_silences_warnings_and_the_filters_are_restored(monkeypatch, capsy
         "cartesian-lq: error: the first line and the second"
     ]
     assert warnings.showwarning is shown_before and warnings.filters == filters_before
+
+
+# ------------------------------------------------------------------- help texts
+COMMANDS = ("robots", "paper", "track", "compare", "sweep", "tune", "ros", "franka")
+
+
+def help_examples(capsys, argv: list[str]) -> list[str]:
+    """The example commands of the help ``argv`` prints (the lines after "examples:")."""
+    assert cli.main([*argv, "--help"]) == 0
+    text = capsys.readouterr().out
+    assert "\nexamples:\n" in text, f"{argv}: no examples in the help"
+    tail = text.split("\nexamples:\n", 1)[1].splitlines()
+    assert all(line.startswith("  ") for line in tail), tail  # nothing after the examples
+    comments = [line.strip() for line in tail if line.strip().startswith("#")]
+    commands = [line.strip() for line in tail if not line.strip().startswith("#")]
+    assert commands and len(comments) == len(commands), tail  # each example says what it does
+    return commands
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_every_command_has_examples_that_parse(command, capsys):
+    parser = cli.build_parser()
+    examples = help_examples(capsys, [command])
+    ours = [line for line in examples if line.startswith("cartesian-lq ")]
+    assert ours, examples
+    for line in ours:
+        argv, _ = split_ros_args(shlex.split(line)[1:])
+        assert argv[0] == command, line  # the example is of this command
+        parser.parse_args(argv)  # exits (and fails the test) on an option that is not there
+
+
+def test_the_top_level_help_lists_every_command_and_examples(capsys):
+    parser = cli.build_parser()
+    for line in help_examples(capsys, []):
+        argv = shlex.split(line)[1:]
+        if "--help" not in argv:
+            parser.parse_args(argv)
+    assert cli.main(["--help"]) == 0
+    listed = capsys.readouterr().out
+    for command in COMMANDS:
+        assert f"    {command} " in listed, command

@@ -30,6 +30,7 @@ from typing import TextIO
 
 from ..errors import CartesianLQError, DivergedError
 from .commands import COMMANDS
+from .commands._options import HelpFormatter, examples
 from .commands._run import EXIT_DIVERGED, PROG, print_error
 from .commands.ros import split_ros_args
 
@@ -54,6 +55,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog=PROG,
         description="Cartesian LQ trajectory tracking for URDF arms (Pinocchio).",
+        epilog=examples(
+            ("cartesian-lq robots", "the arms known by name"),
+            ("cartesian-lq track ur5", "the UR5 tracks a circle: figures and a summary"),
+            ("cartesian-lq paper", "the paper's experiment and its claims"),
+            ("cartesian-lq track --help", "a command's options and examples"),
+        ),
+        formatter_class=HelpFormatter,
     )
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for command in COMMANDS:

@@ -11,8 +11,10 @@ import argparse
 
 __all__ = [
     "DEFAULT_PREVIEW_HORIZON",
+    "EXAMPLES_HEADING",
     "LIBRARY_FEEDFORWARD",
     "TRAJECTORY_CHOICES",
+    "HelpFormatter",
     "add_cluster_options",
     "add_description_options",
     "add_motion_options",
@@ -21,6 +23,7 @@ __all__ = [
     "add_solver_options",
     "add_summary_options",
     "add_weights_option",
+    "examples",
     "preview_horizon",
     "q0_list",
 ]
@@ -34,6 +37,44 @@ LIBRARY_FEEDFORWARD = "library"
 """``feedforward=`` of :func:`add_scheme_options` for the library's default reference model
 (``--feedforward`` then defaults to None: :func:`cartesian_lq.controller.default_feedforward`
 of the scheme)."""
+
+
+EXAMPLES_HEADING = "examples:"
+"""The first line of every command's epilog."""
+
+
+class HelpFormatter(argparse.HelpFormatter):
+    """argparse's help, with the indented lines of a description or epilog kept as written.
+
+    Prose is wrapped to the terminal as usual; a line that starts with two spaces (an
+    example command) keeps its place and spacing.
+    """
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        out: list[str] = []
+        prose: list[str] = []
+        for line in [*text.splitlines(), ""]:
+            if line.strip() and not line.startswith("  "):
+                prose.append(line)
+                continue
+            if prose:  # the paragraph before this line, wrapped
+                out.append(super()._fill_text(" ".join(prose), width, indent))
+                prose = []
+            out.append(indent + line if line.strip() else "")
+        return "\n".join(out[:-1])
+
+
+def examples(*commands: tuple[str, str]) -> str:
+    """A command's epilog: :data:`EXAMPLES_HEADING`, then each command below its comment.
+
+    Args:
+        commands: pairs of a command line as a user types it and what it does.
+
+    Returns:
+        The epilog: for each example a ``# comment`` line and the command's line.
+    """
+    lines = [line for command, comment in commands for line in (f"  # {comment}", f"  {command}")]
+    return "\n".join([EXAMPLES_HEADING, *lines])
 
 
 def preview_horizon(riccati: str, horizon: int | None) -> int | None:

@@ -6,7 +6,7 @@ import argparse
 from typing import Any
 
 from ...errors import DivergedError
-from ._options import add_output_options
+from ._options import HelpFormatter, add_output_options, examples
 from ._run import prepare_kernels, say, write_json
 
 __all__ = ["register", "run"]
@@ -19,7 +19,17 @@ def register(commands: argparse._SubParsersAction[argparse.ArgumentParser]) -> N
         commands: the subcommands of ``cartesian-lq``.
     """
     parser = commands.add_parser(
-        "compare", help="compare the LQ variants and baselines on standard tasks"
+        "compare",
+        help="compare the LQ variants and baselines on standard tasks",
+        description="Run the LQ variants and the classical baselines on the standard "
+        "scenarios, print their errors and torques, write the figures; then the limit "
+        "scenarios on the MuJoCo plant (unless --no-limits).",
+        epilog=examples(
+            ("cartesian-lq compare --quick", "short runs: a smoke test"),
+            ("cartesian-lq compare --json out/compare.json", "every scenario, its table saved"),
+            ("cartesian-lq compare --no-limits", "without the limit scenarios"),
+        ),
+        formatter_class=HelpFormatter,
     )
     parser.add_argument("--quick", action="store_true", help="short runs (smoke test)")
     parser.add_argument(

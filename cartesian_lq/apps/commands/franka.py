@@ -6,7 +6,13 @@ import argparse
 import sys
 from typing import Any
 
-from ._options import add_description_options, add_motion_options, add_summary_options
+from ._options import (
+    HelpFormatter,
+    add_description_options,
+    add_motion_options,
+    add_summary_options,
+    examples,
+)
 from ._run import EXIT_DIVERGED, PROG, print_error, say, write_json
 
 __all__ = ["register", "run"]
@@ -24,6 +30,17 @@ def register(commands: argparse._SubParsersAction[argparse.ArgumentParser]) -> N
         description="Connect to the arm, start at its current pose, track a trajectory "
         "with joint torques (gravity left to the robot), stop cleanly. Needs the [franka] "
         "extra; a real arm needs a real-time kernel and FCI enabled (see the README).",
+        epilog=examples(
+            (
+                "cartesian-lq franka 172.16.0.2 --arm fr3.urdf --size 0.01 --dry-run",
+                "reads the state, simulates, sends nothing",
+            ),
+            (
+                "cartesian-lq franka 172.16.0.2 --arm fr3.urdf --size 0.01",
+                "a 1 cm circle for 4 s (Ctrl-C stops the arm)",
+            ),
+        ),
+        formatter_class=HelpFormatter,
     )
     parser.add_argument("host", help="the robot's (or a simulator's) address")
     parser.add_argument(

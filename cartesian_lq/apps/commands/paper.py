@@ -6,7 +6,13 @@ import argparse
 from pathlib import Path
 
 from ...errors import DivergedError
-from ._options import add_output_options, add_solver_options, preview_horizon
+from ._options import (
+    HelpFormatter,
+    add_output_options,
+    add_solver_options,
+    examples,
+    preview_horizon,
+)
 from ._run import check_times, prepare_kernels, progress_callback, say, write_json
 
 __all__ = ["register", "run"]
@@ -23,6 +29,13 @@ def register(commands: argparse._SubParsersAction[argparse.ArgumentParser]) -> N
         help="run the paper's four-link experiment (section 4) and check its claims",
         description="Run section 4 of the paper, write figures 3-8, print each claim "
         "with what this run measured. Defaults: the method as printed.",
+        epilog=examples(
+            ("cartesian-lq paper", "the method as printed: figures in out/paper, the claims"),
+            ("cartesian-lq paper --feedforward moving", "the moving reference model"),
+            ("cartesian-lq paper --riccati preview --horizon 100", "a preview of the window"),
+            ("cartesian-lq paper --dt 0.002 --json out/paper.json", "2 ms samples, a summary"),
+        ),
+        formatter_class=HelpFormatter,
     )
     parser.add_argument(
         "--duration", type=float, default=1.0, help="simulated time [s] (default 1)"

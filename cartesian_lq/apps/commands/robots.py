@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ...errors import CartesianLQError
+from ._options import HelpFormatter, examples
 
 __all__ = ["register", "run"]
 
@@ -15,7 +16,13 @@ def register(commands: argparse._SubParsersAction[argparse.ArgumentParser]) -> N
     Args:
         commands: the subcommands of ``cartesian-lq``.
     """
-    parser = commands.add_parser("robots", help="list the catalog's arms")
+    parser = commands.add_parser(
+        "robots",
+        help="list the catalog's arms",
+        description="List the catalog's arms: name, degrees of freedom, tip link and source file.",
+        epilog=examples(("cartesian-lq robots", "every arm 'track' knows by name")),
+        formatter_class=HelpFormatter,
+    )
     parser.set_defaults(handler=run)
 
 

@@ -7,10 +7,12 @@ from collections.abc import Sequence
 
 from ...errors import DivergedError
 from ._options import (
+    HelpFormatter,
     add_description_options,
     add_scheme_options,
     add_summary_options,
     add_weights_option,
+    examples,
 )
 from ._run import print_error, say, write_json
 
@@ -31,6 +33,16 @@ def register(commands: argparse._SubParsersAction[argparse.ArgumentParser]) -> N
         "process. Options set the nodes' parameters; anything after --ros-args goes to ROS "
         "(-p name:=value, --params-file FILE, remappings). 'launch-file' prints the path "
         "of the launch description for ros2 launch.",
+        epilog=examples(
+            ("cartesian-lq ros both ur5", "the controller and a simulated UR5 (Ctrl-C)"),
+            ("cartesian-lq ros sim ur5 --mode lockstep", "the simulated arm alone"),
+            (
+                "cartesian-lq ros controller ur5 --ros-args -p dt:=0.002",
+                "the controller node, a ROS parameter",
+            ),
+            ("ros2 launch $(cartesian-lq ros launch-file) arm:=ur5 sim:=true", "with ros2"),
+        ),
+        formatter_class=HelpFormatter,
     )
     parser.add_argument("role", choices=("controller", "sim", "both", "launch-file"))
     parser.add_argument(

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 
 from ...errors import DivergedError
-from ._options import add_cluster_options
+from ._options import HelpFormatter, add_cluster_options, examples
 from ._run import jsonable, say
 
 __all__ = ["register", "run"]
@@ -26,6 +26,14 @@ def register(commands: argparse._SubParsersAction[argparse.ArgumentParser]) -> N
         "table (runs.parquet or runs.csv), error-against-torque, Pareto and error "
         "distribution figures and the quantiles per variant (robustness.json). A "
         "restarted sweep skips the runs already in OUT/runs.jsonl.",
+        epilog=examples(
+            ("cartesian-lq sweep docs/sweeps/panda_payload.toml", "on every local core"),
+            (
+                "cartesian-lq sweep grid.toml --scheduler tcp://host:8786 --out out/grid",
+                "on a Dask cluster",
+            ),
+        ),
+        formatter_class=HelpFormatter,
     )
     add_cluster_options(parser, "out/sweep")
     parser.set_defaults(handler=run)

@@ -8,11 +8,13 @@ from pathlib import Path
 from ...errors import DivergedError
 from ._options import (
     LIBRARY_FEEDFORWARD,
+    HelpFormatter,
     add_description_options,
     add_motion_options,
     add_output_options,
     add_solver_options,
     add_weights_option,
+    examples,
     preview_horizon,
     q0_list,
 )
@@ -32,6 +34,13 @@ def register(commands: argparse._SubParsersAction[argparse.ArgumentParser]) -> N
         help="track a standard trajectory with a catalog arm or a URDF file",
         description="Track a standard trajectory around the arm's start tip pose, "
         "with default weights, coordinates and start derived from the arm.",
+        epilog=examples(
+            ("cartesian-lq track ur5", "the UR5's default circle, figures in out/track"),
+            ("cartesian-lq track panda --trajectory figure8 --json out/panda.json", "a figure 8"),
+            ("cartesian-lq track path/to/arm.urdf --tip tool0", "your own arm, its tool link"),
+            ("cartesian-lq track ur5 --riccati preview --duration 4", "a preview, for 4 s"),
+        ),
+        formatter_class=HelpFormatter,
     )
     parser.add_argument("source", help="catalog name (see 'robots') or path to a URDF file")
     add_description_options(

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 
 from ...errors import ParameterError
-from ._options import add_cluster_options
+from ._options import HelpFormatter, add_cluster_options, examples
 from ._run import EXIT_NOT_MET, jsonable, print_error, say
 
 __all__ = ["TUNE_KEYS", "register", "run"]
@@ -28,6 +28,11 @@ def register(commands: argparse._SubParsersAction[argparse.ArgumentParser]) -> N
         description="Optuna search of the weight scales of the file's [base] run that "
         "meet [tune] target_error_mm at the quantile over the seeds' plants; prints "
         "weights to paste, writes OUT/tuned.json.",
+        epilog=examples(
+            ("cartesian-lq tune docs/sweeps/panda_tune.toml", "the weights, out/tune/tuned.json"),
+            ("cartesian-lq tune tune.toml --trials 80 --workers 2", "more trials, 2 workers"),
+        ),
+        formatter_class=HelpFormatter,
     )
     add_cluster_options(parser, "out/tune")
     parser.add_argument("--trials", type=int, default=None, help="Optuna trials (default [tune])")
