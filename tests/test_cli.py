@@ -18,6 +18,7 @@ from test_paper import ISSUE_KEYS  # the JSON keys the issue asks for, listed on
 
 from cartesian_lq import CATALOG, errors
 from cartesian_lq.apps import cli
+from cartesian_lq.apps import commands as command_modules
 from cartesian_lq.apps.commands import paper as paper_command
 from cartesian_lq.apps.commands import robots
 from cartesian_lq.apps.commands._options import DEFAULT_PREVIEW_HORIZON
@@ -321,7 +322,8 @@ def test_quiet_silences_warnings_and_the_filters_are_restored(monkeypatch, capsy
 
 
 # ------------------------------------------------------------------- help texts
-COMMANDS = ("robots", "paper", "track", "compare", "sweep", "tune", "ros", "franka")
+COMMANDS = tuple(module.__name__.rpartition(".")[2] for module in command_modules.COMMANDS)
+"""Every command ``cartesian-lq`` registers, by its module's name."""
 
 
 def help_examples(capsys, argv: list[str]) -> list[str]:
@@ -356,6 +358,16 @@ def test_the_top_level_help_lists_every_command_and_examples(capsys):
         if "--help" not in argv:
             parser.parse_args(argv)
     assert cli.main(["--help"]) == 0
-    listed = capsys.readouterr().out
-    for command in COMMANDS:
-        assert f"    {command} " in listed, command
+    text = capsys.readouterr().out
+    listed = re.findall(r"^    ([a-z-]+) ", text, flags=re.MULTILINE)
+    assert tuple(listed) == COMMANDS, listed  # each command module is a command, in order
+    assert set(COMMANDS) >= {
+        "robots",
+        "paper",
+        "track",
+        "compare",
+        "sweep",
+        "tune",
+        "ros",
+        "franka",
+    }

@@ -15,11 +15,13 @@ from pathlib import Path
 import pytest
 
 import cartesian_lq
+from cartesian_lq.apps import commands as command_modules
 
 HEAVY = ("numba", "pinocchio", "matplotlib")
 """Libraries that take seconds to import (or load compiled kernels): never for ``--help``."""
 
-COMMANDS = ("robots", "paper", "track", "compare", "sweep", "tune", "ros", "franka")
+COMMANDS = tuple(module.__name__.rpartition(".")[2] for module in command_modules.COMMANDS)
+"""Every command ``cartesian-lq`` registers, by its module's name."""
 
 
 def loaded_after(code: str) -> list[str]:
