@@ -1,7 +1,7 @@
 """The import graph, read from the source with ``ast``: the library never imports upwards.
 
 Layers, bottom to top: the library core (everything in ``cartesian_lq/`` that is not
-listed below), the viewer (``view.py``, imported lazily), the studies
+listed below), the viewer (``cartesian_lq/view/``, imported lazily), the studies
 (``cartesian_lq/studies/``), the applications (``cartesian_lq/apps/``). An import may
 point down or sideways, never up. Every import statement counts, including those inside
 functions (a lazy import is still a dependency) and ``if TYPE_CHECKING`` blocks, except
@@ -54,10 +54,6 @@ def module_name(path: Path) -> str:
 
 def modules() -> dict[str, Path]:
     return {module_name(path): path for path in sorted(PACKAGE.rglob("*.py"))}
-
-
-DEPRECATED_EDGES = {("cartesian_lq.view", "cartesian_lq.apps.view")}
-"""Upward imports of one-release aliases (``cartesian_lq.view.main``, moved to the app)."""
 
 
 def _is_main_block(node: ast.AST) -> bool:
@@ -123,7 +119,7 @@ def layer(name: str) -> int:
         return 3
     if name.startswith("cartesian_lq.studies"):
         return 2
-    if name == "cartesian_lq.view":
+    if _in_package(name, "cartesian_lq.view"):
         return 1
     return 0
 
@@ -167,11 +163,7 @@ def test_the_core_imports_no_study_and_no_application(name):
 )
 def test_the_viewer_and_the_studies_import_no_application(name):
     own = layer(name)
-    upward = sorted(
-        m
-        for m in imports(name, modules()[name])
-        if layer(m) > own and (name, m) not in DEPRECATED_EDGES
-    )
+    upward = sorted(m for m in imports(name, modules()[name]) if layer(m) > own)
     assert not upward, f"{name} imports {upward}, a layer above its own"
 
 

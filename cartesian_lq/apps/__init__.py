@@ -3,6 +3,6 @@
 :mod:`~cartesian_lq.apps.cli` (the ``cartesian-lq`` command),
 :mod:`~cartesian_lq.apps.track` (``cartesian-lq track``: any arm on a standard
 trajectory with the defaults of :mod:`cartesian_lq.defaults`) and
-:mod:`~cartesian_lq.apps.view` (``python -m cartesian_lq.view``: a picture of an arm
+:mod:`~cartesian_lq.apps.view` (``python -m cartesian_lq.apps.view``: a picture of an arm
 tracking). Applications import the library and the studies; neither imports them.
 """

@@ -1,9 +1,8 @@
-"""``python -m cartesian_lq.view ARM PNG``: a picture of an arm tracking its default circle.
+"""``python -m cartesian_lq.apps.view ARM PNG``: a picture of an arm tracking its default circle.
 
-The application around :mod:`cartesian_lq.view` (the viewer itself, a library module
+The application around :mod:`cartesian_lq.view` (the viewer itself, a library package
 imported lazily so that the core runs without meshcat): load an arm, run
 :func:`~cartesian_lq.apps.track.run_track`, render the end of the run to a PNG.
-``python -m cartesian_lq.apps.view`` is the same command.
 """
 
 from __future__ import annotations
@@ -20,13 +19,15 @@ __all__ = ["main"]
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m cartesian_lq.view ARM PNG``: a PNG of an arm tracking a circle.
+    """``python -m cartesian_lq.apps.view ARM PNG``: a PNG of an arm tracking a circle.
 
     The arm (catalog name or URDF path) tracks :func:`cartesian_lq.apps.track.run_track`'s
     default circle; the PNG shows it at the end of the run with the reference and the
     traced tip path.
     """
-    parser = argparse.ArgumentParser(prog="python -m cartesian_lq.view", description=main.__doc__)
+    parser = argparse.ArgumentParser(
+        prog="python -m cartesian_lq.apps.view", description=main.__doc__
+    )
     parser.add_argument("arm", help="catalog name or URDF path")
     parser.add_argument("png", type=Path, help="PNG file to write")
     parser.add_argument("--duration", type=float, default=2.0, help="tracked time [s]")
