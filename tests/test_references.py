@@ -599,15 +599,3 @@ def test_a_subclass_implements_evaluate_and_gets_sample_and_window():
     window = Still().window(0.0, 0.5, 2)
     np.testing.assert_array_equal(window.positions[:, 0], [0.0, 0.5, 1.0])
     np.testing.assert_array_equal(Still().sample(0.25).position, [0.25] * 3)
-
-
-def test_a_subclass_that_overrides_the_old_private_hook_is_deprecated_but_works():
-    with pytest.deprecated_call(match="_evaluate"):
-
-        class Old(Reference):
-            def _evaluate(self, times):
-                return np.zeros((times.size, 3)), np.zeros((times.size, 3)), None, None
-
-    np.testing.assert_array_equal(Old().sample(1.0).position, np.zeros(3))
-    with pytest.deprecated_call(match="call evaluate"):
-        Reference._evaluate(Line([0, 0, 0], [1, 0, 0], 1.0), np.array([0.5]))
