@@ -298,7 +298,7 @@ class MujocoPlant(Plant):
         integrator: str = "implicitfast",
         joint_limits: bool = False,
     ) -> None:
-        arm.require_dynamics(actuators)  # issue 11: masses needed, M + J_a regular
+        arm.require_dynamics(actuators)  # masses needed, M + J_a regular
         if actuators is not None and actuators.size != arm.nv:
             raise ShapeError(f"actuators describe {actuators.size} joints, the arm has {arm.nv}")
         integrator = choice("integrator", integrator, MUJOCO_INTEGRATORS)

@@ -14,7 +14,7 @@ Where the venv comes from, first match wins:
   ``franka-sim==1.1.7``;
 * otherwise ``$CARTESIAN_LQ_CACHE`` (default ``~/.cache/cartesian_lq``) ``/franka-sim-1.1.7``,
   created on first use with ``python -m venv`` and ``pip install franka-sim==1.1.7``
-  (PyPI; about 20-60 s), reused afterwards.
+  (from PyPI), reused afterwards.
 
 A venv that cannot be made raises :class:`SimulatorUnavailable` with the reason; the
 tests skip on it, or fail in CI (:func:`conftest.in_ci`).

@@ -1,4 +1,4 @@
-"""The accelerating reference model: the task's acceleration in the LQ model (issue 13).
+"""The accelerating reference model: the task's acceleration in the LQ model.
 
 * :func:`cartesian_lq.lq.accelerating_passes` and
   :func:`~cartesian_lq.lq.stationary_accelerating_costate` against a long backward

@@ -1,4 +1,4 @@
-"""The benchmark scripts run and write the keys issue 6 asks for (no timing is asserted).
+"""The benchmark scripts run and write the keys their results pages read (no timing is asserted).
 
 A tenth of the steps (``--quick``) on the four-link arm, and a 50 ms paper run: this
 checks the scripts, not the speed (which only the scripts themselves measure).

@@ -455,7 +455,7 @@ def test_the_kernel_refuses_buffers_and_configurations_that_do_not_fit():
 
     def read_only(cfg_i: np.ndarray) -> np.ndarray:
         """Read-only as the controller's cfg_i is: the kernel's compiled signature (a
-        writeable array would compile the whole kernel a second time, ~50 s cold)."""
+        writeable array would compile the whole kernel a second time)."""
         cfg_i.flags.writeable = False
         return cfg_i
 

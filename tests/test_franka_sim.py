@@ -56,13 +56,12 @@ TORQUE_SCALE = 100.0
 0.1 mm tolerance makes gains that a late cycle of the asynchronous simulator destabilises."""
 MAX_ERROR_MM = 15.0
 RMS_ERROR_MM = 6.0
-"""Tracking tolerance [mm] on the simulator (measured here: 4.3-8.7 mm max, 2.1-3.8 mm rms
-on a 2-core machine under a load of 4-9). The library's own plant with the same model
-tracks within :data:`REHEARSED_MAX_ERROR_MM` (:func:`~cartesian_lq.franka.rehearse`,
-measured 1.32 mm with the accelerating reference model, 2.25 mm with the moving one);
-the rest is the timing: the simulator's physics steps at the wall
-clock's 1 ms and holds our torque over a late cycle of ours (its Coulomb friction, which
-the model does not know, is a small part: without it, 6.1 and 7.0 mm)."""
+"""Tracking tolerance [mm] on the simulator, whose cycles a busy machine makes late. The
+library's own plant with the same model tracks within :data:`REHEARSED_MAX_ERROR_MM`
+(:func:`~cartesian_lq.franka.rehearse`, measured 1.32 mm with the accelerating reference
+model, 2.25 mm with the moving one); the rest is the timing: the simulator's physics steps
+at the wall clock's 1 ms and holds our torque over a late cycle of ours (its Coulomb
+friction, which the model does not know, is a small part: without it, 6.1 and 7.0 mm)."""
 REHEARSED_MAX_ERROR_MM = 3.0
 PERIOD_RATIO = 1.5
 """The loop's mean period over a bare zero-torque loop's on the same server in the same

@@ -15,8 +15,8 @@ y 1.318 mm on both plants, equal to 1e-13 mm; asserted at PAPER_TOL_MM = 1e-6 mm
 MuJoCo's own integrator (the default, ``implicitfast`` at 0.1 ms, first order) is the
 independent check: closed-loop tracking of the default :func:`run_track` circle agrees
 with the Pinocchio plant within AGREEMENT_RTOL = 10 % + AGREEMENT_ATOL_MM = 1 um of
-the maximum tip error (issue 11); measured 0.3-0.7 % on TIAGo's arm (λ_max dt = 252),
-the stiff-wrist fixture at V dt / M = 1e3, UR5 and the paper's arm.
+the maximum tip error, on TIAGo's arm (λ_max dt = 252), the stiff-wrist fixture at
+V dt / M = 1e3, UR5 and the paper's arm.
 """
 
 from __future__ import annotations
@@ -257,7 +257,7 @@ def test_paper_experiment_on_mujoco_tracks_as_on_pinocchio(paper_runs):
     assert dq <= STATE_TOL, f"closed-loop max |Δq| {dq:.3g} rad > {STATE_TOL:g}"
 
 
-# ------------------------------------------------- MuJoCo's own integrator (issue 11)
+# ------------------------------------------------------------ MuJoCo's own integrator
 def test_the_default_integrator_is_mujoco_s_implicit_one():
     arm = load_arm("ur5")
     plant = MujocoPlant(arm)

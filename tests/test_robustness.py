@@ -1,4 +1,4 @@
-"""Robustness (issue 7): singular configurations, model error, out-of-reach references,
+"""Robustness: singular configurations, model error, out-of-reach references,
 property-based Jacobian checks near chart singularities and joint limits, bad inputs.
 
 Measured bounds (dt = 1 ms, RK4 plant; reported in the README):
@@ -335,7 +335,7 @@ def test_reference_out_of_reach_keeps_torques_within_limits(controller_kind, fou
         controller = ResolvedRateController(four_link, coordinates="planar", dt=DT)
     else:
         controller = OperationalSpaceController(four_link, coordinates="planar", dt=DT)
-    duration = 0.2 if controller_kind == "exact" else 0.5  # exact: ~13 ms per step
+    duration = 0.2 if controller_kind == "exact" else 0.5  # the exact scheme solves a DARE per step
     result = simulate(
         four_link, controller, reference, paper.paper_initial_configuration(), duration=duration
     )
@@ -357,7 +357,7 @@ def test_start_far_from_the_reference_saturates_without_nan(controller_kind, ur5
         controller = ResolvedRateController(ur5, dt=DT)
     else:
         controller = OperationalSpaceController(ur5, dt=DT)
-    duration = 0.2 if controller_kind == "exact" else 0.5  # exact: ~13 ms per step
+    duration = 0.2 if controller_kind == "exact" else 0.5  # the exact scheme solves a DARE per step
     result = simulate(ur5, controller, target, q0, duration=duration)
     assert result.metrics()["all_finite"]
     at_limit = np.abs(result.command) >= ur5.effort_limits * (1 - 1e-9)

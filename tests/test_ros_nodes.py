@@ -179,8 +179,8 @@ def test_in_real_time_the_messages_flow_and_a_silent_controller_times_out_to_zer
         assert session.close()
     assert not session.errors, session.errors
     assert simulated.failure is None, simulated.failure
-    # generous bounds: the rates are the machine's (measured under a load of 8 on 2
-    # cores: 53 % of the nominal periods, a command for 20 % of the states)
+    # generous bounds: the rates are the machine's, and a busy machine serves a fraction
+    # of the nominal periods and answers a fraction of the states
     nominal = run / period
     assert steps >= 0.1 * nominal, f"{steps} physics periods in {run} s of {nominal:.0f}"
     assert commands >= 10, f"{commands} commands for {steps} states"

@@ -1,4 +1,4 @@
-"""The plant with viscous friction faster than the control period (issue 11, item 2a).
+"""The plant with viscous friction faster than the control period.
 
 The exponential RK4 scheme (``Plant(integrator="exponential")``, the default for an arm
 with friction) against independent computations:

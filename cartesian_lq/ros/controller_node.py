@@ -154,8 +154,8 @@ class CartesianLQNode(Node):
     def _warm_up(self) -> None:
         """Two steps and one prediction at the nominal pose, then forgotten.
 
-        The first call of each compiled kernel loads it (0.4 s measured) or, with a cold
-        cache, compiles it (minutes under load): time that must not fall on the first
+        The first call of each compiled kernel loads it or, with a cold
+        cache, compiles it: time that must not fall on the first
         states, while the arm waits for its commands. The first step of a warm scheme
         is the stationary start (the reference code); the second runs the kernel. The
         state is a writable array, as the messages' are: numba compiles a read-only one

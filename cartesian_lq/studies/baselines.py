@@ -214,7 +214,7 @@ class _Baseline:
         posture: object | None,
         chart_policy: charts.ChartPolicy | None,
     ) -> None:
-        arm.require_dynamics(actuators)  # issue 11: masses needed, M + J_a regular
+        arm.require_dynamics(actuators)  # masses needed, M + J_a regular
         self.arm = arm
         self.dt = positive_float("dt", dt)
         if isinstance(coordinates, str):

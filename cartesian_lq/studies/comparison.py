@@ -1,4 +1,4 @@
-"""Cartesian LQ tracking side by side with the classical controllers (issue 7).
+"""Cartesian LQ tracking side by side with the classical controllers.
 
 :func:`run_comparison` runs eight controllers on seven scenarios, on the same plant
 (the controller's own Pinocchio model, RK4, or a perturbed one), the same references

@@ -1,4 +1,4 @@
-"""What the moving reference model leaves out, each term measured (issue 13, item 2).
+"""What the moving reference model leaves out, each term measured.
 
 The moving model (``feedforward="moving"``) propagates the error with the reference
 velocity of the sample, c = [−dt r2; 0], frozen over its horizon, and the task velocity
