@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from cartesian_lq.apps import menagerie
+from cartesian_lq.apps import example_robot_data
 from cartesian_lq.defaults import (
     GRAVITY_FRACTION,
     GRAVITY_PENALTY,
@@ -26,7 +26,7 @@ from cartesian_lq.defaults import (
 
 @pytest.fixture(scope="module", params=["pr2_left", "pr2_right"])
 def pr2(request):
-    return menagerie.load(menagerie.entry(request.param))
+    return example_robot_data.load(example_robot_data.entry(request.param))
 
 
 def test_gravity_load_is_the_holding_torque_over_the_effort(pr2):

@@ -29,7 +29,7 @@ SHIMS = {
 """Deprecated module paths and the layer they alias: importing one is importing that."""
 
 NOT_CORE = {"cartesian_lq.view", "cartesian_lq._moved", *SHIMS}
-"""Modules outside the core besides the two subpackages (menagerie: a study, to move)."""
+"""Modules outside the core besides the subpackages of the viewer, studies and applications."""
 
 NAMED_CORE = (
     "arm",

@@ -15,8 +15,8 @@ at dt = 1 ms for 2 s, in the library's own plant or in MuJoCo
 (:class:`cartesian_lq.mujoco_plant.MujocoPlant`, the same controller and reference).
 :func:`table` prints the Markdown table of all of them::
 
-    python -m cartesian_lq.apps.menagerie            # the table (a few minutes)
-    python -m cartesian_lq.apps.menagerie --json out/menagerie.json
+    python -m cartesian_lq.apps.example_robot_data            # the table (a few minutes)
+    python -m cartesian_lq.apps.example_robot_data --json out/example_robot_data.json
 
 What is left out, and why (chains of at least 4 joints that are not arms, and
 duplicates): the legs of the quadrupeds (a1, anymal, go1, go2, hyq, laikago, solo, b1:
@@ -58,8 +58,8 @@ from .track import TrackRun, run_track
 __all__ = [
     "ARMS",
     "PLANTS",
-    "MenagerieArm",
-    "MenagerieRun",
+    "ArmEntry",
+    "ArmRun",
     "entries",
     "entry",
     "friction_stiffness",
@@ -81,7 +81,7 @@ AGREEMENT_ATOL_MM = 1e-3
 
 
 @dataclass(frozen=True)
-class MenagerieArm:
+class ArmEntry:
     """One arm of an example-robot-data robot.
 
     Attributes:
@@ -110,14 +110,14 @@ class MenagerieArm:
 
 def _pair(
     robot: str, name: str, urdf: str, base: str, tip: str, note: str, numbers: str = "lr"
-) -> tuple[MenagerieArm, MenagerieArm]:
+) -> tuple[ArmEntry, ArmEntry]:
     """The left and right arms of a robot.
 
     ``tip`` may hold ``{side}`` (``left``, ``right``), ``{s}`` (``l``, ``r``) and ``{n}``
     (the side's character of ``numbers``, for descriptions that number their arms).
     """
     left, right = (
-        MenagerieArm(
+        ArmEntry(
             name=f"{name}_{side}",
             robot=f"{robot} {side}",
             urdf=urdf,
@@ -130,8 +130,8 @@ def _pair(
     return left, right
 
 
-ARMS: tuple[MenagerieArm, ...] = (
-    MenagerieArm(
+ARMS: tuple[ArmEntry, ...] = (
+    ArmEntry(
         "panda",
         "Franka Panda",
         "panda_description/urdf/panda.urdf",
@@ -139,10 +139,10 @@ ARMS: tuple[MenagerieArm, ...] = (
         "panda_hand_tcp",
         note="fingers locked",
     ),
-    MenagerieArm("ur3", "UR3", "ur_description/urdf/ur3_robot.urdf", "base_link", "tool0"),
-    MenagerieArm("ur5", "UR5", "ur_description/urdf/ur5_robot.urdf", "base_link", "tool0"),
-    MenagerieArm("ur10", "UR10", "ur_description/urdf/ur10_robot.urdf", "base_link", "tool0"),
-    MenagerieArm(
+    ArmEntry("ur3", "UR3", "ur_description/urdf/ur3_robot.urdf", "base_link", "tool0"),
+    ArmEntry("ur5", "UR5", "ur_description/urdf/ur5_robot.urdf", "base_link", "tool0"),
+    ArmEntry("ur10", "UR10", "ur_description/urdf/ur10_robot.urdf", "base_link", "tool0"),
+    ArmEntry(
         "kinova",
         "Kinova Jaco j2s6s200",
         "kinova_description/robots/kinova.urdf",
@@ -150,8 +150,8 @@ ARMS: tuple[MenagerieArm, ...] = (
         "j2s6s200_end_effector",
         note="finger tips are fixed frames",
     ),
-    MenagerieArm("xarm7", "xArm7", "xarm_description/urdf/xarm7.urdf", "link_base", "link_eef"),
-    MenagerieArm(
+    ArmEntry("xarm7", "xArm7", "xarm_description/urdf/xarm7.urdf", "link_base", "link_eef"),
+    ArmEntry(
         "z1",
         "Unitree Z1",
         "z1_description/urdf/z1.urdf",
@@ -159,7 +159,7 @@ ARMS: tuple[MenagerieArm, ...] = (
         "link06",
         note="flange; the gripper jaw locked",
     ),
-    MenagerieArm(
+    ArmEntry(
         "so100",
         "SO-100",
         "so_arm_description/urdf/so100.urdf",
@@ -167,7 +167,7 @@ ARMS: tuple[MenagerieArm, ...] = (
         "gripper",
         note="5 joints: position task; the jaw locked",
     ),
-    MenagerieArm(
+    ArmEntry(
         "so101",
         "SO-101",
         "so_arm_description/urdf/so101.urdf",
@@ -191,7 +191,7 @@ ARMS: tuple[MenagerieArm, ...] = (
         "gripper_{side}_base_link",
         "from the torso; torso, head, legs, gripper locked",
     ),
-    MenagerieArm(
+    ArmEntry(
         "tiago",
         "TIAGo",
         "tiago_description/robots/tiago.urdf",
@@ -264,7 +264,7 @@ ARMS: tuple[MenagerieArm, ...] = (
         "from the torso; the ball hand's tip",
         "12",
     ),
-    MenagerieArm(
+    ArmEntry(
         "anymal_kinova",
         "ANYmal + Kinova",
         "anymal_b_simple_description/robots/anymal-kinova.urdf",
@@ -272,7 +272,7 @@ ARMS: tuple[MenagerieArm, ...] = (
         "j2s6s200_end_effector",
         note="the Jaco on ANYmal B, from its mounting block; legs locked",
     ),
-    MenagerieArm(
+    ArmEntry(
         "b1_z1",
         "B1 + Z1",
         "b1_description/urdf/b1-z1.urdf",
@@ -280,7 +280,7 @@ ARMS: tuple[MenagerieArm, ...] = (
         "link06",
         note="the Z1 on Unitree B1, from its base link; legs, jaw locked",
     ),
-    MenagerieArm(
+    ArmEntry(
         "hextilt_arm",
         "Hextilt flying arm",
         "hextilt_description/urdf/hextilt_flying_arm_5.urdf",
@@ -305,15 +305,15 @@ ARMS: tuple[MenagerieArm, ...] = (
         "from the chest; waist and legs locked",
     ),
 )
-"""Every arm of the menagerie, in the order of the table."""
+"""Every arm of example-robot-data, in the order of the table."""
 
 
-def entries() -> tuple[MenagerieArm, ...]:
+def entries() -> tuple[ArmEntry, ...]:
     """The arms of :data:`ARMS`."""
     return ARMS
 
 
-def entry(name: str) -> MenagerieArm:
+def entry(name: str) -> ArmEntry:
     """The arm called ``name``.
 
     Raises:
@@ -322,11 +322,13 @@ def entry(name: str) -> MenagerieArm:
     for arm in ARMS:
         if arm.name == name:
             return arm
-    raise LookupError(f"no menagerie arm {name!r}; the arms: {', '.join(a.name for a in ARMS)}")
+    raise LookupError(
+        f"no example-robot-data arm {name!r}; the arms: {', '.join(a.name for a in ARMS)}"
+    )
 
 
-def load(arm: MenagerieArm, *, tip: bool = True) -> Arm:
-    """Load one menagerie arm by its URDF path (with the URDF's own damping).
+def load(arm: ArmEntry, *, tip: bool = True) -> Arm:
+    """Load one example-robot-data arm by its URDF path (with the URDF's own damping).
 
     Args:
         arm: the entry.
@@ -353,7 +355,7 @@ def friction_stiffness(arm: Arm, q: object, dt: float = 1e-3) -> float:
 
 
 @dataclass(frozen=True)
-class MenagerieRun:
+class ArmRun:
     """One arm's run in one plant.
 
     Attributes:
@@ -364,7 +366,7 @@ class MenagerieRun:
         seconds: wall-clock time of the run, set-up included [s].
     """
 
-    arm: MenagerieArm
+    arm: ArmEntry
     plant: str
     track: TrackRun
     seconds: float
@@ -404,14 +406,14 @@ def _resummarise(track: TrackRun, controller: CartesianLQController, result) -> 
 
 
 def run(
-    arm: MenagerieArm | str,
+    arm: ArmEntry | str,
     plant: str = "own",
     *,
     dt: float = 1e-3,
     duration: float = 2.0,
-    own: MenagerieRun | None = None,
+    own: ArmRun | None = None,
     **options: Any,
-) -> MenagerieRun:
+) -> ArmRun:
     """The default :func:`run_track` circle of one arm, in the own plant or in MuJoCo.
 
     Args:
@@ -425,7 +427,7 @@ def run(
         **options: further :func:`run_track` keywords (riccati, iterations, ...).
 
     Returns:
-        The :class:`MenagerieRun`; its ``seconds`` are the run's own (for MuJoCo: the
+        The :class:`ArmRun`; its ``seconds`` are the run's own (for MuJoCo: the
         MuJoCo plant's build and run, without the own run given as ``own``).
     """
     if isinstance(arm, str):
@@ -436,7 +438,7 @@ def run(
     if plant == "own":
         start = time.perf_counter()
         track = run_track(load(arm), dt=dt, duration=duration, **options)
-        return MenagerieRun(arm, "own", track, time.perf_counter() - start)
+        return ArmRun(arm, "own", track, time.perf_counter() - start)
     from ..mujoco_plant import MujocoPlant
 
     if own is None:
@@ -453,7 +455,7 @@ def run(
         plant=MujocoPlant(track.arm),
     )
     mujoco_track = _resummarise(track, controller, result)
-    return MenagerieRun(arm, "mujoco", mujoco_track, time.perf_counter() - start)
+    return ArmRun(arm, "mujoco", mujoco_track, time.perf_counter() - start)
 
 
 def _agrees(own_mm: float | None, other_mm: float | None) -> bool:
@@ -464,7 +466,7 @@ def _agrees(own_mm: float | None, other_mm: float | None) -> bool:
     return abs(other_mm - own_mm) <= AGREEMENT_RTOL * own_mm + AGREEMENT_ATOL_MM
 
 
-def measure(arm: MenagerieArm, *, dt: float = 1e-3, duration: float = 2.0) -> dict[str, object]:
+def measure(arm: ArmEntry, *, dt: float = 1e-3, duration: float = 2.0) -> dict[str, object]:
     """One row of the table: the own and MuJoCo runs of ``arm``, or the error they raise.
 
     Returns:
@@ -586,10 +588,14 @@ def table(rows: Sequence[Mapping[str, Any]]) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     """Measure every arm (or those named) and print the table; 1 if any row fails.
 
-    ``python -m cartesian_lq.apps.menagerie [NAME ...] [--json FILE] [--dt S] [--duration S]``
+    ``python -m cartesian_lq.apps.example_robot_data [NAME ...] [--json FILE] [--dt S]
+    [--duration S]``
+
+    Args:
+        argv: the command line without the program name; default ``sys.argv[1:]``.
     """
     parser = argparse.ArgumentParser(
-        prog="python -m cartesian_lq.apps.menagerie",
+        prog="python -m cartesian_lq.apps.example_robot_data",
         description=(main.__doc__ or "").splitlines()[0],
     )
     parser.add_argument("names", nargs="*", help="arms to run (default: all)")
