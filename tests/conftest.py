@@ -158,3 +158,23 @@ def require_optional(name: str) -> ModuleType:
 def require_mujoco() -> ModuleType:
     """``require_optional("mujoco")``."""
     return require_optional("mujoco")
+
+
+# ------------------------------------------------------------------ test tiers
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Mark every collected test with its tiers, as ``tests/tiers.py`` declares them.
+
+    Args:
+        config: pytest's configuration.
+        items: the collected tests, marked in place.
+    """
+    import tiers
+
+    root = Path(str(config.rootpath))
+    seen: set[str] = set()
+    for item in items:
+        nodeid = Path(item.path).relative_to(root).as_posix() + "::" + item.name
+        function = nodeid.partition("[")[0]
+        for marker in tiers.markers_of(nodeid, first_case=function not in seen):
+            item.add_marker(getattr(pytest.mark, marker))
+        seen.add(function)
