@@ -52,7 +52,11 @@ class Actuators:
 
     @classmethod
     def ideal(cls, effort_limit: np.ndarray) -> Actuators:
-        """Ideal torque sources: J_a = 0, C_a = 0, B_a = I, u_max = effort limits [N m]."""
+        """Ideal torque sources: J_a = 0, C_a = 0, B_a = I, u_max = effort limits [N m].
+
+        Args:
+            effort_limit: the joints' effort limits u_max, shape (nv,) [N m].
+        """
         limit = np.asarray(effort_limit, dtype=float)
         limit = np.where(limit > 0.0, limit, np.inf)
         zeros = np.zeros(limit.size)
@@ -60,6 +64,9 @@ class Actuators:
 
     def saturate(self, command: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Clip a command to ±u_max; return (clipped, saturated flags), shapes (nv,).
+
+        Args:
+            command: the actuator command u_a, shape (nv,) [N m].
 
         Raises:
             ShapeError: ``command`` does not have shape (nv,).

@@ -57,6 +57,13 @@ class Arm:
     after construction; the methods below share one internal ``pinocchio.Data`` and are
     therefore not thread-safe (use :meth:`create_data` and Pinocchio directly for that).
 
+    Args:
+        chain: the serial chain the loader built (model, joints, limits, tip).
+        name: catalog name; default the URDF file's stem.
+        q_nominal: nominal configuration, shape (nq,) [rad or m]; default the middle of
+            the joint ranges.
+        metadata: the catalog entry's extra data (e.g. ``extra`` coordinates).
+
     Attributes:
         name: catalog name or URDF file stem.
         model: Pinocchio model of the chain.
@@ -161,6 +168,9 @@ class Arm:
         A name that is a link's means that link's BODY frame, even where a joint (or an
         operational frame) has the same name; a joint's or operational frame only where
         no link has the name (:data:`FRAME_TYPE_ORDER`).
+
+        Args:
+            frame: a link, joint or frame name; None for the tip.
 
         Raises:
             FrameNotFoundError: no such frame; the message lists the frames that exist.
@@ -286,6 +296,9 @@ class Arm:
     def joint_index(self, joint: str) -> int:
         """Index in q and v of a joint of the chain.
 
+        Args:
+            joint: the joint's name.
+
         Raises:
             FrameNotFoundError: the joint is not one of :attr:`joint_names`.
         """
@@ -294,16 +307,30 @@ class Arm:
         return self.joint_names.index(joint)
 
     def check_configuration(self, q: object, name: str = "q") -> np.ndarray:
-        """Return q as a finite float array of shape (nq,), or raise ShapeError/NonFiniteError."""
+        """Return q as a finite float array of shape (nq,), or raise ShapeError/NonFiniteError.
+
+        Args:
+            q: the configuration given, shape (nq,) [rad or m].
+            name: its name in the error message.
+        """
         return as_vector(name, q, self.nq)
 
     def check_velocity(self, v: object, name: str = "v") -> np.ndarray:
-        """Return v as a finite float array of shape (nv,), or raise ShapeError/NonFiniteError."""
+        """Return v as a finite float array of shape (nv,), or raise ShapeError/NonFiniteError.
+
+        Args:
+            v: the joint velocity given, shape (nv,) [rad/s or m/s].
+            name: its name in the error message.
+        """
         return as_vector(name, v, self.nv)
 
     # ---------------------------------------------------------- dynamics (eq. 1)
     def mass_matrix(self, q: object) -> np.ndarray:
-        """M(q) of eq. (1) from CRBA, full and symmetric, shape (nv, nv) [kg m^2]."""
+        """M(q) of eq. (1) from CRBA, full and symmetric, shape (nv, nv) [kg m^2].
+
+        Args:
+            q: configuration, shape (nq,) [rad].
+        """
         q = self.check_configuration(q)
         M = pin.crba(self.model, self._data, q)
         return np.triu(M) + np.triu(M, 1).T
@@ -324,7 +351,11 @@ class Arm:
         return nle - pin.computeGeneralizedGravity(self.model, self._data, q)
 
     def gravity(self, q: object) -> np.ndarray:
-        """g(q) of eq. (1), shape (nv,) [N m]."""
+        """g(q) of eq. (1), shape (nv,) [N m].
+
+        Args:
+            q: configuration, shape (nq,) [rad].
+        """
         q = self.check_configuration(q)
         return pin.computeGeneralizedGravity(self.model, self._data, q).copy()
 
@@ -336,6 +367,12 @@ class Arm:
         Solves M q̈ = τ - n(q, q̇) - V q̇ - g(q) with Pinocchio's ABA; with ``actuators``
         given, ``tau`` is the actuator command u_a and
         (M + J_a) q̈ = B_a u_a - n - (V + C_a) q̇ - g.
+
+        Args:
+            q: configuration, shape (nq,) [rad].
+            v: joint velocity, shape (nv,) [rad/s].
+            tau: joint torque τ, or with ``actuators`` the command u_a, shape (nv,) [N m].
+            actuators: the actuator model of eq. (2); None: τ acts on the joints directly.
         """
         q = self.check_configuration(q)
         v = self.check_velocity(v)
@@ -351,18 +388,33 @@ class Arm:
 
     # ------------------------------------------------------- kinematics (eq. 3)
     def frame_placement(self, q: object, frame: str | None = None) -> pin.SE3:
-        """Placement of ``frame`` (default: the tip) in the base frame."""
+        """Placement of ``frame`` (default: the tip) in the base frame.
+
+        Args:
+            q: configuration, shape (nq,) [rad].
+            frame: a link, joint or frame name (:meth:`frame_id`); default the tip.
+        """
         q = self.check_configuration(q)
         frame_id = self.frame_id(frame)
         pin.framesForwardKinematics(self.model, self._data, q)
         return self._in_base(self._data.oMf[frame_id])
 
     def frame_position(self, q: object, frame: str | None = None) -> np.ndarray:
-        """Origin of ``frame`` in the base frame, shape (3,) [m]."""
+        """Origin of ``frame`` in the base frame, shape (3,) [m].
+
+        Args:
+            q: configuration, shape (nq,) [rad].
+            frame: a link, joint or frame name (:meth:`frame_id`); default the tip.
+        """
         return self.frame_placement(q, frame).translation.copy()
 
     def frame_rotation(self, q: object, frame: str | None = None) -> np.ndarray:
-        """Rotation of ``frame`` relative to the base frame, shape (3, 3)."""
+        """Rotation of ``frame`` relative to the base frame, shape (3, 3).
+
+        Args:
+            q: configuration, shape (nq,) [rad].
+            frame: a link, joint or frame name (:meth:`frame_id`); default the tip.
+        """
         return self.frame_placement(q, frame).rotation.copy()
 
     def frame_positions(self, q: object, frame: str | None = None) -> np.ndarray:
@@ -396,6 +448,10 @@ class Arm:
 
         p_base = Rᵀ (p_world − t) and R_base = Rᵀ R_world for the fixed base placement
         (R, t) in the world.
+
+        Args:
+            positions: world positions, shape (K, 3) [m].
+            rotations: world rotations, shape (K, 3, 3), or None.
         """
         base = self.base_in_world
         in_base = (positions - base.translation) @ base.rotation
@@ -410,6 +466,11 @@ class Arm:
 
         Returns ({frame id: origins (K, 3) [m]}, rotations of ``rotation_id`` (K, 3, 3),
         or None without ``rotation_id``).
+
+        Args:
+            q: configurations, shape (K, nq) [rad].
+            frame_ids: Pinocchio indices of the frames whose origins are returned.
+            rotation_id: Pinocchio index of the frame whose rotations are returned, or None.
         """
         count = q.shape[0]
         ids = tuple(dict.fromkeys(frame_ids))  # each frame once, in order
@@ -430,6 +491,10 @@ class Arm:
     def frame_jacobian(self, q: object, frame: str | None = None) -> np.ndarray:
         """Jacobian of ``frame``'s origin velocity and angular velocity, in base axes.
 
+        Args:
+            q: configuration, shape (nq,) [rad].
+            frame: a link, joint or frame name (:meth:`frame_id`); default the tip.
+
         Returns:
             Shape (6, nv): rows [linear velocity [m/s]; angular velocity [rad/s]] per
             unit joint velocity, both expressed in the base frame (Pinocchio's
@@ -446,6 +511,10 @@ class Arm:
 
         ``pinocchio.computeJointJacobians`` and ``updateFramePlacements`` must have
         been run on ``data``. Shape (6, nv), base axes.
+
+        Args:
+            data: Pinocchio data of this arm's model (see above).
+            frame_id: the frame's Pinocchio index.
         """
         J = pin.getFrameJacobian(self.model, data, frame_id, pin.LOCAL_WORLD_ALIGNED)
         if self._base_is_world:
@@ -454,7 +523,12 @@ class Arm:
         return np.vstack((R @ J[:3], R @ J[3:]))
 
     def placement_from_data(self, data: pin.Data, frame_id: int) -> pin.SE3:
-        """Placement in the base frame of a frame of ``data`` (placements updated)."""
+        """Placement in the base frame of a frame of ``data`` (placements updated).
+
+        Args:
+            data: Pinocchio data of this arm's model, frame placements updated.
+            frame_id: the frame's Pinocchio index.
+        """
         return self._in_base(data.oMf[frame_id])
 
     def _in_base(self, world_placement: pin.SE3) -> pin.SE3:
@@ -485,6 +559,11 @@ class Arm:
         are J_ωE⁻¹(p_E) J_ωq(q), J_ωq the angular-velocity Jacobian, exactly as the
         paper builds them. Singular where the chart is (sin θ = 0 for ``"zyz"``,
         cos(pitch) = 0 for ``"rpy"``).
+
+        Args:
+            q: configuration, shape (nq,) [rad].
+            frame: a link, joint or frame name (:meth:`frame_id`); default the tip.
+            chart: the Euler chart of the angle rows: ``"zyz"`` or ``"rpy"``.
         """
         q = self.check_configuration(q)
         frame_id = self.frame_id(frame)
@@ -501,6 +580,9 @@ class Arm:
         """A copy whose link masses and inertias are multiplied by ``factor`` (> 0).
 
         Used as a plant that differs from the controller's model.
+
+        Args:
+            factor: the factor on every link's mass and inertia, > 0.
         """
         if not np.isfinite(factor) or factor <= 0.0:
             raise ParameterError(f"inertia scale factor must be positive, got {factor}")
@@ -519,6 +601,10 @@ class Arm:
         friction (:mod:`cartesian_lq.perturbations`). ``model`` must be this chain's
         model with other numbers (same joints and frames); it is not copied and must not
         be modified afterwards.
+
+        Args:
+            model: this chain's Pinocchio model with other numbers.
+            name: the copy's name.
 
         Raises:
             ParameterError: ``model`` has other joints than this arm's.
@@ -555,6 +641,10 @@ class Arm:
         """A configuration drawn uniformly inside the limits shrunk by ``margin`` (a fraction).
 
         Unbounded or very wide ranges are clipped to ±π around zero. Shape (nq,).
+
+        Args:
+            rng: the random generator.
+            margin: fraction of each range left out at both ends, in [0, 0.5).
         """
         lower = np.maximum(self.lower_limits, -np.pi)
         upper = np.minimum(self.upper_limits, np.pi)

@@ -73,7 +73,11 @@ class ExtraCoordinate(ABC):
 
     @abstractmethod
     def bind(self, arm: Arm) -> _BoundExtra:
-        """Resolve names against ``arm``; raises FrameNotFoundError for unknown names."""
+        """Resolve names against ``arm``; raises FrameNotFoundError for unknown names.
+
+        Args:
+            arm: the arm whose frames and joints the names are.
+        """
 
     @abstractmethod
     def label(self) -> str:
@@ -123,7 +127,11 @@ class RelativePosition(ExtraCoordinate):
         return f"{self.frame} - {self.origin} ({self.axes})"
 
     def bind(self, arm: Arm) -> _BoundExtra:
-        """Resolve the frames against ``arm``."""
+        """Resolve the frames against ``arm``.
+
+        Args:
+            arm: the arm whose frames the names are.
+        """
         return _BoundRelativePosition(
             arm.frame_id(self.frame), arm.frame_id(self.origin), [_AXES[a] for a in self.axes]
         )
@@ -161,12 +169,20 @@ class JointPositions(ExtraCoordinate):
         return ", ".join(f"q[{name}]" for name in self.joints)
 
     def bind(self, arm: Arm) -> _BoundExtra:
-        """Resolve the joints against ``arm``."""
+        """Resolve the joints against ``arm``.
+
+        Args:
+            arm: the arm whose joints the names are.
+        """
         return _BoundJointPositions([arm.joint_index(name) for name in self.joints])
 
 
 def extra_from_spec(spec: Mapping[str, object]) -> ExtraCoordinate:
-    """Build an extra coordinate from a catalog spec (see :class:`CatalogEntry`)."""
+    """Build an extra coordinate from a catalog spec (see :class:`CatalogEntry`).
+
+    Args:
+        spec: the catalog's description of the block (its ``kind`` and names).
+    """
     kind = spec.get("kind")
     reference = spec.get("reference")
     if kind == "relative_position":
@@ -311,6 +327,11 @@ class CoordinateMap:
 
         ``data`` must hold ``computeJointJacobians`` and ``updateFramePlacements`` at q.
 
+        Args:
+            data: Pinocchio data of the arm (see above).
+            q: configuration, shape (nq,) [rad].
+            chart: the Euler chart of the angles: ``"zyz"`` or ``"rpy"``.
+
         Returns:
             :class:`CoordinateValues` (x1 shape (m,), jacobian shape (m, nv)).
         """
@@ -338,6 +359,11 @@ class CoordinateMap:
         """x1A only, shape (m,), from ``data`` holding frame placements at q.
 
         Cheaper than :meth:`evaluate` (no Jacobian): ``framesForwardKinematics`` is enough.
+
+        Args:
+            data: Pinocchio data of the arm (see above).
+            q: configuration, shape (nq,) [rad].
+            chart: the Euler chart of the angles: ``"zyz"`` or ``"rpy"``.
         """
         placement = self.arm.placement_from_data(data, self._frame_id)
         position = placement.translation
@@ -425,7 +451,12 @@ class CoordinateMap:
         return np.hstack([task_value, *blocks]) if blocks else task_value
 
     def compute(self, q: object, chart: str = "zyz") -> CoordinateValues:
-        """Convenience: run the kinematics at q (validated) and :meth:`evaluate`."""
+        """Convenience: run the kinematics at q (validated) and :meth:`evaluate`.
+
+        Args:
+            q: configuration, shape (nq,) [rad].
+            chart: the Euler chart of the angles: ``"zyz"`` or ``"rpy"``.
+        """
         q = self.arm.check_configuration(q)
         data = self.arm.create_data()
         pin.computeJointJacobians(self.arm.model, data, q)

@@ -99,6 +99,9 @@ _FINITE_RANGE = 1e10
 def limit_mode(value: object) -> str:
     """``value`` checked against :data:`LIMIT_MODES`.
 
+    Args:
+        value: the ``limits`` option given.
+
     Raises:
         ParameterError: anything else.
     """
@@ -136,7 +139,12 @@ def limit_table(arm: Arm, actuators: Actuators, dt: float, braking: float = BRAK
 
 
 def describe(limited: np.ndarray, joint_names: tuple[str, ...] | None = None) -> str:
-    """The active limits of a step in words, e.g. ``"torque: 3; position: 4"``."""
+    """The active limits of a step in words, e.g. ``"torque: 3; position: 4"``.
+
+    Args:
+        limited: the limit bits of each joint (TORQUE | SPEED | POSITION), shape (nv,).
+        joint_names: the joints' names; default their indices.
+    """
     names = joint_names or tuple(str(i) for i in range(len(limited)))
     parts = []
     for bit, label in ((TORQUE, "torque"), (SPEED, "speed"), (POSITION, "position")):
@@ -174,6 +182,9 @@ class LimitQP:
     which leaves the command in :attr:`out`. Each solve starts cold: daqp warm-started
     from the previous step's active set (``dual_start``) was no faster on the step's own
     problems (``benchmarks/bench_limits.py``), so nothing is carried between steps.
+
+    Args:
+        nv: the arm's number of joints (and of the problem's variables).
 
     Attributes:
         out: rows u_a, u, the torque flag (1.0 at ±u_max), the limit bits, shape (4, nv).

@@ -172,6 +172,11 @@ def mujoco_urdf(arm: Arm, physical_inertia: bool = False) -> str:
     unphysical inertia tensor made physical and massless moving bodies given
     :data:`REPAIR_MASS`, :data:`REPAIR_INERTIA`).
 
+    Args:
+        arm: the arm (its URDF and its locked joints).
+        physical_inertia: make every inertia physical and give massless moving bodies a small
+            mass (see above).
+
     Raises:
         URDFError: the URDF text does not parse, or a chain joint is missing from it.
     """
@@ -364,7 +369,11 @@ class MujocoPlant(Plant):
 
     # ---------------------------------------------------------- the dynamics
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
-        """MuJoCo's M(q) + J_a in the Arm's joint order, shape (nv, nv) [kg m^2]."""
+        """MuJoCo's M(q) + J_a in the Arm's joint order, shape (nv, nv) [kg m^2].
+
+        Args:
+            q: configuration, shape (nq,) [rad].
+        """
         mujoco = self._mujoco
         q = self.arm.check_configuration(q)
         self._set_state(q, np.zeros(self.arm.nv))
@@ -377,7 +386,12 @@ class MujocoPlant(Plant):
         return full[np.ix_(self.dof_index, self.dof_index)]
 
     def bias(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """MuJoCo's ``qfrc_bias`` = n(q, q̇) + g(q), shape (nv,) [N m] (no friction)."""
+        """MuJoCo's ``qfrc_bias`` = n(q, q̇) + g(q), shape (nv,) [N m] (no friction).
+
+        Args:
+            q: configuration, shape (nq,) [rad].
+            v: joint velocity, shape (nv,) [rad/s].
+        """
         q = self.arm.check_configuration(q)
         v = self.arm.check_velocity(v)
         self._set_state(q, v)
@@ -385,7 +399,13 @@ class MujocoPlant(Plant):
         return self.data.qfrc_bias[self.dof_index].copy()
 
     def acceleration(self, q: np.ndarray, v: np.ndarray, command: np.ndarray) -> np.ndarray:
-        """q̈ [rad/s^2] for an actuator command u_a (not clipped here), from MuJoCo."""
+        """q̈ [rad/s^2] for an actuator command u_a (not clipped here), from MuJoCo.
+
+        Args:
+            q: configuration, shape (nq,) [rad].
+            v: joint velocity, shape (nv,) [rad/s].
+            command: actuator command u_a, shape (nv,) [N m].
+        """
         self._set_state(self.arm.check_configuration(q), self.arm.check_velocity(v))
         self._drive(np.asarray(command, dtype=float))
         self._mujoco.mj_forward(self.model, self.data)
@@ -424,6 +444,10 @@ class MujocoPlant(Plant):
 
         The potential counts only the bodies that move, as Pinocchio does (bodies welded
         to the world add a constant that MuJoCo would include).
+
+        Args:
+            q: configuration, shape (nq,) [rad].
+            v: joint velocity, shape (nv,) [rad/s].
         """
         mujoco = self._mujoco
         self._set_state(self.arm.check_configuration(q), self.arm.check_velocity(v))

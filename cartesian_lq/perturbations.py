@@ -126,6 +126,9 @@ class PlantPerturbation:
     def arm(self, arm: Arm) -> Arm:
         """The perturbed arm: masses, inertias, payload and friction (not noise, jitter).
 
+        Args:
+            arm: the nominal arm (not modified).
+
         Raises:
             ParameterError: ``mass_scale`` or ``friction`` has neither 1 nor nv entries,
                 or a body is not moved by exactly one joint.
@@ -151,7 +154,11 @@ class PlantPerturbation:
         return arm.with_model(model, f"{arm.name} (perturbed)")
 
     def plant(self, arm: Arm) -> Plant:
-        """The :class:`Plant` of :meth:`arm`, a :class:`JitteredPlant` with jitter."""
+        """The :class:`Plant` of :meth:`arm`, a :class:`JitteredPlant` with jitter.
+
+        Args:
+            arm: the nominal arm (not modified).
+        """
         perturbed = self.arm(arm)
         if self.jitter > 0.0:
             return JitteredPlant(perturbed, jitter=self.jitter, seed=self.seed)
@@ -198,7 +205,11 @@ class JitteredPlant(Plant):
         self.elapsed = 0.0
 
     def period(self, dt: float) -> float:
-        """The true period of the next sample [s], > 0 (draws the next offset)."""
+        """The true period of the next sample [s], > 0 (draws the next offset).
+
+        Args:
+            dt: the nominal control period [s], > 0.
+        """
         following = float(self._rng.uniform(-1.0, 1.0))
         period = dt + self.jitter * dt * (following - self._offset)
         self._offset = following
@@ -207,7 +218,15 @@ class JitteredPlant(Plant):
     def integrate(
         self, q: np.ndarray, v: np.ndarray, command: np.ndarray, dt: float, substeps: int
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Advance (q, q̇) over the true period of this sample (see :meth:`period`)."""
+        """Advance (q, q̇) over the true period of this sample (see :meth:`period`).
+
+        Args:
+            q: configuration, shape (nq,) [rad].
+            v: joint velocity, shape (nv,) [rad/s].
+            command: actuator command u_a, shape (nv,) [N m], held over the period.
+            dt: the nominal control period [s]; the true one is :meth:`period`'s.
+            substeps: integrator steps per period, >= 1.
+        """
         period = self.period(dt)
         self.elapsed += period
         return super().integrate(q, v, command, period, substeps)
@@ -288,7 +307,12 @@ class PerturbationModel:
         )
 
     def sample(self, nv: int, seed: int) -> PlantPerturbation:
-        """One plant of the distribution for an arm of ``nv`` joints, drawn from ``seed``."""
+        """One plant of the distribution for an arm of ``nv`` joints, drawn from ``seed``.
+
+        Args:
+            nv: the arm's number of joints.
+            seed: the seed of the draw (the same seed, the same plant).
+        """
         rng = np.random.default_rng(seed)
         scales = self.mass_scale * (1.0 + rng.uniform(-self.mass_spread, self.mass_spread, nv))
         payload = self.payload + rng.uniform(-self.payload_spread, self.payload_spread)

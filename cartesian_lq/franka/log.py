@@ -153,6 +153,22 @@ class RunLog:
         buffers are; ``tool`` is the robot's ``O_T_EE``, column-major 4x4, whose
         translation, entries 12-14, is stored). ``sample`` is the reference sample's
         index (a whole number, as a float); ``error`` None leaves the row NaN.
+
+        Args:
+            k: the row (the cycle's index).
+            elapsed: time since the start of the loop [s].
+            sample: the reference sample's index.
+            q: measured joint positions, shape (nq,) [rad].
+            v: measured joint velocities, shape (nv,) [rad/s].
+            desired: the controller's torque, shape (nv,) [N m].
+            sent: the torque sent, shape (nv,) [N m].
+            limited: per joint, whether the shaper limited it, shape (nv,).
+            error: task error, shape of the task; None leaves the row NaN.
+            tool: the robot's ``O_T_EE``, 16 entries, column-major.
+            period: the cycle's period [s].
+            step_time: the controller step's wall time [s].
+            success_rate: libfranka's control command success rate, in [0, 1].
+            ramping: whether the stop ramp was on.
         """
         errors = self._no_error if error is None else error
         _store_row(
@@ -189,7 +205,11 @@ class RunLog:
         return int(self.robot_time.size)
 
     def save(self, path: str | Path) -> Path:
-        """Write the filled rows to a ``.npz`` file (one array per attribute, ``dt``); the path."""
+        """Write the filled rows to a ``.npz`` file (one array per attribute, ``dt``); the path.
+
+        Args:
+            path: the ``.npz`` file written.
+        """
         target = Path(path)
         target.parent.mkdir(parents=True, exist_ok=True)
         rows = slice(0, self.count)

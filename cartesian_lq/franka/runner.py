@@ -106,7 +106,11 @@ def connect(host: str, realtime: str = "enforce") -> Any:
 
 
 def libfranka_command(joints: int = FRANKA_JOINTS) -> TorqueCommand:
-    """A zero ``pylibfranka.Torques``: the command :func:`run_torque_loop` reuses every cycle."""
+    """A zero ``pylibfranka.Torques``: the command :func:`run_torque_loop` reuses every cycle.
+
+    Args:
+        joints: the robot's number of joints.
+    """
     command: TorqueCommand = _pylibfranka().Torques([0.0] * joints)
     return command
 
@@ -267,6 +271,9 @@ def rehearse(setup: FrankaSetup) -> SimulationResult:
     Nothing is sent to the robot. The plant is the controller's model, so this shows
     what the controller asks of the arm (torques, their rates, saturation), not how
     well the real arm will follow.
+
+    Args:
+        setup: the run's arm, controller, reference and start (:func:`setup_run`).
     """
     controller = setup.controller.with_weights()
     plant = Plant(setup.arm, actuators=setup.actuators)

@@ -38,7 +38,12 @@ that a step at the limit is not judged a discontinuity (the robot, and franka-si
 
 
 def per_joint(value: object, size: int) -> np.ndarray:
-    """A scalar repeated for every joint, or a vector (size,) as it is (shape checked later)."""
+    """A scalar repeated for every joint, or a vector (size,) as it is (shape checked later).
+
+    Args:
+        value: a scalar or a vector of shape (size,).
+        size: the number of joints.
+    """
     array = np.asarray(value, dtype=float)
     return np.full(size, float(array)) if array.ndim == 0 else array
 
@@ -111,6 +116,9 @@ class TorqueShaper:
 
         Returns the shaper's own array (valid until the next call), always finite.
         :attr:`limited` and :attr:`nonfinite` describe this call.
+
+        Args:
+            desired: the controller's torque, shape (nv,) [N m].
         """
         self.nonfinite = _shape(desired, self._last, self.torque_limit, self._step, self.limited)
         return self._last

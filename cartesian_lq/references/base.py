@@ -121,6 +121,10 @@ class ReferenceWindow:
     def segment(self, start: int, steps: int) -> ReferenceWindow:
         """Samples ``start .. start + steps`` as a window of read-only views (no copy).
 
+        Args:
+            start: index of the first sample, >= 0.
+            steps: number of steps N >= 0; the segment has N + 1 samples.
+
         Raises:
             PreviewWindowError: the window holds fewer samples than asked for.
         """

@@ -47,7 +47,11 @@ class CallableReference(Reference):
         return self.returns_orientation
 
     def evaluate(self, times: np.ndarray) -> _Arrays:
-        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
+        """The reference at ``times`` (see :meth:`Reference.evaluate`).
+
+        Args:
+            times: times, shape (K,) [s], finite.
+        """
         expected = 4 if self.returns_orientation else 2
         count = times.size
         positions = np.empty((count, 3))

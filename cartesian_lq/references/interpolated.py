@@ -58,7 +58,11 @@ class Waypoints(Reference):
         return self.rotations is not None
 
     def evaluate(self, times: np.ndarray) -> _Arrays:
-        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
+        """The reference at ``times`` (see :meth:`Reference.evaluate`).
+
+        Args:
+            times: times, shape (K,) [s], finite.
+        """
         inside = (times >= self.times[0]) & (times <= self.times[-1])
         clipped = np.clip(times, self.times[0], self.times[-1])
         positions = self._spline(clipped)
@@ -120,7 +124,11 @@ class PosePath(Reference):
         return True
 
     def evaluate(self, times: np.ndarray) -> _Arrays:
-        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
+        """The reference at ``times`` (see :meth:`Reference.evaluate`).
+
+        Args:
+            times: times, shape (K,) [s], finite.
+        """
         positions, velocities, _, _ = self.position_reference.evaluate(times)
         count = times.size
         if self._slerp is None:

@@ -126,7 +126,11 @@ class PaperReference(Reference):
         self.ramp_time = _nonnegative("ramp_time", ramp_time)
 
     def evaluate(self, times: np.ndarray) -> _Arrays:
-        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
+        """The reference at ``times`` (see :meth:`Reference.evaluate`).
+
+        Args:
+            times: times, shape (K,) [s], finite.
+        """
         clock, rate = _ramp_clock(times, self.ramp_time)
         omega = 2.0 * math.pi / self.period
         angle = omega * clock - 0.5 * math.pi
@@ -194,7 +198,11 @@ class Circle(_PlanarPeriodic):
         self.radius = _positive("radius", radius)
 
     def evaluate(self, times: np.ndarray) -> _Arrays:
-        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
+        """The reference at ``times`` (see :meth:`Reference.evaluate`).
+
+        Args:
+            times: times, shape (K,) [s], finite.
+        """
         theta, rate = self._angle(times)
         cos, sin = np.cos(theta)[:, None], np.sin(theta)[:, None]
         positions = self.center + self.radius * (cos * self.u + sin * self.v)
@@ -233,7 +241,11 @@ class FigureEight(_PlanarPeriodic):
         self.size = _positive("size", size)
 
     def evaluate(self, times: np.ndarray) -> _Arrays:
-        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
+        """The reference at ``times`` (see :meth:`Reference.evaluate`).
+
+        Args:
+            times: times, shape (K,) [s], finite.
+        """
         theta, rate = self._angle(times)
         sin = np.sin(theta)[:, None]
         positions = self.center + self.size * (
@@ -277,7 +289,11 @@ class Sinusoid(Reference):
         self.ramp_time = _nonnegative("ramp_time", ramp_time)
 
     def evaluate(self, times: np.ndarray) -> _Arrays:
-        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
+        """The reference at ``times`` (see :meth:`Reference.evaluate`).
+
+        Args:
+            times: times, shape (K,) [s], finite.
+        """
         clock, rate = _ramp_clock(times, self.ramp_time)
         omega = 2.0 * math.pi / self.period
         angle = omega * clock[:, None] + self.phase

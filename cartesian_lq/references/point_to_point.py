@@ -60,7 +60,11 @@ class Line(Reference):
         return cls(begin, finish, distance / rate, start_time)
 
     def evaluate(self, times: np.ndarray) -> _Arrays:
-        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
+        """The reference at ``times`` (see :meth:`Reference.evaluate`).
+
+        Args:
+            times: times, shape (K,) [s], finite.
+        """
         elapsed = times - self.start_time
         moving = (elapsed >= 0.0) & (elapsed < self.duration)
         fraction = np.clip(elapsed / self.duration, 0.0, 1.0)
@@ -94,7 +98,11 @@ class MinimumJerk(Reference):
         self.start_time = _scalar("start_time", start_time)
 
     def evaluate(self, times: np.ndarray) -> _Arrays:
-        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
+        """The reference at ``times`` (see :meth:`Reference.evaluate`).
+
+        Args:
+            times: times, shape (K,) [s], finite.
+        """
         tau = np.clip((times - self.start_time) / self.duration, 0.0, 1.0)
         shape = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
         rate = 30.0 * tau**2 * (1.0 - tau) ** 2 / self.duration
@@ -122,7 +130,11 @@ class ConstantPose(Reference):
         return self.rotation is not None
 
     def evaluate(self, times: np.ndarray) -> _Arrays:
-        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
+        """The reference at ``times`` (see :meth:`Reference.evaluate`).
+
+        Args:
+            times: times, shape (K,) [s], finite.
+        """
         count = times.size
         positions = np.repeat(self.position[None], count, axis=0)
         return (positions, np.zeros((count, 3)), *_fixed(self.rotation, count))

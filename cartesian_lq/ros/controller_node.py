@@ -74,7 +74,8 @@ class ServoStatistics:
         steps: commands published.
         states_rejected: joint states that could not be used.
         steps_failed: steps that gave no usable command.
-        references: references accepted; ``references_rejected``: refused.
+        references: references accepted.
+        references_rejected: references refused.
         state_age: receipt time − stamp of the recent states [s] (ROS clock: meaningful
             when the stamps are on it, i.e. not in lock-step).
         step_time: wall time of the recent steps, prediction included [s].
@@ -82,6 +83,7 @@ class ServoStatistics:
         saturated_steps: steps since the last diagnostics with any joint clipped.
         limited_steps: steps since the last diagnostics with a speed or position limit
             active (the controller's ``limits="all"``, where the library has it).
+        window_steps: steps since the last diagnostics.
     """
 
     steps: int = 0
@@ -174,7 +176,11 @@ class CartesianLQNode(Node):
 
     # -------------------------------------------------------------- references
     def set_reference(self, reference: TimedReference) -> None:
-        """Use ``reference`` from the next step on (the topics call this)."""
+        """Use ``reference`` from the next step on (the topics call this).
+
+        Args:
+            reference: the reference and its clock.
+        """
         self.reference = reference
         self.statistics.references += 1
 

@@ -73,17 +73,28 @@ def stamp_seconds(stamp: TimeMsg | DurationMsg) -> float:
 
     A time since 1970 resolves 0.24 µs as a float: use :func:`stamp_nanoseconds` for
     differences.
+
+    Args:
+        stamp: the time or duration.
     """
     return float(stamp.sec) + 1e-9 * float(stamp.nanosec)
 
 
 def stamp_nanoseconds(stamp: TimeMsg | DurationMsg) -> int:
-    """A ``builtin_interfaces/Time`` or ``Duration`` in integer nanoseconds [ns]."""
+    """A ``builtin_interfaces/Time`` or ``Duration`` in integer nanoseconds [ns].
+
+    Args:
+        stamp: the time or duration.
+    """
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
 def time_message(seconds: float) -> TimeMsg:
-    """``builtin_interfaces/Time`` of ``seconds`` >= 0 [s], rounded to the nanosecond."""
+    """``builtin_interfaces/Time`` of ``seconds`` >= 0 [s], rounded to the nanosecond.
+
+    Args:
+        seconds: the time [s], >= 0.
+    """
     total = round(seconds * 1e9)
     if total < 0:
         raise MessageError(f"a ROS time cannot be negative, got {seconds} s")
@@ -145,6 +156,9 @@ class JointOrder:
     def state(self, message: JointState) -> tuple[np.ndarray, np.ndarray]:
         """(q, q̇) of the arm's joints, shapes (nv,) [rad or m], (nv,) [rad/s or m/s].
 
+        Args:
+            message: the arm's joint state (any order, any other joints).
+
         Raises:
             MessageError: a joint missing, position or velocity arrays shorter than
                 the names, or a non-finite value.
@@ -166,7 +180,14 @@ class JointOrder:
     def state_message(
         self, q: np.ndarray, v: np.ndarray, effort: np.ndarray, stamp: float
     ) -> JointState:
-        """A ``JointState`` of the arm's joints in the arm's order (q, q̇, effort [N m])."""
+        """A ``JointState`` of the arm's joints in the arm's order (q, q̇, effort [N m]).
+
+        Args:
+            q: joint positions, shape (nv,) [rad or m].
+            v: joint velocities, shape (nv,) [rad/s or m/s].
+            effort: joint efforts, shape (nv,) [N m or N].
+            stamp: the message's stamp [s].
+        """
         message = JointState()
         message.header.stamp = time_message(stamp)
         message.name = list(self.arm_joints)
@@ -176,11 +197,18 @@ class JointOrder:
         return message
 
     def to_command_order(self, command: np.ndarray) -> np.ndarray:
-        """A command in the arm's order, shape (nv,), rearranged to the command order."""
+        """A command in the arm's order, shape (nv,), rearranged to the command order.
+
+        Args:
+            command: the command in the arm's order, shape (nv,).
+        """
         return command[self._to_command]
 
     def from_command_order(self, data: Sequence[float]) -> np.ndarray:
         """A command array in the command order, shape (nv,), back in the arm's order.
+
+        Args:
+            data: the command in the command order, nv entries.
 
         Raises:
             MessageError: not nv entries, or not finite.
@@ -199,7 +227,11 @@ class JointOrder:
 
 
 def command_message(command: np.ndarray) -> Float64MultiArray:
-    """The forward command controller's message: ``data`` only, shape (nv,) [N m]."""
+    """The forward command controller's message: ``data`` only, shape (nv,) [N m].
+
+    Args:
+        command: the torque command, shape (nv,) [N m].
+    """
     message = Float64MultiArray()
     message.data = command.tolist()
     return message
@@ -220,6 +252,10 @@ def _rotation(quaternion: Quaternion, where: str) -> np.ndarray:
 def pose_arrays(pose: Pose | Transform, where: str = "pose") -> tuple[np.ndarray, np.ndarray]:
     """(position (3,) [m], rotation tool -> frame (3, 3)) of a ``Pose`` or ``Transform``.
 
+    Args:
+        pose: the message.
+        where: what the message is, for the error message.
+
     Raises:
         MessageError: a non-finite position or a quaternion that is not unit.
     """
@@ -236,7 +272,14 @@ def pose_arrays(pose: Pose | Transform, where: str = "pose") -> tuple[np.ndarray
 def pose_message(
     position: np.ndarray, rotation: np.ndarray, stamp: float, frame_id: str
 ) -> PoseStamped:
-    """A ``PoseStamped`` of a position (3,) [m] and rotation (3, 3) at ``stamp`` [s]."""
+    """A ``PoseStamped`` of a position (3,) [m] and rotation (3, 3) at ``stamp`` [s].
+
+    Args:
+        position: position, shape (3,) [m].
+        rotation: rotation tool -> frame, shape (3, 3).
+        stamp: the message's stamp [s].
+        frame_id: the frame the pose is in.
+    """
     message = PoseStamped()
     message.header.stamp = time_message(stamp)
     message.header.frame_id = frame_id
@@ -254,6 +297,11 @@ def path_message(reference: Reference, times: np.ndarray, frame_id: str) -> Path
     """A ``nav_msgs/Path`` of ``reference`` sampled at ``times`` (M,) [s] (its stamps).
 
     The reference must have an orientation (a position-only one is given the identity).
+
+    Args:
+        reference: the reference sampled.
+        times: the sample times, shape (M,) [s].
+        frame_id: the frame the poses are in (the arm's base).
     """
     positions, _, rotations, _ = reference.evaluate(np.asarray(times, dtype=float))
     message = Path()
@@ -282,7 +330,11 @@ class TimedReference:
     source: str
 
     def time(self, clock: int) -> float:
-        """The reference's own time [s] at a clock time [ns]."""
+        """The reference's own time [s] at a clock time [ns].
+
+        Args:
+            clock: a clock time [ns].
+        """
         return 1e-9 * (clock - self.start)
 
 

@@ -28,6 +28,10 @@ _ARRAYS = {
 def declare_settings(node: Node, kind: type[Settings]) -> Settings:
     """Declare a parameter per field of the dataclass ``kind`` and build it from them.
 
+    Args:
+        node: the node whose parameters are declared.
+        kind: the settings dataclass.
+
     Raises:
         ParameterError: a parameter of the wrong type, or what ``kind`` raises.
     """
@@ -52,6 +56,9 @@ def parameter_overrides(values: dict[str, Any]) -> list[Parameter]:
 
     Tuples and lists become arrays (of floats unless they hold strings); empty ones are
     left out (the default).
+
+    Args:
+        values: parameter names and their plain values.
     """
     overrides = []
     for name, value in values.items():

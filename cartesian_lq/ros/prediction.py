@@ -63,12 +63,20 @@ class StatePredictor:
         self._in_flight.clear()
 
     def sent(self, command: np.ndarray) -> None:
-        """Record a command just published (it acts d periods from now)."""
+        """Record a command just published (it acts d periods from now).
+
+        Args:
+            command: the command published, shape (nv,) [N m].
+        """
         if self.delay_periods:
             self._in_flight.append(np.array(command, dtype=float))
 
     def predict(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, q̇) predicted d periods ahead (the inputs themselves for d = 0).
+
+        Args:
+            q: measured configuration, shape (nq,) [rad].
+            v: measured joint velocity, shape (nv,) [rad/s].
 
         Returns:
             Arrays (nq,), (nv,); non-finite if the model's motion diverged.

@@ -70,7 +70,11 @@ class Session:
         self.errors: list[BaseException] = []
 
     def add(self, node: Node) -> Node:
-        """Add a node (built with ``context=session.context``) to the executor."""
+        """Add a node (built with ``context=session.context``) to the executor.
+
+        Args:
+            node: the node.
+        """
         self.nodes.append(node)
         self.executor.add_node(node)
         return node
@@ -110,6 +114,9 @@ class Session:
         The nodes' own threads first (a node's ``stop()``, e.g. the simulated arm's
         physics loop, which publishes), then the context (which wakes the spin), the
         spin thread, the executor, the nodes.
+
+        Args:
+            timeout: how long to wait for the spin thread [s].
 
         Returns:
             True if the spin thread ended within ``timeout`` [s] (or never ran).

@@ -103,6 +103,11 @@ def load_description(
     The text is written to a temporary file for the loader and the file removed; mesh
     files the description names need not exist (the dynamics use none).
 
+    Args:
+        robot_description: the URDF text.
+        base: the chain's base link; default the URDF's root.
+        tip: the chain's tip; default the loader's choice.
+
     Raises:
         URDFError, FrameNotFoundError, ChainError...: see :func:`load_arm`.
     """
@@ -116,6 +121,12 @@ def load_description(
 
 def load_robot(robot_description: str, arm: str, base: str, tip: str) -> Arm:
     """The arm of URDF text, else of a catalog name or URDF path ("" for a default).
+
+    Args:
+        robot_description: URDF text, or "".
+        arm: a catalog name or a URDF path, or "" (used without URDF text).
+        base: the chain's base link, or "".
+        tip: the chain's tip, or "".
 
     Raises:
         ParameterError: neither given.
@@ -153,7 +164,31 @@ class Built:
 
 @dataclass(frozen=True)
 class ControllerSettings:
-    """The controller node's parameters (see the module docstring), checked.
+    """The controller node's parameters, checked.
+
+    Attributes:
+        robot_description: the URDF text, as ROS users pass it.
+        arm: or: a catalog name or a URDF path.
+        base: the chain's base link (default the URDF's root).
+        tip: the chain's tip link (default the loader's choice).
+        joints: the command's joint order (the forward command controller's ``joints``).
+        controller_name: publishes ``/<controller_name>/commands``.
+        joint_states_topic: the arm's ``JointState`` topic.
+        dt: control period of the model [s], the period of the arm's joint states.
+        riccati: ``warm``, ``exact`` or ``preview``.
+        iterations: warm passes per sample.
+        horizon: preview horizon [samples].
+        feedforward: ``accelerating``, ``moving`` or ``paper`` (default the controller's).
+        coordinates: ``pose``, ``position``, ``planar`` (default from the arm).
+        weights: ``bryson`` or ``tuned`` (see the module docstring).
+        task_weight: explicit Q11, replacing the rule's where given.
+        velocity_weight: explicit Q22, replacing the rule's where given.
+        torque_weight: explicit P, replacing the rule's where given.
+        target_error: the tuning's target [m].
+        limits: the controller's ``limits=`` (``off``, ``torque``, ``all``).
+        delay_periods: control periods a command takes to act (predicted over).
+        extrapolation: a pose stream's extrapolation [s].
+        diagnostics_period: period of the diagnostics messages [s].
 
     Raises:
         ParameterError: neither ``robot_description`` nor ``arm``, an unknown option,
@@ -221,7 +256,11 @@ class ControllerSettings:
         return load_robot(self.robot_description, self.arm, self.base, self.tip)
 
     def build(self, arm: Arm | None = None) -> Built:
-        """The arm (loaded unless given), its controller and the joint order."""
+        """The arm (loaded unless given), its controller and the joint order.
+
+        Args:
+            arm: the arm; default loaded from the settings.
+        """
         arm = self.load_arm() if arm is None else arm
         joints = JointOrder(arm.joint_names, self.joints or None)
         task = task_coordinates(arm, self.coordinates or None)
@@ -283,7 +322,11 @@ class ControllerSettings:
 
 
 def weights_summary(weights: Weights) -> dict[str, list[float]]:
-    """The weights as lists (for the diagnostics and logs)."""
+    """The weights as lists (for the diagnostics and logs).
+
+    Args:
+        weights: the controller's weights.
+    """
     return {
         name: np.atleast_1d(np.asarray(getattr(weights, name), dtype=float)).tolist()
         for name in ("task", "velocity", "torque", "extra", "joint_velocity")

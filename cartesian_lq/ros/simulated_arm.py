@@ -121,7 +121,11 @@ class SimulatedArmNode(Node):
             self._thread.start()
 
     def stop(self, timeout: float = 5.0) -> None:
-        """Stop the physics and wait for it (called by ``Session.close``)."""
+        """Stop the physics and wait for it (called by ``Session.close``).
+
+        Args:
+            timeout: how long to wait for the physics thread [s].
+        """
         self._stop.set()
         self._done.set()
         for timer in self._timers:

@@ -60,7 +60,11 @@ class ConstantVelocityPose(Reference):
         return True
 
     def evaluate(self, times: np.ndarray) -> tuple[np.ndarray, ...]:  # type: ignore[override]
-        """The reference at ``times`` (see :meth:`Reference.evaluate`)."""
+        """The reference at ``times`` (see :meth:`Reference.evaluate`).
+
+        Args:
+            times: times, shape (K,) [s], finite.
+        """
         tau = np.clip(times, 0.0, self.duration)
         moving = ((times >= 0.0) & (times < self.duration))[:, None]
         positions = self.position + tau[:, None] * self.velocity
@@ -90,6 +94,11 @@ class PoseStream:
         """The reference after the pose (position (3,) [m], rotation (3, 3)) at ``stamp`` [ns].
 
         A pose stamped at or before the previous one restarts the stream (set point).
+
+        Args:
+            stamp: the pose's stamp [ns].
+            position: position, shape (3,) [m].
+            rotation: rotation tool -> base, shape (3, 3).
         """
         velocity, omega = np.zeros(3), np.zeros(3)
         last = self._last

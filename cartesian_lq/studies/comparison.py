@@ -409,7 +409,12 @@ def scenarios() -> list[Scenario]:
 def make_controller(
     name: str, scenario: Scenario
 ) -> CartesianLQController | ResolvedRateController | OperationalSpaceController:
-    """Build the controller ``name`` (one of :data:`CONTROLLERS`) for ``scenario``."""
+    """Build the controller ``name`` (one of :data:`CONTROLLERS`) for ``scenario``.
+
+    Args:
+        name: the controller, one of :data:`CONTROLLERS`.
+        scenario: the scenario whose arm, task, period and limits it takes.
+    """
     arm, coordinates = scenario.arm, scenario.coordinates
     lq_settings: dict[str, tuple[Warm | Preview, str, AccelerationEstimate | None]] = {
         "LQ warm/paper": (Warm(), "paper", None),
@@ -536,6 +541,12 @@ def run_scenario(
     A controller that raises (a :class:`CartesianLQError` or a numerical error) is
     recorded with its message in ``"error"`` rather than stopping the comparison.
 
+    Args:
+        scenario: the scenario.
+        duration: simulated time [s]; default the scenario's.
+        controllers: the controllers run, names of :data:`CONTROLLERS`.
+        progress: show a progress bar per run.
+
     Returns:
         (summary per controller, SimulationResult per controller that ran).
     """
@@ -657,6 +668,9 @@ def format_table(summary: dict[str, object]) -> str:
     the per-joint RMS), ∫u² dt [N² m² s], peak joint speed [rad/s], time saturated
     [s], all values finite, median controller step time [µs]. A run whose
     controller raised shows the error instead.
+
+    Args:
+        summary: what :func:`run_comparison` returns.
     """
     return runs_table(summary, _COLUMNS)
 

@@ -66,6 +66,10 @@ def write_paper_figures(run: PaperRun, out_dir: str | Path) -> list[Path]:
     inner joints (y of the end of link 2) and the outer joints (hand relative to it);
     6 the same for x; 7 joint angles [deg]; 8 torques [N m].
 
+    Args:
+        run: the paper's experiment, run.
+        out_dir: the folder written (created if missing).
+
     Returns:
         The paths written, in the order of :data:`PAPER_FIGURES`.
     """
@@ -170,6 +174,11 @@ def write_tracking_figures(
     the three base planes [m]), ``position_error`` (components and norm [mm]),
     ``orientation_error`` (angle [deg], only with an orientation reference),
     ``joints`` (joint positions [rad]) and ``torques`` (commands [N m]).
+
+    Args:
+        result: the run.
+        out_dir: the folder written (created if missing).
+        prefix: the start of every file name.
 
     Returns:
         The paths written.

@@ -45,6 +45,15 @@ def joint_limit_reference(
     ``move_time`` [s] with the rotation slerped, then held for ``hold_time`` [s]. For
     the Panda's joint 4 (elbow) and its lower limit the goal brings the wrist nearer the
     shoulder than the elbow can fold: no configuration inside the ranges reaches it.
+
+    Args:
+        arm: the arm.
+        joint: index of the joint driven past its limit.
+        side: ``"lower"`` or ``"upper"``: which limit.
+        start: how far inside the limit the joint starts [rad].
+        beyond: how far past the limit the goal would put the joint [rad].
+        move_time: duration of the move [s].
+        hold_time: how long the goal is held after the move [s].
     """
     q0 = np.array(start_configuration(arm, "pose"))
     sign = -1.0 if side == "lower" else 1.0
@@ -66,6 +75,12 @@ def speed_limit_reference(
     The tool's position held, its rotation that of the arm turning ``joint`` alone by
     ``turn`` [rad] at ``factor`` times the joint's speed limit (constant rate after a
     short start), then held.
+
+    Args:
+        arm: the arm.
+        joint: index of the joint whose axis the tool turns about; default the last.
+        factor: the turning rate over the joint's speed limit.
+        turn: the angle turned [rad].
     """
     joint = arm.nv - 1 if joint is None else joint
     q0 = np.array(start_configuration(arm, "pose"))
@@ -87,7 +102,13 @@ def speed_limit_reference(
 def out_of_reach_reference(
     arm: Arm, *, factor: float = 1.3, move_time: float = 0.8
 ) -> tuple[Reference, np.ndarray, float]:
-    """A position target ``factor`` × the reach from the base, along the tool's direction."""
+    """A position target ``factor`` × the reach from the base, along the tool's direction.
+
+    Args:
+        arm: the arm.
+        factor: distance of the target from the base, in reaches (> 1: out of reach).
+        move_time: duration of the move to the target [s].
+    """
     q0 = np.array(start_configuration(arm, "position"))
     p0 = _tool_pose(arm, q0)[0]
     direction = p0 / max(float(np.linalg.norm(p0)), 1e-9)
@@ -96,7 +117,12 @@ def out_of_reach_reference(
 
 
 def hold_reference(arm: Arm, q0: np.ndarray) -> Reference:
-    """The tool held where it is at ``q0`` (pose)."""
+    """The tool held where it is at ``q0`` (pose).
+
+    Args:
+        arm: the arm.
+        q0: the configuration whose tool pose is held, shape (nq,) [rad].
+    """
     p, R = _tool_pose(arm, q0)
     return ConstantPose(p, R)
 

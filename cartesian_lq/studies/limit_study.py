@@ -274,6 +274,9 @@ def format_limit_table(summary: dict[str, object]) -> str:
     some joint was at a range or speed limit [s], the LQ steps with a limit active at
     the command (the constrained step's QP bound; the clipped step clipped), the peak
     torque over its limit, the median step [µs].
+
+    Args:
+        summary: what :func:`run_limit_study` returns.
     """
     return runs_table(summary, [(key, title, fmt.format) for key, title, fmt in _COLUMNS])
 

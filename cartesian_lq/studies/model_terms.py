@@ -108,7 +108,13 @@ def comparison_cases() -> list[Case]:
 def track_cases(
     names: Sequence[str] | None = None, *, dt: float = 1e-3, duration: float = 2.0
 ) -> list[Case]:
-    """The default ``run_track`` circle of each catalog arm, Bryson weights, from rest."""
+    """The default ``run_track`` circle of each catalog arm, Bryson weights, from rest.
+
+    Args:
+        names: catalog arms; default every one.
+        dt: control period [s].
+        duration: simulated time [s].
+    """
     from ..catalog import load_arm
     from ..defaults import (
         DEFAULT_PERIOD,
@@ -186,6 +192,12 @@ def run_model_terms(
     ``error_from`` [mm]; None for a run that did not stay finite),
     ``max_orientation_error_rad``, ``peak_torque_Nm`` (over joints and time),
     ``all_finite``, and ``share`` (1 − error / error of ``"moving"``; None without it).
+
+    Args:
+        cases: the cases run (:func:`track_cases`, the comparison's scenarios).
+        variants: the reference models compared, names of :data:`VARIANTS`.
+        acceleration_time: the accelerating variants' acceleration time [s] (see above).
+        progress: called with a line of text after each run; None: silent.
     """
     table: dict[str, dict[str, dict[str, Any]]] = {}
     for case in cases:
@@ -209,7 +221,11 @@ def run_model_terms(
 
 
 def format_table(table: dict[str, dict[str, dict[str, Any]]]) -> str:
-    """Markdown: per case, each variant's max error [mm] and its share, peak torque."""
+    """Markdown: per case, each variant's max error [mm] and its share, peak torque.
+
+    Args:
+        table: what :func:`run_model_terms` returns.
+    """
     variants = list(next(iter(table.values()))) if table else []
     header = ["case", *variants]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]

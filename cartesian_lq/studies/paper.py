@@ -149,6 +149,17 @@ def paper_controller(
 
     A preview is the paper's finite-horizon Riccati sweep unless ``preview_sweep`` says
     ``"costate"``.
+
+    Args:
+        arm: the paper's four-link arm.
+        dt: control period [s].
+        riccati: ``"warm"``, ``"exact"`` or ``"preview"``.
+        iterations: warm Riccati passes per sample, >= 1.
+        feedforward: the reference model: ``"paper"``, ``"moving"`` or ``"accelerating"``.
+        horizon: preview horizon [samples], with ``riccati="preview"`` only.
+        costate: the warm scheme's costate: ``"passes"`` or ``"stationary"``.
+        preview_sweep: ``"riccati"`` (default) or ``"costate"``, with ``riccati="preview"``
+            only.
     """
     if riccati == "preview" and preview_sweep is None:
         preview_sweep = "riccati"  # the method as printed
@@ -202,7 +213,12 @@ class PaperRun:
 
     @classmethod
     def from_result(cls, result: SimulationResult, arm: Arm | None = None) -> PaperRun:
-        """Rebuild a run from a (saved and loaded) result of the paper's experiment."""
+        """Rebuild a run from a (saved and loaded) result of the paper's experiment.
+
+        Args:
+            result: the result of the paper's experiment.
+            arm: the four-link arm; default loaded from the catalog.
+        """
         arm = arm if arm is not None else paper_arm()
         settings = result.meta.get("settings", {})
         return cls(
@@ -345,6 +361,9 @@ def summary(run: PaperRun) -> dict[str, object]:
         peak_torque_Nm, rms_torque_Nm, effort_limit_Nm: per joint.
         saturated_fraction, all_finite, diverged.
         step_time_us_median, step_time_us_p99: controller time per sample [µs].
+
+    Args:
+        run: the run.
     """
     result = run.result
     steady = result.after(START_UP)
@@ -431,6 +450,9 @@ def claims(values: dict[str, object]) -> list[Claim]:
     """Check the paper's section-4 claims against :func:`summary` values.
 
     Every verdict is computed from ``values``; the criteria are stated in each note.
+
+    Args:
+        values: what :func:`summary` returns for a run.
     """
     start = f"t >= {values['start_up_s']:g} s"
     ex, ey = _number(values["max_error_x_mm"]), _number(values["max_error_y_mm"])
@@ -491,7 +513,11 @@ def claims(values: dict[str, object]) -> list[Claim]:
 
 
 def format_claims_table(items: list[Claim]) -> str:
-    """A plain-text table: claim, measured, holds, criterion."""
+    """A plain-text table: claim, measured, holds, criterion.
+
+    Args:
+        items: what :func:`claims` returns.
+    """
     header = ("claim of the paper", "measured", "holds", "criterion")
     rows = [(c.text, c.measured, "yes" if c.holds else "NO", c.note) for c in items]
     widths = [max(len(r[i]) for r in [header, *rows]) for i in range(3)]
@@ -504,7 +530,11 @@ def format_claims_table(items: list[Claim]) -> str:
 
 
 def format_summary(values: dict[str, object]) -> str:
-    """The summary as ``key: value`` lines (floats to 4 significant digits)."""
+    """The summary as ``key: value`` lines (floats to 4 significant digits).
+
+    Args:
+        values: what :func:`summary` returns.
+    """
 
     def show(value: object) -> str:
         if isinstance(value, float):

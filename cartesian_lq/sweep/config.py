@@ -91,6 +91,9 @@ def _read(path: Path) -> Any:
 def load_config(path: str | Path) -> SweepConfig:
     """Read a sweep configuration (see the module docstring).
 
+    Args:
+        path: the TOML or YAML file.
+
     Raises:
         ParameterError: the file does not exist, does not parse, has an unknown key or
             describes no valid grid (:class:`~cartesian_lq.sweep.settings.Grid`).

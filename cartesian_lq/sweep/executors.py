@@ -59,6 +59,11 @@ def local_executor(
     the library and loads the kernels from numba's cache when it starts (seconds).
     Every worker runs with one BLAS thread.
 
+    Args:
+        workers: number of processes, >= 1; default :func:`local_workers`.
+        start_method: ``"fork"``, ``"spawn"`` or ``"forkserver"``; default ``fork`` where the
+            platform has it.
+
     Raises:
         ParameterError: ``workers`` is not an integer >= 1, or an unknown start method.
     """
@@ -87,6 +92,9 @@ def local_executor(
 def dask_executor(address: str) -> Iterator[Executor]:
     """The executor of the Dask scheduler at ``address``; the client closes on exit.
 
+    Args:
+        address: the scheduler's address (``tcp://host:8786``).
+
     Raises:
         ModuleNotFoundError: ``distributed`` is not installed (``pip install
             cartesian-lq[sweep]``).
@@ -104,7 +112,13 @@ class SerialExecutor(Executor):
     """Runs each submitted call at once, in the calling thread; its future is done."""
 
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:
-        """Call ``fn(*args, **kwargs)`` now; a future holding its result or exception."""
+        """Call ``fn(*args, **kwargs)`` now; a future holding its result or exception.
+
+        Args:
+            fn: the function.
+            *args: its positional arguments.
+            **kwargs: its keyword arguments.
+        """
         future: Future = Future()
         try:
             future.set_result(fn(*args, **kwargs))

@@ -33,6 +33,12 @@ def markdown_pivot(
 ) -> str:
     """``measure`` of each variant at (``rows`` value, ``columns`` value), as Markdown.
 
+    Args:
+        summary: the summary rows (:func:`~cartesian_lq.sweep.statistics.robustness`).
+        rows: the setting whose values make the rows.
+        columns: the setting whose values make the columns.
+        measure: the summary column shown in the cells.
+
     Raises:
         ParameterError: a name that is not a column of the summary, or two variants at
             one cell (another setting varies too).
@@ -82,7 +88,11 @@ def _read_rows(path: Path) -> list[dict[str, Any]]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Print the tables; returns the exit code (2 on a bad argument)."""
+    """Print the tables; returns the exit code (2 on a bad argument).
+
+    Args:
+        argv: the command line without the program name; default ``sys.argv[1:]``.
+    """
     parser = argparse.ArgumentParser(prog="python -m cartesian_lq.sweep.report")
     parser.add_argument("table", type=Path, help="a sweep's runs.parquet or runs.csv")
     parser.add_argument("--rows", default=None, help="the setting down the rows")

@@ -76,10 +76,16 @@ class RunSettings:
         velocity_scale: factor on the task velocity weight Q22, >= 0.
         torque_scale: factor on the torque weight P, > 0.
         target_error: the tuning's accuracy target [m] (``weights="tuned"``).
-        mass_scale, mass_spread, payload [kg], payload_spread [kg], friction
-            [N m s/rad], friction_spread [N m s/rad], position_noise [rad],
-            velocity_noise [rad/s], jitter [fraction of dt]: the plant's
-            :class:`~cartesian_lq.perturbations.PerturbationModel`.
+        mass_scale: the plant's mass factor (these fields down to ``jitter`` make the
+            plant's :class:`~cartesian_lq.perturbations.PerturbationModel`).
+        mass_spread: spread of the mass factor.
+        payload: payload at the tip [kg].
+        payload_spread: spread of the payload [kg].
+        friction: viscous friction per joint [N m s/rad].
+        friction_spread: spread of the friction [N m s/rad].
+        position_noise: standard deviation of the noise on the measured q [rad].
+        velocity_noise: standard deviation of the noise on the measured q̇ [rad/s].
+        jitter: sampling jitter [fraction of dt].
         seed: seed of the plant's draw, its sensor noise and its jitter.
         substeps: plant integration steps per control period, >= 1.
         label: free name of the run's variant (a column of the table, not used).
@@ -175,7 +181,11 @@ SETTING_NAMES = tuple(f.name for f in fields(RunSettings))
 
 
 def run_key(settings: RunSettings) -> str:
-    """A run's identity: 16 hex digits of the SHA-256 of its settings (sorted JSON)."""
+    """A run's identity: 16 hex digits of the SHA-256 of its settings (sorted JSON).
+
+    Args:
+        settings: the run's settings.
+    """
     text = json.dumps(settings.as_dict(), sort_keys=True, allow_nan=False)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -256,7 +266,11 @@ class Grid:
 
     @classmethod
     def of(cls, runs: Iterable[RunSettings]) -> tuple[RunSettings, ...]:
-        """An explicit list of runs, checked like a grid's (each a :class:`RunSettings`)."""
+        """An explicit list of runs, checked like a grid's (each a :class:`RunSettings`).
+
+        Args:
+            runs: the runs.
+        """
         listed = tuple(runs)
         for index, run in enumerate(listed):
             if not isinstance(run, RunSettings):

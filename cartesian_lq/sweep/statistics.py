@@ -33,6 +33,10 @@ MEASURES = {"max_position_error_mm": "error_mm", "peak_torque_fraction": "torque
 def quantile(values: Sequence[float | None], q: float) -> float:
     """The empirical q-quantile (an order statistic) of ``values``; None counts as inf.
 
+    Args:
+        values: the values; None counts as inf.
+        q: the quantile, in [0, 1].
+
     Raises:
         ParameterError: q outside [0, 1], or no values.
     """
@@ -46,7 +50,11 @@ def quantile(values: Sequence[float | None], q: float) -> float:
 
 
 def variant_columns(rows: Sequence[Mapping[str, Any]]) -> list[str]:
-    """The settings that vary across ``rows``, but the seed (the variants' names)."""
+    """The settings that vary across ``rows``, but the seed (the variants' names).
+
+    Args:
+        rows: the table's rows.
+    """
     return [
         name
         for name in SETTING_NAMES
@@ -102,6 +110,9 @@ def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:
     A point is dominated if another is <= on both coordinates and < on one. The front
     is returned sorted by the first coordinate; points with a non-finite coordinate
     are never on it. O(n log n): a sweep in the order of the first coordinate.
+
+    Args:
+        points: (first, second) coordinates of each point.
     """
     order = sorted(
         (i for i, (x, y) in enumerate(points) if math.isfinite(x) and math.isfinite(y)),

@@ -53,12 +53,20 @@ def schema() -> pa.Schema:
 
 
 def rows_to_table(rows: Iterable[Mapping[str, Any]]) -> pa.Table:
-    """The rows as a table of :func:`schema`, in the order given."""
+    """The rows as a table of :func:`schema`, in the order given.
+
+    Args:
+        rows: the rows (mappings of :func:`schema`'s columns).
+    """
     return pa.Table.from_pylist([dict(row) for row in rows], schema=schema())
 
 
 def write_table(table: pa.Table, path: str | Path) -> Path:
     """Write ``table`` as Parquet or CSV (by the suffix), atomically; returns the path.
+
+    Args:
+        table: the table.
+        path: the file written: ``.parquet`` or ``.csv``.
 
     Raises:
         ParameterError: a suffix other than ``.parquet`` or ``.csv``.
@@ -117,7 +125,11 @@ class Journal:
         return rows
 
     def append(self, row: Mapping[str, Any]) -> None:
-        """Write one row and flush it to the disk (after a line an interruption cut short)."""
+        """Write one row and flush it to the disk (after a line an interruption cut short).
+
+        Args:
+            row: the row (a mapping of :func:`schema`'s columns).
+        """
         self.path.parent.mkdir(parents=True, exist_ok=True)
         cut = False
         if self.path.exists() and self.path.stat().st_size:

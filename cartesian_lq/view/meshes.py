@@ -50,6 +50,9 @@ def build_visual_model(arm: Arm) -> pin.GeometryModel:
     is left out with a :class:`MeshWarning`. If Pinocchio still cannot read the meshes
     (a corrupt file), every mesh is left out with a warning and only primitive shapes
     are drawn. Never raises for a mesh problem.
+
+    Args:
+        arm: the arm whose URDF's visuals are read (its model is not modified).
     """
     root = ET.fromstring(_urdf_text(arm))
     missing: list[str] = []
@@ -111,6 +114,9 @@ def split_dae_primitives(text: str) -> str:
     is partly not drawn. Each such geometry becomes one geometry per group (ids
     suffixed ``__part<k>``), instanced at the same nodes with the same materials.
     Documents without such geometries are returned unchanged.
+
+    Args:
+        text: the COLLADA document.
     """
     try:
         root = etree.fromstring(text.encode("utf-8"))

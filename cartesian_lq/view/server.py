@@ -54,7 +54,11 @@ class MeshcatServer:
         return self.process.poll() is None
 
     def stop(self, timeout: float = 5.0) -> None:
-        """Terminate the server process (kill it if it does not exit in ``timeout`` [s])."""
+        """Terminate the server process (kill it if it does not exit in ``timeout`` [s]).
+
+        Args:
+            timeout: how long to wait for the process to exit before killing it [s].
+        """
         if self.process.poll() is not None:
             return
         self.process.terminate()

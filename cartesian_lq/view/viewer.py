@@ -158,13 +158,21 @@ class ArmViewer(MeshcatVisualizer):
         self.close()
 
     def display(self, q: object | None = None) -> None:
-        """Place the arm at configuration q, shape (nq,) [rad]; None keeps the current one."""
+        """Place the arm at configuration q.
+
+        Args:
+            q: configuration, shape (nq,) [rad]; None keeps the current one.
+        """
         if q is not None:
             q = self.arm.check_configuration(q)
         super().display(q)
 
     def jupyter_cell(self, height: int = 400) -> object:
-        """An IPython HTML iframe of the live scene (the last expression of a cell)."""
+        """An IPython HTML iframe of the live scene (the last expression of a cell).
+
+        Args:
+            height: height of the iframe [px].
+        """
         return self.viewer.jupyter_cell(height=height)
 
     def show_grid(self, visible: bool = True) -> None:
@@ -172,11 +180,18 @@ class ArmViewer(MeshcatVisualizer):
 
         Headless software rendering drops the grid lines that cross the camera's near
         plane: screenshots look better without the grid.
+
+        Args:
+            visible: show (True) or hide (False) the grid.
         """
         self.viewer["/Grid"].set_property("visible", bool(visible))
 
     def loadMeshFromFile(self, geometry_object: pin.GeometryObject) -> object:
-        """Pinocchio's mesh loader, with COLLADA files fixed by :func:`split_dae_primitives`."""
+        """Pinocchio's mesh loader, with COLLADA files fixed by :func:`split_dae_primitives`.
+
+        Args:
+            geometry_object: the visual whose mesh file is loaded.
+        """
         obj = super().loadMeshFromFile(geometry_object)
         if hasattr(obj, "dae_raw"):
             obj.dae_raw = split_dae_primitives(obj.dae_raw)
@@ -254,7 +269,11 @@ class ArmViewer(MeshcatVisualizer):
         self.viewer[f"{self.viewerRootNodeName}/paths/{name}"].set_object(line)
 
     def delete_path(self, name: str) -> None:
-        """Remove the path drawn under ``name``."""
+        """Remove the path drawn under ``name``.
+
+        Args:
+            name: node name under ``<root>/paths``.
+        """
         self.viewer[f"{self.viewerRootNodeName}/paths/{name}"].delete()
 
     def draw_result_paths(
@@ -264,7 +283,13 @@ class ArmViewer(MeshcatVisualizer):
         reference_color: int | Sequence[float] = REFERENCE_COLOR,
         tip_color: int | Sequence[float] = TIP_PATH_COLOR,
     ) -> None:
-        """Draw a run's reference path (``"reference"``) and traced tip path (``"tip"``)."""
+        """Draw a run's reference path (``"reference"``) and traced tip path (``"tip"``).
+
+        Args:
+            result: the run (its ``reference_position`` and ``tip_position``, base frame).
+            reference_color: colour of the reference path: 0xRRGGBB or (r, g, b) in [0, 1].
+            tip_color: colour of the traced tip path: 0xRRGGBB or (r, g, b) in [0, 1].
+        """
         self.draw_path("reference", result.reference_position, reference_color)
         self.draw_path("tip", result.tip_position, tip_color)
 
@@ -367,6 +392,10 @@ class ArmViewer(MeshcatVisualizer):
         translated by ``-target`` and the camera placed at ``position - target``, in
         the coordinates of ``/Cameras/default/rotated`` (y up). Scene coordinates given
         to the viewer's methods are unaffected.
+
+        Args:
+            position: camera position in the scene (world) frame, shape (3,) [m].
+            target: point the camera looks at, scene frame, shape (3,) [m].
         """
         position = as_array("position", position, (3,))
         target = as_array("target", target, (3,))
@@ -446,7 +475,11 @@ class ArmViewer(MeshcatVisualizer):
 
     # ------------------------------------------------------------------- export
     def set_robot_visible(self, visible: bool) -> None:
-        """Show or hide the arm's meshes and triads (paths stay)."""
+        """Show or hide the arm's meshes and triads (paths stay).
+
+        Args:
+            visible: show (True) or hide (False) the arm.
+        """
         self.viewer[self.viewerVisualGroupName].set_property("visible", bool(visible))
         self.viewer[self.viewerFramesGroupName].set_property("visible", bool(visible))
 
@@ -455,7 +488,11 @@ class ArmViewer(MeshcatVisualizer):
         return self.viewer.static_html()
 
     def export_html(self, path: str | Path) -> Path:
-        """Write :meth:`static_html` to ``path`` and return the path (do not commit it)."""
+        """Write :meth:`static_html` to ``path`` and return the path (do not commit it).
+
+        Args:
+            path: the HTML file written (its folder is created).
+        """
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(self.static_html(), encoding="utf-8")
