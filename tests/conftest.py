@@ -8,6 +8,8 @@ The run's policy on skips: where ``CI`` is set (``.ci/run`` sets ``CI=true``), a
 skipped because an optional module of the dev extra (mujoco, the notebook tools) is
 missing fails instead, since the dev extra
 installs it there (:func:`require_optional`).
+
+At collection, every test gets the tier markers that ``tests/tiers.py`` declares for it.
 """
 
 from __future__ import annotations
