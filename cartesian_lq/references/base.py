@@ -252,6 +252,6 @@ class Reference(ABC):
             NonFiniteError: ``rotation`` contains NaN or infinity.
             ParameterError: ``rotation`` is not orthonormal with det 1 within 1e-6.
         """
-        from .interpolated import PosePath
+        from .interpolated import PosePath  # here: interpolated.py builds on this module
 
         return PosePath(self, [0.0], _rotation("rotation", rotation)[None])
