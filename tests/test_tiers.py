@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import ast
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -65,3 +67,17 @@ def test_every_marker_is_registered(pytestconfig):
 )
 def test_markers_of_reads_the_table(nodeid, first, expected):
     assert tiers.markers_of(nodeid, first_case=first) == expected
+
+
+def test_every_case_kept_quick_is_collected():
+    named = {key: case for key, case in tiers.SLOW_BUT_ONE.items() if case}
+    files = sorted({key.partition("::")[0] for key in named})
+    collected = subprocess.run(
+        [sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider", *files],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=False,
+    ).stdout.splitlines()
+    missing = [f"{key}[{case}]" for key, case in named.items() if f"{key}[{case}]" not in collected]
+    assert not missing, f"tests/tiers.py keeps cases quick that are not collected: {missing}"

@@ -2,7 +2,7 @@
 
 The markers and their meaning are registered in ``pyproject.toml``; ``conftest.py`` applies
 this table when the tests are collected, and ``tests/test_tiers.py`` checks that every
-entry names a test that exists and that every test file keeps a test outside ``slow``.
+entry names a test (and every case kept quick a case) that exists.
 
 ``python -m pytest`` runs every tier; ``python -m pytest -m "not slow"`` is the quick tier
 for the edit-test loop. A test is slow when it takes more than about a second here, or
@@ -65,8 +65,15 @@ TESTS: dict[str, tuple[str, ...]] = {
     "tests/test_track.py::test_ur5_from_its_path_gets_a_good_start": ("slow",),
     "tests/test_view.py::test_meshes_are_in_the_scene_frame": ("slow",),
     "tests/test_view.py::test_redundant_arms_mark_their_extra_frames": ("slow",),
+    "tests/test_track.py::test_generated_spatial_three_link_arm": ("slow",),
+    "tests/test_robustness.py::test_ur5_circle_error_stays_bounded_under_model_error": ("slow",),
+    "tests/test_sweep_tools.py::test_a_sweep_with_failed_runs_does_not_report_success": ("slow",),
+    "tests/test_limits.py::test_panda_driven_into_joint_4_stays_inside": ("slow",),
+    "tests/test_cli.py::test_track_writes_figures_and_json": ("slow",),
     "tests/test_benchmarks.py::test_sweep_benchmark_measures_every_pool_size": ("slow",),
     "tests/test_benchmarks.py::test_step_benchmark_writes_every_variant_with_its_ratio": ("slow",),
+    # collects six test files in a process of its own
+    "tests/test_tiers.py::test_every_case_kept_quick_is_collected": ("slow",),
     "tests/test_cli.py::test_console_script_help": ("slow",),
     "tests/test_cli.py::test_paper_writes_figures_and_json": ("slow",),
     "tests/test_servo_contracts.py::test_a_numba_without_the_runtime_switch_warns_at_import": (
@@ -108,6 +115,17 @@ SLOW_BUT_ONE: dict[str, str] = {
     "tests/test_track.py::test_every_catalog_arm_tracks_the_default_circle": "",
     "tests/test_limits.py::test_qp_solution_equals_brute_force_enumeration": "",
     "tests/test_charts.py::test_convert_round_trip_and_omega": "",
+    "tests/test_track.py::test_controller_options_are_forwarded": "",
+    "tests/test_track.py::test_every_trajectory_is_tracked_on_ur3": "",
+    "tests/test_servo_buffers.py::test_a_compiled_step_allocates_nothing": "",
+    "tests/test_fast_path.py::test_preview_with_the_stationary_terminal_cost": "",
+    "tests/test_comparison.py::test_lq_preview_with_a_stationary_terminal_cost_stays_bounded": "",
+    "tests/test_baselines.py::test_tracks_a_pose_circle_on_ur5": "",
+    "tests/test_limits.py::test_no_active_limit_is_todays_command": "",
+    "tests/test_mujoco_plant.py::test_torque_driven_trajectory_agrees_with_pinocchio_plant": "",
+    # property tests: one chart in the quick tier, both in the full suite
+    "tests/test_charts.py::test_angles_round_trip_away_from_singularity": "",
+    "tests/test_charts.py::test_angular_velocity_matrix_finite_differences": "",
     "tests/test_fast_path.py::test_every_catalog_arm_default_warm_step": "ur3",
     "tests/test_fast_path.py::test_costate_preview": "",
     "tests/test_fast_path.py::test_accelerating_model_across_a_restart": "",

@@ -316,6 +316,9 @@ def entries() -> tuple[ArmEntry, ...]:
 def entry(name: str) -> ArmEntry:
     """The arm called ``name``.
 
+    Args:
+        name: the arm's name (:attr:`ArmEntry.name`).
+
     Raises:
         LookupError: no arm of that name; the message lists the names.
     """
@@ -348,6 +351,11 @@ def friction_stiffness(arm: Arm, q: object, dt: float = 1e-3) -> float:
 
     The friction time constant of joint i is about M_ii / V_ii; at V dt / M ≫ 1 the
     friction acts faster than a sample (0 without damping).
+
+    Args:
+        arm: the loaded arm.
+        q: the configuration at which M is taken, shape (nq,) [rad].
+        dt: control period [s].
     """
     M = arm.mass_matrix(q)
     friction = np.asarray(arm.damping, dtype=float) + arm.actuators.damping
@@ -469,6 +477,11 @@ def _agrees(own_mm: float | None, other_mm: float | None) -> bool:
 def measure(arm: ArmEntry, *, dt: float = 1e-3, duration: float = 2.0) -> dict[str, object]:
     """One row of the table: the own and MuJoCo runs of ``arm``, or the error they raise.
 
+    Args:
+        arm: the entry.
+        dt: control period [s].
+        duration: simulated time [s].
+
     Returns:
         JSON-ready: ``name``, ``robot``, ``urdf``, ``base``, ``tip``, ``nv``,
         ``coordinates``, ``friction_stiffness`` (:func:`friction_stiffness` at q0),
@@ -553,7 +566,11 @@ def _significant(value: object, digits: int = 2) -> str:
 
 
 def table(rows: Sequence[Mapping[str, Any]]) -> str:
-    """The Markdown table of :func:`measure` rows."""
+    """The Markdown table of :func:`measure` rows.
+
+    Args:
+        rows: what :func:`measure` returns for each arm.
+    """
     lines = [
         "| arm | joints | max position error [mm] | max orientation error [mrad] "
         "| peak torque / limit | saturated | MuJoCo max error [mm] | MuJoCo − own [µm] |",
