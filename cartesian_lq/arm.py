@@ -7,6 +7,7 @@ continuous joints are modelled as revolute).
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -69,7 +70,8 @@ class Arm:
         velocity_limits: shape (nv,) [rad/s or m/s]; ``inf`` where the URDF gives none.
         damping: viscous friction, the diagonal of V in eq. (1), from
             ``<dynamics damping>``, shape (nv,) [N m s/rad].
-        actuators: the default actuator model (ideal torque sources, eq. 2).
+        actuators: the default actuator model of eq. (2): ideal torque sources, with
+            the rotor inertia J_a the description gives (MJCF ``armature``).
     """
 
     def __init__(
@@ -97,6 +99,13 @@ class Arm:
         self.velocity_limits = _positive_or_inf(self.model.velocityLimit)
         self.damping = np.array(self.model.damping, dtype=float)
         self.actuators = Actuators.ideal(self.effort_limits)
+        if chain.rotor_inertia is not None:  # the description's drives (MJCF armature)
+            self.actuators = Actuators(
+                np.asarray(chain.rotor_inertia, dtype=float),
+                np.zeros(self.nv),
+                np.ones(self.nv),
+                self.actuators.command_limit,
+            )
         self.frame_names = tuple(frame.name for frame in self.model.frames)
         self._frame_ids = _frame_index(self.model)
         self._dynamics_checked: dict[bytes, tuple[type[MissingDynamicsError], str, tuple]] = {}
@@ -132,6 +141,11 @@ class Arm:
     def urdf_xml(self) -> str:
         """URDF text from which Pinocchio built the full (unreduced) model."""
         return self._chain.urdf_xml
+
+    @property
+    def chain(self) -> ChainModel:
+        """What loading found: the description's format, the tip and why, locked joints."""
+        return self._chain
 
     @property
     def package_dirs(self) -> tuple[str, ...]:
@@ -528,16 +542,7 @@ class Arm:
                 f"the model has nq={model.nq}, nv={model.nv}, {model.njoints} joints; "
                 f"{self.name} has nq={self.nq}, nv={self.nv}, {self.model.njoints} joints"
             )
-        chain = ChainModel(
-            model=model,
-            urdf_xml=self._chain.urdf_xml,
-            urdf_path=self._chain.urdf_path,
-            base=self.base,
-            tip=self.tip,
-            joint_names=self.joint_names,
-            locked_joints=self.locked_joints,
-            package_dirs=self._chain.package_dirs,
-        )
+        chain = dataclasses.replace(self._chain, model=model, locked_joints=self.locked_joints)
         return Arm(chain, name=name, q_nominal=self.q_nominal, metadata=self.metadata)
 
     def without_gravity(self) -> Arm:

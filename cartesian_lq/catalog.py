@@ -10,7 +10,7 @@ from pathlib import Path
 
 from .arm import Arm
 from .errors import UnknownEffortLimitWarning, UnknownRobotError, URDFNotFoundError
-from .loading import example_robot_data_dir, load_chain
+from .loading import example_robot_data_dir, load_chain, load_description
 
 PROJECT_URDF_DIR = Path(__file__).resolve().parent.parent / "urdf"
 """The project's own URDFs (the paper's four-link arm, the spatial macro-mini arm)."""
@@ -158,18 +158,32 @@ def load_arm(
     package_dirs: Sequence[str | Path] | None = None,
     locked_joints: Mapping[str, float] | None = None,
     q_nominal: Sequence[float] | None = None,
+    xacro_args: Mapping[str, object] | None = None,
 ) -> Arm:
-    """Load an arm from the catalog or from a URDF file.
+    """Load an arm from the catalog or from a URDF, xacro or MJCF file.
+
+    The file's format is told by its content (``<mujoco>`` is MJCF; a ``<robot>`` that
+    uses xacro is expanded by the xacro package first). Without ``tip``, the tip rule
+    of :mod:`cartesian_lq.loading.tip` chooses it: a frame named like a tool or flange
+    on the arm's last link, else the deepest link common to every leaf, with a
+    gripper's joints locked; it asks (AmbiguousTipError) only where the description
+    holds several arms. What was chosen, and why, is ``arm.chain`` (``tip_reason``,
+    ``tool_joints``, ``locked_joints``).
 
     Args:
-        source: a catalog name (see :data:`CATALOG`) or a path to a URDF file.
-        tip: tip link; default: the catalog's tip, or the URDF's only leaf link.
-        base: base link; default: the catalog's base, or the URDF's root link.
-        package_dirs: extra folders for ``package://`` URIs; example-robot-data's
-            share folder is always searched.
+        source: a catalog name (see :data:`CATALOG`) or a path to a URDF (``.urdf``),
+            xacro (``.urdf.xacro``) or MJCF (``.xml``) file.
+        tip: tip link (an MJCF body or site); default: the catalog's tip, or the tip
+            rule's.
+        base: base link; default: the catalog's base, or the description's root link.
+        package_dirs: extra folders for ``package://`` URIs and xacro's
+            ``$(find pkg)``, searched first; then ``ROS_PACKAGE_PATH``, the ``share``
+            folders of ``AMENT_PREFIX_PATH`` and example-robot-data's share folder.
         locked_joints: values [rad or m] of joints to lock (added to the catalog's).
         q_nominal: nominal configuration, shape (nq,) [rad]; default: the catalog's, or
             the middle of the joint ranges (±π for unbounded joints).
+        xacro_args: values of a xacro file's ``xacro:arg`` arguments by name, as the
+            xacro tool's ``name:=value`` (e.g. ``{"ur_type": "ur5e"}``).
 
     Warns:
         UnknownEffortLimitWarning: joints of the chain have no effort limit
@@ -177,9 +191,11 @@ def load_arm(
         MeshWarning: mesh files that cannot be found, all in one warning.
 
     Raises:
-        UnknownRobotError: ``source`` is neither a catalog name nor a URDF path.
+        UnknownRobotError: ``source`` is neither a catalog name nor a file.
         URDFNotFoundError, URDFError, FrameNotFoundError, AmbiguousTipError, ChainError:
             see :func:`cartesian_lq.loading.load_chain`.
+        DescriptionFormatError, XacroError, PackageNotFoundError, MJCFError,
+        CoupledJointsError: see :func:`cartesian_lq.loading.load_description`.
     """
     name = str(source)
     entry = CATALOG.get(name) if isinstance(source, str) else None
@@ -205,14 +221,30 @@ def load_arm(
     path = Path(name).expanduser()
     if not path.exists():
         if path.suffix or "/" in name or "\\" in name:
-            raise URDFNotFoundError(f"no URDF file at {path}")
+            kind = {".urdf": "URDF", ".xacro": "xacro", ".xml": "MJCF"}.get(
+                path.suffix, "description"
+            )
+            raise URDFNotFoundError(f"no {kind} file at {path}")
         raise UnknownRobotError(
-            f"{name!r} is neither a catalog arm ({', '.join(CATALOG)}) nor a URDF file"
+            f"{name!r} is neither a catalog arm ({', '.join(CATALOG)}) nor a description file"
         )
-    chain = load_chain(
-        path, tip=tip, base=base, package_dirs=package_dirs, locked_joints=locked_joints
+    chain = load_description(
+        path,
+        tip=tip,
+        base=base,
+        package_dirs=package_dirs,
+        locked_joints=locked_joints,
+        xacro_args=xacro_args,
     )
-    return _warn_unknown_effort(Arm(chain, name=path.stem, q_nominal=q_nominal))
+    return _warn_unknown_effort(Arm(chain, name=_stem(path), q_nominal=q_nominal))
+
+
+def _stem(path: Path) -> str:
+    """The arm's name from its file: ``ur5e.urdf.xacro`` is ``ur5e``."""
+    stem = path.stem
+    for suffix in (".urdf", ".xacro"):
+        stem = stem.removesuffix(suffix)
+    return stem
 
 
 def _warn_unknown_effort(arm: Arm) -> Arm:

@@ -22,6 +22,30 @@ class URDFError(CartesianLQError, ValueError):
     """A URDF file cannot be parsed or describes no usable arm."""
 
 
+class DescriptionFormatError(URDFError):
+    """A file is none of the descriptions the library reads (URDF, xacro, MJCF)."""
+
+
+class XacroError(URDFError):
+    """A xacro file cannot be expanded (an unknown argument, a macro error, bad YAML...)."""
+
+
+class PackageNotFoundError(URDFNotFoundError):
+    """A ROS package named by ``$(find pkg)`` or ``package://pkg/...`` is nowhere found.
+
+    Attributes:
+        package: the package's name.
+    """
+
+    def __init__(self, message: str, package: str) -> None:
+        self.package = package
+        super().__init__(message)
+
+
+class MJCFError(URDFError):
+    """An MJCF (MuJoCo XML) file cannot be read or describes no usable arm."""
+
+
 class UnknownRobotError(CartesianLQError, LookupError):
     """A catalog name is neither in the catalog nor a path to a file."""
 
@@ -46,11 +70,26 @@ class FrameNotFoundError(CartesianLQError, LookupError):
 
 
 class AmbiguousTipError(CartesianLQError, ValueError):
-    """The URDF has several leaf links and no tip was given."""
+    """The description holds several arms below the base and no tip was given.
+
+    Attributes:
+        candidates: each arm's tip and its number of arm joints, as (tip, count) pairs.
+    """
+
+    def __init__(self, message: str, candidates: Iterable[tuple[str, int]] = ()) -> None:
+        self.candidates = tuple(candidates)
+        super().__init__(message)
 
 
 class ChainError(CartesianLQError, ValueError):
     """The base and tip do not form a serial chain (base not above tip, loops...)."""
+
+
+class CoupledJointsError(ChainError):
+    """Joints of the chain are coupled (an MJCF tendon or equality constraint).
+
+    The chain's coordinates are then not independent, which eq. (1) assumes.
+    """
 
 
 class ShapeError(CartesianLQError, ValueError):

@@ -21,6 +21,20 @@ with realistic masses (about 16 kg moving, a 0.25 kg wrist link), and change one
   of a link (the SO-100's ``gripper``);
 * :func:`empty_texture`: ``<texture/>`` elements without a file name (iCub).
 
+Arms with a tool, whose tip the tip rule chooses (:data:`TOOL_CLASSES`), and trees that
+hold several arms, where it asks (:data:`SEVERAL_ARMS`):
+
+* :func:`prismatic_fingers`: a hand with two prismatic fingers and a ``hand_tcp``
+  (Panda);
+* :func:`three_fingers`: three fingers of two revolute joints each and an
+  ``end_effector`` frame (Kinova Jaco j2n7s300);
+* :func:`wrist_cameras`: camera frames on a bracelet beside ``end_effector_link`` and
+  its ``tool_frame`` (Kinova Gen3);
+* :func:`tool_beside_flange`: ``flange`` and a ``tool`` frame beside it, fixed to the
+  last link, a jaw beyond (a welding torch or a probe);
+* :func:`two_arms`: two copies of the arm on one base;
+* :func:`arm_and_head`: a torso joint, then the arm and a two-joint head with a camera.
+
 No pytest here: the module is imported by the tests (and usable from a shell).
 """
 
@@ -352,6 +366,179 @@ def empty_texture(folder: str | Path) -> Path:
     return write_urdf(robot, folder)
 
 
+def _finger(
+    robot: ET.Element,
+    name: str,
+    parent: str,
+    kind: str,
+    xyz: tuple[float, float, float],
+    axis: tuple[float, float, float],
+    limits: tuple[float, float],
+    mimic: str | None = None,
+) -> None:
+    """A 0.05 kg finger link ``name`` on a joint ``name_joint`` of ``parent``."""
+    add_link(robot, name, 0.05, (0.0, 0.0, 0.02), (1e-5, 1e-5, 5e-6))
+    joint = add_joint(
+        robot, f"{name}_joint", parent, name, kind, xyz, axis, limits, effort=10.0, velocity=0.5
+    )
+    if mimic is not None:
+        ET.SubElement(joint, "mimic", joint=mimic, multiplier="1", offset="0")
+
+
+def prismatic_fingers(folder: str | Path) -> Path:
+    """A 0.7 kg ``hand`` fixed to the last link, two prismatic fingers (no mimic) and a
+    ``hand_tcp`` frame 0.1 m out (the Panda's layout): the tip is ``hand_tcp``."""
+    robot = spatial_arm_tree("prismatic_fingers")
+    robot.remove(_find(robot, "joint", "joint_tool0"))
+    robot.remove(_find(robot, "link", TIP))
+    add_link(robot, "hand", 0.7, (0.0, 0.0, 0.03), (1e-3, 5e-4, 1e-3))
+    add_joint(robot, "hand_joint", "link_6", "hand", xyz=(0.0, 0.08, 0.0), rpy=(-math.pi / 2, 0, 0))
+    for side, sign in (("left", 1.0), ("right", -1.0)):
+        _finger(robot, f"finger_{side}", "hand", "prismatic", (0, 0, 0.06), (0, sign, 0), (0, 0.04))
+    add_link(robot, "hand_tcp")
+    add_joint(robot, "hand_tcp_joint", "hand", "hand_tcp", xyz=(0.0, 0.0, 0.1))
+    return write_urdf(robot, folder)
+
+
+def three_fingers(folder: str | Path) -> Path:
+    """Three fingers of two revolute joints each (``finger_<i>`` and ``finger_tip_<i>``)
+    on the last link and an ``end_effector`` frame (the Jaco's): the tip is it."""
+    robot = spatial_arm_tree("three_fingers")
+    robot.remove(_find(robot, "joint", "joint_tool0"))
+    robot.remove(_find(robot, "link", TIP))
+    for index, angle in enumerate((0.0, 2.1, 4.2), start=1):
+        xyz = (0.03 * math.cos(angle), 0.1, 0.03 * math.sin(angle))
+        _finger(robot, f"finger_{index}", "link_6", "revolute", xyz, (1, 0, 0), (0.0, 1.3))
+        _finger(
+            robot,
+            f"finger_tip_{index}",
+            f"finger_{index}",
+            "revolute",
+            (0, 0.04, 0),
+            (1, 0, 0),
+            (0.0, 2.0),
+        )
+    add_link(robot, "end_effector")
+    add_joint(robot, "end_effector_joint", "link_6", "end_effector", xyz=(0.0, 0.16, 0.0))
+    return write_urdf(robot, folder)
+
+
+def wrist_cameras(folder: str | Path) -> Path:
+    """A ``bracelet`` fixed to the last link holding ``camera_link`` with its colour and
+    depth frames, and ``end_effector_link`` with ``tool_frame`` (the Gen3's): the tip is
+    ``tool_frame``."""
+    robot = spatial_arm_tree("wrist_cameras")
+    robot.remove(_find(robot, "joint", "joint_tool0"))
+    robot.remove(_find(robot, "link", TIP))
+    add_link(robot, "bracelet", 0.3, (0.0, 0.02, 0.0), (2e-4, 2e-4, 2e-4))
+    add_joint(robot, "bracelet_joint", "link_6", "bracelet", xyz=(0.0, 0.04, 0.0))
+    for name, parent, xyz in (
+        ("camera_link", "bracelet", (0.0, 0.03, 0.05)),
+        ("camera_color_frame", "camera_link", (0.01, 0.0, 0.0)),
+        ("camera_depth_frame", "camera_link", (-0.01, 0.0, 0.0)),
+        ("end_effector_link", "bracelet", (0.0, 0.04, 0.0)),
+        ("tool_frame", "end_effector_link", (0.0, 0.12, 0.0)),
+    ):
+        add_link(robot, name)
+        add_joint(robot, f"{name}_joint", parent, name, xyz=xyz)
+    return write_urdf(robot, folder)
+
+
+def tool_beside_flange(folder: str | Path) -> Path:
+    """``flange`` and ``tool`` (0.15 m out) fixed side by side to the last link, and a
+    revolute ``jaw`` beyond: the tip is ``flange`` (before ``tool`` in TIP_NAMES)."""
+    robot = spatial_arm_tree("tool_beside_flange")
+    robot.remove(_find(robot, "joint", "joint_tool0"))
+    robot.remove(_find(robot, "link", TIP))
+    add_link(robot, "flange")
+    add_joint(robot, "flange_joint", "link_6", "flange", xyz=(0.0, 0.08, 0.0))
+    add_link(robot, "tool")
+    add_joint(robot, "tool_joint", "link_6", "tool", xyz=(0.0, 0.23, 0.0))
+    _finger(robot, "jaw", "link_6", "revolute", (0.0, 0.1, 0.0), (1, 0, 0), (-0.5, 0.5))
+    return write_urdf(robot, folder)
+
+
+def _prefixed(robot: ET.Element, prefix: str) -> ET.Element:
+    """A copy of the arm's tree with every link and joint name prefixed."""
+    copy = ET.fromstring(ET.tostring(robot))
+    for element in copy.iter():
+        for key in ("name", "link", "joint"):
+            if (
+                element.tag in ("link", "joint", "parent", "child", "mimic")
+                and key in element.attrib
+            ):
+                element.set(key, prefix + element.get(key))
+    return copy
+
+
+def two_arms(folder: str | Path) -> Path:
+    """Two copies of the arm (``left_``, ``right_``) on one ``base``, 0.6 m apart."""
+    robot = ET.Element("robot", name="two_arms")
+    add_link(robot, "base", 10.0, (0.0, 0.0, 0.05), (0.1, 0.1, 0.1))
+    for prefix, y in (("left_", 0.3), ("right_", -0.3)):
+        for element in _prefixed(spatial_arm_tree(), prefix):
+            robot.append(element)
+        add_joint(robot, f"{prefix}mount", "base", f"{prefix}base_link", xyz=(0.0, y, 0.1))
+    return write_urdf(robot, folder)
+
+
+def arm_and_head(folder: str | Path) -> Path:
+    """A revolute torso joint, then the arm and a pan-tilt head with a camera frame."""
+    robot = spatial_arm_tree("arm_and_head")
+    add_link(robot, "pedestal", 20.0, (0.0, 0.0, 0.2), (0.5, 0.5, 0.3))
+    add_link(robot, "torso", 8.0, (0.0, 0.0, 0.2), (0.2, 0.2, 0.1))
+    add_joint(
+        robot, "torso_joint", "pedestal", "torso", "revolute", (0, 0, 0.4), (0, 0, 1), (-2.0, 2.0)
+    )
+    add_joint(robot, "torso-arm", "torso", "base_link", xyz=(0.2, 0.0, 0.3))
+    add_link(robot, "head_pan_link", 0.5, (0.0, 0.0, 0.02), (1e-3, 1e-3, 1e-3))
+    add_link(robot, "head_tilt_link", 0.8, (0.03, 0.0, 0.0), (2e-3, 2e-3, 2e-3))
+    add_link(robot, "head_camera")
+    add_joint(
+        robot, "head_pan", "torso", "head_pan_link", "revolute", (0, 0, 0.5), (0, 0, 1), (-1, 1)
+    )
+    add_joint(
+        robot,
+        "head_tilt",
+        "head_pan_link",
+        "head_tilt_link",
+        "revolute",
+        (0, 0, 0.05),
+        (0, 1, 0),
+        (-1, 1),
+    )
+    add_joint(robot, "head_camera_joint", "head_tilt_link", "head_camera", xyz=(0.05, 0, 0))
+    return write_urdf(robot, folder)
+
+
+TOOL_CLASSES: dict[str, tuple[Callable[[str | Path], Path], str, tuple[str, ...]]] = {
+    "mimic_gripper": (
+        lambda folder: mimic_joint(folder),
+        TIP,
+        ("finger_left_joint", "finger_right_joint"),
+    ),
+    "prismatic_fingers": (
+        prismatic_fingers,
+        "hand_tcp",
+        ("finger_left_joint", "finger_right_joint"),
+    ),
+    "three_fingers": (
+        three_fingers,
+        "end_effector",
+        tuple(f"finger_{kind}{i}_joint" for i in (1, 2, 3) for kind in ("", "tip_")),
+    ),
+    "wrist_cameras": (wrist_cameras, "tool_frame", ()),
+    "tool_beside_flange": (tool_beside_flange, "flange", ("jaw_joint",)),
+}
+"""Arms with a tool: (generator, the tip the rule chooses, the tool joints it locks)."""
+
+SEVERAL_ARMS: dict[str, tuple[Callable[[str | Path], Path], tuple[tuple[str, int], ...]]] = {
+    "two_arms": (two_arms, (("left_tool0", 6), ("right_tool0", 6))),
+    "arm_and_head": (arm_and_head, (("tool0", 7), ("head_camera", 3))),
+}
+"""Trees of several arms: (generator, the arms the error lists: tip, arm joints)."""
+
+
 FIXTURES: dict[str, Callable[[str | Path], Path]] = {
     "name_clash": name_clash,
     "industrial_tree": industrial_tree,
@@ -365,5 +552,11 @@ FIXTURES: dict[str, Callable[[str | Path], Path]] = {
     "mimic_joint": mimic_joint,
     "locked_joint_named_like_a_link": locked_joint_named_like_a_link,
     "empty_texture": empty_texture,
+    "prismatic_fingers": prismatic_fingers,
+    "three_fingers": three_fingers,
+    "wrist_cameras": wrist_cameras,
+    "tool_beside_flange": tool_beside_flange,
+    "two_arms": two_arms,
+    "arm_and_head": arm_and_head,
 }
 """One generator per class, each taking only the folder (stiff damping at V dt / M = 1e3)."""

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import description_fixtures as fixtures
 import numpy as np
+import pinocchio as pin
 import pytest
 from conftest import assert_one_line, require_mujoco
 
@@ -29,6 +30,7 @@ from cartesian_lq.studies.baselines import OperationalSpaceController, ResolvedR
 
 TRACKING_BOUND_MM = 0.5
 DT = 1e-3
+SEED = 20261223
 
 
 @functools.cache
@@ -61,10 +63,12 @@ TRACKED = {
     "missing_meshes": {},
     "prismatic_joint": {},
     "continuous_joints": {},
-    "mimic_joint": {"tip": "tool0"},
-    "locked_joint_named_like_a_link": {"tip": "tool0"},
+    "mimic_joint": {},
+    "locked_joint_named_like_a_link": {},
     "empty_texture": {},
 }
+"""The classes tracked with every default (the tip given only where the class is about
+names); the arms with a tool of :data:`fixtures.TOOL_CLASSES` are tracked below."""
 
 
 @pytest.mark.parametrize("kind", tuple(TRACKED))
@@ -142,17 +146,59 @@ def test_industrial_tree_tip_is_tool0(folder: str) -> None:
     assert (arm.base, arm.tip, arm.nv) == ("base_link", "tool0", 6), arm
 
 
-def test_gripper_fingers_leave_the_tip_open(folder: str) -> None:
-    with pytest.raises(errors.AmbiguousTipError) as info:
-        load_arm(path_of("mimic_joint", folder))
-    assert_one_line(
-        info.value,
-        "finger_left (7 movable joints)",
-        "finger_right (7 movable joints)",
-        "tool0 (6 movable joints)",
-    )
-    arm = load_arm(path_of("mimic_joint", folder), tip="tool0")
+def test_gripper_fingers_leave_the_tip_determined(folder: str) -> None:
+    arm = load_arm(path_of("mimic_joint", folder))
+    assert (arm.tip, arm.joint_names) == ("tool0", fixtures.JOINT_NAMES), arm
     assert set(arm.locked_joints) == {"finger_left_joint", "finger_right_joint"}, arm
+    assert arm.chain.tool_joints == ("finger_left_joint", "finger_right_joint"), arm.chain
+    given = load_arm(path_of("mimic_joint", folder), tip="tool0")
+    assert given.chain.tip_reason == "given" and given.locked_joints == arm.locked_joints
+
+
+# --------------------------------------------------------------- arms with a tool
+@pytest.mark.parametrize("kind", tuple(fixtures.TOOL_CLASSES))
+def test_the_tip_rule_chooses_the_tool_frame_and_locks_the_tool(kind: str, folder: str) -> None:
+    generator, tip, tools = fixtures.TOOL_CLASSES[kind]
+    path = generator(Path(folder))
+    arm = load_arm(path)
+    assert (arm.base, arm.tip, arm.joint_names) == ("base_link", tip, fixtures.JOINT_NAMES), arm
+    assert arm.chain.tool_joints == tools, arm.chain.tool_joints
+    assert arm.locked_joints == dict.fromkeys(tools, 0.0), arm.locked_joints
+    assert arm.chain.tip_reason.startswith("named like a tool frame"), arm.chain.tip_reason
+    # The tool's masses stay on the arm: the full model with the tool at zero has the
+    # same generalized gravity on the arm's joints.
+    full = pin.buildModelFromUrdf(str(path))
+    data = full.createData()
+    q = np.random.default_rng(SEED).uniform(-1.0, 1.0, arm.nq)
+    q_full = pin.neutral(full)
+    for name, value in zip(arm.joint_names, q, strict=True):
+        q_full[full.joints[full.getJointId(name)].idx_q] = value
+    g_full = pin.computeGeneralizedGravity(full, data, q_full)
+    rows = [full.joints[full.getJointId(name)].idx_v for name in arm.joint_names]
+    np.testing.assert_allclose(arm.gravity(q), g_full[rows], rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("kind", tuple(fixtures.TOOL_CLASSES))
+def test_an_arm_with_a_tool_tracks_with_every_default(kind: str, folder: str) -> None:
+    generator, tip, _ = fixtures.TOOL_CLASSES[kind]
+    run = run_track(generator(Path(folder)), dt=DT)
+    s = run.summary
+    assert run.arm.tip == tip, run.arm.tip
+    assert s["all_finite"] and s["saturated_fraction"] == 0.0, s
+    assert s["max_position_error_mm"] < TRACKING_BOUND_MM, (kind, s["max_position_error_mm"])
+
+
+@pytest.mark.parametrize("kind", tuple(fixtures.SEVERAL_ARMS))
+def test_several_arms_are_asked_for_listing_the_arms(kind: str, folder: str) -> None:
+    generator, arms = fixtures.SEVERAL_ARMS[kind]
+    path = generator(Path(folder))
+    with pytest.raises(errors.AmbiguousTipError) as info:
+        load_arm(path)
+    assert info.value.candidates == arms, info.value.candidates
+    assert_one_line(info.value, *(f"{tip} ({count} arm joints)" for tip, count in arms))
+    assert "finger" not in str(info.value), str(info.value)
+    for tip, count in arms:
+        assert load_arm(path, tip=tip).nv == count
 
 
 # ----------------------------------------------------------- kinematics only

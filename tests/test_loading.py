@@ -444,15 +444,17 @@ def test_conventional_names_break_the_tie_on_the_last_link(tmp_path: Path) -> No
     assert TIP_NAMES[0] == "tool0"
 
 
-def test_unconventional_frames_on_the_last_link_are_asked_for(tmp_path: Path) -> None:
-    with pytest.raises(errors.AmbiguousTipError) as info:
-        load_arm(write(tmp_path, "camera_probe", ur_like("camera", "probe")))
-    message = str(info.value)
-    assert "camera (2 movable joints), probe (2 movable joints)" in message, message
-    assert "base (" not in message, message
+def test_unconventional_frames_on_the_last_link_make_it_the_tip(tmp_path: Path) -> None:
+    """Frames fixed to the last link determine the arm: the tip is the deepest link
+    common to every leaf, the last link itself, when none is named like a tool."""
+    arm = load_arm(write(tmp_path, "camera_probe", ur_like("camera", "probe")))
+    assert (arm.tip, arm.joint_names) == ("l2", ("j1", "j2")), arm
+    assert arm.chain.tip_reason == "the deepest link common to every leaf", arm.chain
+    assert arm.chain.tool_joints == () and arm.locked_joints == {}, arm.chain
 
 
-def test_the_leaf_beyond_the_most_joints_is_the_tip(tmp_path: Path) -> None:
+def test_a_fork_before_the_last_arm_joint_is_asked_for(tmp_path: Path) -> None:
+    """Two branches of arm joints (three and one) are two arms, whatever their lengths."""
     text = robot(
         "longer",
         *(link(n) for n in ("base", "a1", "a2", "a3", "b1")),
@@ -461,15 +463,24 @@ def test_the_leaf_beyond_the_most_joints_is_the_tip(tmp_path: Path) -> None:
         joint("ja3", "a2", "a3", axis="0 1 0"),
         joint("jb1", "base", "b1", xyz="0.3 0 0"),
     )
-    arm = load_arm(write(tmp_path, "longer", text))
-    assert (arm.tip, arm.joint_names) == ("a3", ("ja1", "ja2", "ja3")), arm
+    with pytest.raises(errors.AmbiguousTipError) as info:
+        load_arm(write(tmp_path, "longer", text))
+    message = str(info.value)
+    assert "a3 (3 arm joints), b1 (1 arm joints)" in message and "\n" not in message, message
+    assert info.value.candidates == (("a3", 3), ("b1", 1)), info.value.candidates
+    arm = load_arm(write(tmp_path, "longer", text), tip="a3")
+    assert (arm.tip, arm.joint_names, arm.locked_joints) == (
+        "a3",
+        ("ja1", "ja2", "ja3"),
+        {"jb1": 0.0},
+    )
 
 
 def test_two_chains_list_their_joint_counts(two_arms: Path) -> None:
     with pytest.raises(errors.AmbiguousTipError) as info:
         load_arm(two_arms)
     message = str(info.value)
-    assert "l_tool (2 movable joints)" in message and "r2 (2 movable joints)" in message
+    assert "l_tool (2 arm joints)" in message and "r2 (2 arm joints)" in message
     assert "\n" not in message and "tip=" in message, message
 
 
