@@ -58,10 +58,16 @@ A diverging motion gives non-finite states, as with :class:`Plant` (MuJoCo's aut
 reset to ``qpos0`` is disabled); MuJoCo then prints its warning and appends it to
 ``MUJOCO_LOG.TXT`` in the working directory.
 
+An Arm loaded from an MJCF file is simulated from that file (:func:`mujoco_mjcf`):
+MuJoCo compiles the same text Pinocchio read, with its meshes, actuators, tendons,
+equalities and the locked joints taken out.
+
 MuJoCo is an optional dependency: ``pip install -e ".[mujoco]"``.
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -80,6 +86,7 @@ __all__ = [
     "REPAIR_INERTIA",
     "REPAIR_MASS",
     "MujocoPlant",
+    "mujoco_mjcf",
     "mujoco_urdf",
 ]
 
@@ -454,8 +461,76 @@ class MujocoPlant(Plant):
             )
 
 
+_MJCF_DROPPED = ("actuator", "tendon", "equality", "contact", "sensor", "keyframe")
+
+
+def mujoco_mjcf(arm: Arm) -> str:
+    """The Arm's MJCF rewritten for MuJoCo, for an arm loaded from an MJCF file.
+
+    Mesh, height-field and texture assets and every geom that uses them dropped (the
+    bodies' ``<inertial>`` carry the masses; files may be absent), the joints the Arm
+    locked removed (their bodies fixed at the joint's reference, so only locks at zero
+    are allowed), and actuators, tendons, equalities, contacts, sensors and keyframes
+    removed (the plant drives the joints with ``qfrc_applied``).
+
+    Raises:
+        URDFError: a joint is locked at a value other than zero, or a chain joint is
+            missing.
+    """
+    root = etree.fromstring(arm.chain.mjcf_xml.encode("utf-8"))
+    nonzero = {name: value for name, value in arm.locked_joints.items() if value != 0.0}
+    if nonzero:
+        raise URDFError(
+            f"the MuJoCo plant of MJCF arm {arm.name!r} fixes locked joints at their "
+            f"reference; {nonzero} are locked elsewhere"
+        )
+    for tag in _MJCF_DROPPED:
+        for element in root.findall(tag):
+            root.remove(element)
+    dropped_assets: set[str] = set()
+    for asset in root.findall("asset"):
+        for element in list(asset):
+            if element.tag in ("mesh", "hfield", "texture", "skin") or element.get("file"):
+                dropped_assets.add(element.get("name") or Path(element.get("file", "")).stem)
+                asset.remove(element)
+            elif element.tag == "material":
+                element.attrib.pop("texture", None)
+    for geom in list(root.iter("geom")):
+        if geom.get("type") in ("mesh", "hfield", "sdf") or geom.get("mesh"):
+            geom.getparent().remove(geom)
+    for default in root.iter("default"):
+        for geom in default.findall("geom"):
+            geom.attrib.pop("mesh", None)
+            if geom.get("type") in ("mesh", "hfield", "sdf"):
+                geom.set("type", "sphere")
+    found = set()
+    for joint in list(root.iter("joint")):
+        name = joint.get("name")
+        if name in arm.joint_names:
+            found.add(name)
+        elif joint.getparent().tag == "body":
+            joint.getparent().remove(joint)
+    for free in list(root.iter("freejoint")):
+        free.getparent().remove(free)
+    missing = [name for name in arm.joint_names if name not in found]
+    if missing:
+        raise URDFError(f"the MJCF of {arm.name!r} has no joints named {missing}")
+    compiler = root.find("compiler")
+    if compiler is None:
+        compiler = etree.SubElement(root, "compiler")
+    compiler.attrib.pop("meshdir", None)
+    compiler.attrib.pop("texturedir", None)
+    return etree.tostring(root, encoding="unicode")
+
+
 def _compile(mujoco, arm: Arm):
     """Compile the rewritten URDF; check that its dofs are exactly the Arm's joints."""
+    if arm.chain.description_format == "mjcf":
+        try:
+            model = mujoco.MjModel.from_xml_string(mujoco_mjcf(arm))
+        except ValueError as error:
+            raise URDFError(f"MuJoCo cannot compile the MJCF of {arm.name!r}: {error}") from error
+        return _checked_joints(model, arm)
     try:
         model = mujoco.MjModel.from_xml_string(mujoco_urdf(arm))
     except Exception as error:  # MuJoCo raises ValueError with its compiler message
@@ -465,6 +540,11 @@ def _compile(mujoco, arm: Arm):
             model = mujoco.MjModel.from_xml_string(mujoco_urdf(arm, physical_inertia=True))
         except Exception as again:
             raise URDFError(f"MuJoCo cannot compile the URDF of {arm.name!r}: {again}") from again
+    return _checked_joints(model, arm)
+
+
+def _checked_joints(model, arm: Arm):
+    """``model`` if its degrees of freedom are exactly the Arm's joints."""
     names = [model.joint(i).name for i in range(model.njnt)]
     if sorted(names) != sorted(arm.joint_names) or model.nv != arm.nv or model.nq != arm.nq:
         raise URDFError(

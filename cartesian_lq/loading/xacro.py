@@ -14,12 +14,15 @@ MJCF, neither of which loading needs.
 from __future__ import annotations
 
 import contextlib
+import re
 import xml.dom.minidom
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 
 from ..errors import PackageNotFoundError, URDFNotFoundError, XacroError
 from .packages import default_package_dirs, find_package
+
+_UNDEFINED_ARGUMENT = re.compile(r"Undefined substitution argument (\S+)")
 
 
 class _DeclaredArguments(dict):
@@ -45,7 +48,7 @@ def _find_packages_in(folders: Sequence[str], what: str) -> Iterator[None]:
     from xacro import substitution_args
 
     original = substitution_args._eval_find
-    substitution_args._eval_find = lambda name: str(find_package(name, folders, what))
+    substitution_args._eval_find = lambda name: str(find_package(name, folders, what).resolve())
     try:
         yield
     finally:
@@ -104,8 +107,9 @@ def expand_xacro(
         cause = _cause(error)
         if isinstance(cause, PackageNotFoundError):
             raise PackageNotFoundError(str(cause), cause.package) from error
-        if type(cause).__name__ == "ArgException":
-            name = str(cause)
+        undefined = _UNDEFINED_ARGUMENT.search(str(error))
+        if type(cause).__name__ == "ArgException" or undefined:
+            name = undefined.group(1) if undefined else str(cause)
             raise XacroError(
                 f"{what} uses the argument {name!r}, which has no value and no default; "
                 f"give it with xacro_args={{{name!r}: ...}} (--xacro-arg {name}:=VALUE)"

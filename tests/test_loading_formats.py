@@ -1,0 +1,289 @@
+"""xacro and MJCF descriptions, and telling the formats apart (cartesian_lq.loading).
+
+The xacro fixture (``tests/descriptions/acme_arm_description``, vendor style: a macro
+file, YAML parameters, an optional gripper package by ``$(find)``) expands to the
+generic arm of :mod:`description_fixtures`; it is checked against that URDF. The MJCF
+fixture (``tests/descriptions/acme7_mjcf/acme7.xml``, Menagerie style: default
+classes, armature, damping, frictionloss, servo actuators, a tendon and an equality
+coupling the fingers, mesh files absent) is checked against MuJoCo compiling the same
+file.
+"""
+
+from __future__ import annotations
+
+import shutil
+import warnings
+from pathlib import Path
+
+import description_fixtures as fixtures
+import numpy as np
+import pytest
+from conftest import assert_one_line
+
+from cartesian_lq import errors, load_arm
+from cartesian_lq.loading import description_format
+
+SEED = 20261223
+DESCRIPTIONS = Path(__file__).resolve().parent / "descriptions"
+XACRO = DESCRIPTIONS / "acme_arm_description" / "urdf" / "acme_arm.urdf.xacro"
+MJCF = DESCRIPTIONS / "acme7_mjcf" / "acme7.xml"
+SAME_MODEL_RTOL = 1e-12
+"""xacro against the URDF it stands for: the same numbers, up to printing."""
+MUJOCO_RTOL = 1e-9
+"""Pinocchio's model of an MJCF against MuJoCo's of the same file (relative)."""
+PLANT_AGREEMENT_RTOL = 0.10
+PLANT_AGREEMENT_ATOL_MM = 1e-3
+"""The MuJoCo plant's max tip error within 10 % + 1 µm of the own plant's (as for URDF arms)."""
+
+
+def quiet_load(source: object, **options: object):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", errors.MeshWarning)
+        return load_arm(source, **options)
+
+
+# ------------------------------------------------------------------------ formats
+def test_the_format_is_told_by_the_content(tmp_path: Path) -> None:
+    assert description_format(XACRO) == "xacro"
+    assert description_format(MJCF) == "mjcf"
+    disguised = tmp_path / "acme7.urdf"  # an MJCF under a URDF's name
+    shutil.copy(MJCF, disguised)
+    assert description_format(disguised) == "mjcf"
+    assert quiet_load(disguised).nv == 7
+    urdf = fixtures.spatial_arm(tmp_path)
+    assert description_format(urdf) == "urdf"
+
+
+@pytest.mark.parametrize(
+    ("text", "named"),
+    [
+        ("<sdf version='1.7'><model name='m'/></sdf>", "<sdf>"),
+        ("name: not xml\n", "not XML"),
+        ("", "not XML"),
+    ],
+    ids=["sdf", "yaml", "empty"],
+)
+def test_a_file_that_is_no_description_is_one_line(tmp_path: Path, text: str, named: str) -> None:
+    path = tmp_path / "arm.description"
+    path.write_text(text)
+    with pytest.raises(errors.DescriptionFormatError) as info:
+        load_arm(path)
+    assert_one_line(info.value, named, "arm.description")
+    assert isinstance(info.value, ValueError)
+
+
+# ------------------------------------------------------------------------- xacro
+def test_xacro_expands_to_the_arm_it_stands_for(tmp_path: Path) -> None:
+    arm = quiet_load(XACRO, package_dirs=[DESCRIPTIONS])
+    reference = load_arm(fixtures.spatial_arm(tmp_path))
+    assert (arm.name, arm.chain.description_format) == ("acme_arm", "xacro")
+    assert (arm.base, arm.tip, arm.joint_names) == ("base_link", "tool0", fixtures.JOINT_NAMES)
+    np.testing.assert_array_equal(arm.lower_limits, reference.lower_limits)
+    np.testing.assert_array_equal(arm.effort_limits, reference.effort_limits)
+    rng = np.random.default_rng(SEED)
+    for _ in range(5):
+        q = arm.random_configuration(rng)
+        np.testing.assert_allclose(
+            arm.mass_matrix(q), reference.mass_matrix(q), rtol=SAME_MODEL_RTOL, atol=1e-15
+        )
+        np.testing.assert_allclose(arm.gravity(q), reference.gravity(q), rtol=SAME_MODEL_RTOL)
+        np.testing.assert_allclose(
+            arm.frame_placement(q).homogeneous,
+            reference.frame_placement(q).homogeneous,
+            rtol=0,
+            atol=1e-14,
+        )
+
+
+def test_xacro_arguments_and_included_packages(tmp_path: Path) -> None:
+    arm = quiet_load(
+        XACRO, package_dirs=[DESCRIPTIONS], xacro_args={"gripper": "true", "prefix": "r_"}
+    )
+    assert (arm.base, arm.tip) == ("r_base_link", "r_tool0"), arm
+    assert arm.chain.tool_joints == ("r_left_finger_joint", "r_right_finger_joint")
+    plain = quiet_load(XACRO, package_dirs=[DESCRIPTIONS], xacro_args={"prefix": "r_"})
+    q = arm.random_configuration(np.random.default_rng(SEED))
+    # The gripper's 0.6 kg hang on the last link: gravity differs, the kinematics not.
+    assert np.abs(arm.gravity(q) - plain.gravity(q)).max() > 0.1
+    np.testing.assert_allclose(arm.frame_position(q), plain.frame_position(q), atol=1e-14)
+
+
+@pytest.mark.parametrize("variable", ["ROS_PACKAGE_PATH", "AMENT_PREFIX_PATH"])
+def test_packages_are_found_through_the_ros_environment(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, variable: str
+) -> None:
+    if variable == "ROS_PACKAGE_PATH":
+        folder = DESCRIPTIONS
+    else:  # an install prefix: packages under share/
+        folder = tmp_path / "install"
+        shutil.copytree(DESCRIPTIONS, folder / "share")
+    monkeypatch.setenv(variable, str(folder))
+    assert quiet_load(XACRO).nv == 6
+
+
+def test_a_missing_package_is_one_line_naming_it(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    monkeypatch.delenv("AMENT_PREFIX_PATH", raising=False)
+    with pytest.raises(errors.PackageNotFoundError) as info:
+        load_arm(XACRO)
+    assert_one_line(info.value, "'acme_arm_description'", "package_dirs=", "--package-dir")
+    assert info.value.package == "acme_arm_description"
+    assert isinstance(info.value, FileNotFoundError)
+
+
+def test_an_unknown_xacro_argument_is_one_line_listing_the_declared() -> None:
+    with pytest.raises(errors.XacroError) as info:
+        load_arm(XACRO, package_dirs=[DESCRIPTIONS], xacro_args={"ur_type": "ur5e"})
+    assert_one_line(info.value, "'ur_type'", "arm_type, gripper, prefix")
+
+
+def test_an_argument_without_value_is_one_line_naming_it(tmp_path: Path) -> None:
+    path = tmp_path / "needs.urdf.xacro"
+    path.write_text(
+        '<robot name="needs" xmlns:xacro="http://www.ros.org/wiki/xacro">'
+        '<link name="$(arg base_name)"/></robot>'
+    )
+    with pytest.raises(errors.XacroError) as info:
+        load_arm(path)
+    assert_one_line(info.value, "'base_name'", "--xacro-arg base_name:=VALUE")
+
+
+def test_xacro_arguments_for_a_plain_urdf_are_refused(tmp_path: Path) -> None:
+    with pytest.raises(errors.XacroError, match="plain URDF"):
+        load_arm(fixtures.spatial_arm(tmp_path), xacro_args={"a": 1})
+
+
+# -------------------------------------------------------------------------- MJCF
+def _mujoco_model(path: Path):
+    """MuJoCo's model of the MJCF file, its mesh geoms and assets taken out by the test."""
+    import mujoco
+    from lxml import etree
+
+    root = etree.parse(str(path)).getroot()
+    for asset in root.findall("asset"):
+        root.remove(asset)
+    for geom in list(root.iter("geom")):
+        if geom.get("mesh"):
+            geom.getparent().remove(geom)
+    return mujoco, mujoco.MjModel.from_xml_string(etree.tostring(root, encoding="unicode"))
+
+
+def test_mjcf_reads_the_chain_and_the_drive() -> None:
+    arm = load_arm(MJCF)
+    chain = arm.chain
+    assert (arm.base, arm.tip, chain.description_format) == ("link0", "attachment_site", "mjcf")
+    assert arm.joint_names == tuple(f"joint{i}" for i in range(1, 8))
+    assert chain.tool_joints == ("finger_joint1", "finger_joint2")
+    np.testing.assert_array_equal(arm.actuators.rotor_inertia, [0.1] * 4 + [0.03] * 3)
+    np.testing.assert_array_equal(arm.damping, [1.0] * 4 + [0.4] * 3)
+    np.testing.assert_array_equal(arm.effort_limits, [87.0] * 4 + [12.0] * 3)
+    assert chain.effort_limit_sources[4] == "motor ctrlrange x gear", chain.effort_limit_sources
+    np.testing.assert_array_equal(arm.lower_limits[3:4], [-3.07])
+    assert any("frictionloss" in note for note in chain.not_read), chain.not_read
+    assert np.all(np.asarray(arm.model.armature) == 0.0)  # J_a counted once, in the actuators
+
+
+def test_mjcf_agrees_with_mujoco_compiling_the_same_file() -> None:
+    mujoco, model = _mujoco_model(MJCF)
+    data = mujoco.MjData(model)
+    arm = load_arm(MJCF)
+    dofs = [model.joint(name).dofadr[0] for name in arm.joint_names]
+    qpos = [model.joint(name).qposadr[0] for name in arm.joint_names]
+    site = model.site("attachment_site").id
+    rng = np.random.default_rng(SEED)
+    for _ in range(6):
+        q = arm.random_configuration(rng)
+        data.qpos[:] = 0.0
+        data.qpos[qpos] = q
+        data.qvel[:] = 0.0
+        mujoco.mj_forward(model, data)
+        full = np.zeros((model.nv, model.nv))
+        mujoco.mj_fullM(model, data, full)
+        expected_M = full[np.ix_(dofs, dofs)]
+        M = arm.mass_matrix(q) + np.diag(arm.actuators.rotor_inertia)
+        scale = np.abs(expected_M).max()
+        assert np.abs(M - expected_M).max() <= MUJOCO_RTOL * scale, np.abs(M - expected_M).max()
+        g = data.qfrc_bias[dofs]
+        assert np.abs(arm.gravity(q) - g).max() <= MUJOCO_RTOL * np.abs(g).max()
+        placement = arm.frame_placement(q)
+        np.testing.assert_allclose(placement.translation, data.site_xpos[site], atol=MUJOCO_RTOL)
+        np.testing.assert_allclose(
+            placement.rotation, data.site_xmat[site].reshape(3, 3), atol=MUJOCO_RTOL
+        )
+
+
+def test_mjcf_tracks_in_both_plants_alike() -> None:
+    from cartesian_lq.apps.track import run_track
+    from cartesian_lq.mujoco_plant import MujocoPlant
+    from cartesian_lq.simulation import simulate
+
+    own = run_track(MJCF, dt=1e-3, duration=1.0)
+    own_mm = own.summary["max_position_error_mm"]
+    assert own.summary["all_finite"] and own_mm < 0.5, own.summary
+    result = simulate(
+        own.arm,
+        own.controller.with_weights(),
+        own.reference,
+        own.q0,
+        duration=1.0,
+        plant=MujocoPlant(own.arm),
+    )
+    other_mm = result.metrics(axes="xyz")["max_position_error_mm"]
+    assert abs(other_mm - own_mm) <= PLANT_AGREEMENT_RTOL * own_mm + PLANT_AGREEMENT_ATOL_MM, (
+        own_mm,
+        other_mm,
+    )
+
+
+def _edited(tmp_path: Path, old: str, new: str) -> Path:
+    text = MJCF.read_text()
+    assert old in text, old
+    start, end = text.index("<keyframe>"), text.index("</keyframe>") + len("</keyframe>")
+    text = text[:start] + text[end:]  # the home key has the fixture's joints
+    path = tmp_path / "edited.xml"
+    path.write_text(text.replace(old, new, 1))
+    return path
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "named"),
+    [
+        (
+            '<joint name="joint4" axis="0 0 1" range="-3.07 -0.07"/>',
+            '<joint name="joint4" type="ball"/>',
+            "'joint4'",
+        ),
+        (
+            '<body name="link0" childclass="acme7">',
+            '<body name="link0" childclass="acme7"><freejoint name="float"/>',
+            "free",
+        ),
+    ],
+    ids=["ball", "free"],
+)
+def test_a_joint_of_several_coordinates_on_the_chain_is_one_line(
+    tmp_path: Path, old: str, new: str, named: str
+) -> None:
+    path = _edited(tmp_path, old, new)
+    with pytest.raises(errors.ChainError) as info:
+        load_arm(path, base="universe", tip="attachment_site")
+    assert_one_line(info.value, named, "serial arm")
+
+
+def test_arm_joints_coupled_by_an_equality_are_one_line(tmp_path: Path) -> None:
+    path = _edited(tmp_path, "<equality>", '<equality><joint joint1="joint2" joint2="joint3"/>')
+    with pytest.raises(errors.CoupledJointsError) as info:
+        load_arm(path)
+    assert_one_line(info.value, "joint2", "joint3", "equality constraint or a tendon")
+
+
+def test_arm_joints_coupled_by_a_tendon_are_one_line(tmp_path: Path) -> None:
+    path = _edited(
+        tmp_path,
+        "<tendon>",
+        '<tendon><fixed name="wrist"><joint joint="joint6" coef="1"/>'
+        '<joint joint="joint7" coef="1"/></fixed>',
+    )
+    with pytest.raises(errors.CoupledJointsError) as info:
+        load_arm(path)
+    assert_one_line(info.value, "joint6", "joint7")
