@@ -9,8 +9,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .arm import Arm
-from .errors import UnknownEffortLimitWarning, UnknownRobotError, URDFNotFoundError
+from .errors import (
+    CartesianLQError,
+    UnknownEffortLimitWarning,
+    UnknownRobotError,
+    URDFNotFoundError,
+)
 from .loading import example_robot_data_dir, load_chain, load_description
+from .loading.report import DescriptionReport, report_chain, report_refusal
 
 PROJECT_URDF_DIR = Path(__file__).resolve().parent.parent / "urdf"
 """The project's own URDFs (the paper's four-link arm, the spatial macro-mini arm)."""
@@ -247,15 +253,71 @@ def _stem(path: Path) -> str:
     return stem
 
 
+_FORMAT_NAMES = {"urdf": "URDF", "xacro": "xacro", "mjcf": "MJCF"}
+_NO_EFFORT = {
+    "urdf": 'effort="0" or none',
+    "xacro": 'effort="0" or none',
+    "mjcf": "no actuatorfrcrange, actuator forcerange or motor ctrlrange",
+}
+
+
 def _warn_unknown_effort(arm: Arm) -> Arm:
     """Warn once (UnknownEffortLimitWarning) about joints without an effort limit."""
     unknown = arm.unknown_effort_joints
     if unknown:
         warnings.warn(
-            f'{arm.name}: the URDF gives no effort limit (effort="0" or none) for '
-            f"{', '.join(unknown)}; they are not saturated, and the default torque "
+            f"{arm.name}: the {_FORMAT_NAMES[arm.chain.description_format]} gives no effort "
+            f"limit ({_NO_EFFORT[arm.chain.description_format]}) for {', '.join(unknown)}; "
+            "they are not saturated, and the default torque "
             "weights use the fallback scale of cartesian_lq.defaults.effort_scale",
             UnknownEffortLimitWarning,
             stacklevel=3,
         )
     return arm
+
+
+def inspect_description(
+    source: str | Path,
+    *,
+    tip: str | None = None,
+    base: str | None = None,
+    package_dirs: Sequence[str | Path] | None = None,
+    xacro_args: Mapping[str, object] | None = None,
+) -> DescriptionReport:
+    """Load a description as :func:`load_arm` does and report what the library would use.
+
+    Args:
+        source: a catalog name or a URDF, xacro or MJCF file.
+        tip: tip link; default the tip rule's.
+        base: base link; default the root.
+        package_dirs: extra folders for ``package://`` URIs and ``$(find pkg)``.
+        xacro_args: values of a xacro file's arguments, by name.
+
+    Returns:
+        The report (:class:`cartesian_lq.loading.report.DescriptionReport`); ``usable``
+        False with the one-line reason where the description cannot be loaded or its
+        dynamics are not usable. Loading's warnings become its ``missing`` lines.
+    """
+    name = str(source)
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            arm = load_arm(
+                source, tip=tip, base=base, package_dirs=package_dirs, xacro_args=xacro_args
+            )
+    except CartesianLQError as error:
+        return report_refusal(name, error)
+    problem = ""
+    try:
+        arm.require_dynamics()
+    except CartesianLQError as error:
+        problem = str(error)
+    return report_chain(
+        name,
+        arm.chain,
+        arm.velocity_limits,
+        arm.effort_limits,
+        arm.actuators.rotor_inertia,
+        [str(w.message) for w in caught],
+        problem,
+    )

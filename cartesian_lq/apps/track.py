@@ -317,6 +317,10 @@ def run_track(
     summary: dict[str, object] = {
         "arm": arm.name,
         "nv": arm.nv,
+        "base": arm.base,
+        "tip": arm.tip,
+        "tip_reason": arm.chain.tip_reason,
+        "locked_joints": dict(arm.locked_joints),
         "coordinates": task.kind,
         "extra": [block.label() for block in extra],
         "trajectory": kind,

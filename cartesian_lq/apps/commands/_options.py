@@ -8,6 +8,7 @@ plotting library.
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 __all__ = [
     "DEFAULT_PREVIEW_HORIZON",
@@ -79,6 +80,48 @@ def add_description_options(parser: argparse.ArgumentParser, tip: str, base: str
     parser.add_argument("--tip", default=None, help=tip)
     if base is not None:
         parser.add_argument("--base", default=None, help=base)
+    parser.add_argument(
+        "--xacro-arg",
+        action="append",
+        default=[],
+        type=xacro_argument,
+        metavar="NAME:=VALUE",
+        help="a xacro argument of the description (repeatable)",
+    )
+    parser.add_argument(
+        "--package-dir",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="a folder holding ROS packages for package:// and $(find) (repeatable)",
+    )
+
+
+def xacro_argument(text: str) -> tuple[str, str]:
+    """``name:=value`` (the xacro tool's form) as (name, value).
+
+    Args:
+        text: the command-line word.
+
+    Raises:
+        argparse.ArgumentTypeError: no ``:=`` or an empty name.
+    """
+    name, separator, value = text.partition(":=")
+    if not separator or not name.strip():
+        raise argparse.ArgumentTypeError(f"--xacro-arg must be NAME:=VALUE, got {text!r}")
+    return name.strip(), value
+
+
+def description_keywords(args: argparse.Namespace) -> dict[str, Any]:
+    """``package_dirs`` and ``xacro_args`` of :func:`cartesian_lq.load_arm` from the flags.
+
+    Args:
+        args: the parsed command line (of a parser with :func:`add_description_options`).
+    """
+    return {
+        "package_dirs": list(getattr(args, "package_dir", []) or []) or None,
+        "xacro_args": dict(getattr(args, "xacro_arg", []) or []) or None,
+    }
 
 
 def add_motion_options(

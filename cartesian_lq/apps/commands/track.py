@@ -13,6 +13,7 @@ from ._options import (
     add_output_options,
     add_solver_options,
     add_weights_option,
+    description_keywords,
     preview_horizon,
     q0_list,
 )
@@ -113,7 +114,9 @@ def run(args: argparse.Namespace) -> int:
     from .. import track
 
     check_times(args)
-    arm = load_arm(args.source, tip=args.tip, base=args.base)  # a wrong arm fails first
+    arm = load_arm(  # a wrong arm fails first
+        args.source, tip=args.tip, base=args.base, **description_keywords(args)
+    )
     arm.require_dynamics()
     prepare_kernels(args.quiet, friction=bool(np.any(arm.damping + arm.actuators.damping)))
     tracked = track.run_track(
