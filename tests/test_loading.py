@@ -543,3 +543,46 @@ def test_srdf_state_is_read_from_the_preferred_usable_group_state(tmp_path: Path
     positions, label = read_srdf_state(urdf, ["j1", "j2"], [-1.0, -1.0], [1.0, 1.0])
     assert label == "arm.srdf:ready" and positions == pytest.approx({"j1": -0.25})
     assert read_srdf_state(urdf, ["j2"], [-1.0], [1.0]) is None
+
+
+# --------------------------------------------------------- example-robot-data arms
+DETERMINED_ERD_ARMS = {
+    "panda": "panda_hand_tcp",
+    "ur3": "tool0",
+    "ur5": "tool0",
+    "ur10": "tool0",
+    "kinova": "j2s6s200_end_effector",
+    "xarm7": "link_eef",
+    "z1": "link06",
+    "so100": "gripper",
+    "so101": "gripper_link",
+    "anymal_kinova": "j2s6s200_end_effector",
+    "b1_z1": "link06",
+    "hextilt_arm": "flying_arm_5__gripper",
+}
+"""The example-robot-data arms whose tip the rule determines from their base, and the tip
+it chooses; every other arm of the table is one of several arms (or an arm and a head)."""
+
+
+def test_the_tip_rule_on_every_example_robot_data_arm() -> None:
+    """From each table arm's base, the rule gives the hand-picked chain (the same joints)
+    where one arm hangs below the base, and asks otherwise, listing two or more arms."""
+    import warnings
+
+    from cartesian_lq.apps import menagerie
+
+    asked = []
+    for entry in menagerie.entries():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            given = menagerie.load(entry)
+            if entry.name not in DETERMINED_ERD_ARMS:
+                with pytest.raises(errors.AmbiguousTipError) as info:
+                    load_arm(entry.urdf_path(), base=entry.base)
+                assert len(info.value.candidates) >= 2, (entry.name, info.value.candidates)
+                asked.append(entry.name)
+                continue
+            chosen = load_arm(entry.urdf_path(), base=entry.base)
+        assert chosen.tip == DETERMINED_ERD_ARMS[entry.name], (entry.name, chosen.tip)
+        assert chosen.joint_names == given.joint_names, (entry.name, chosen.joint_names)
+    assert len(asked) == len(menagerie.entries()) - len(DETERMINED_ERD_ARMS), asked

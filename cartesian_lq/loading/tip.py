@@ -10,11 +10,14 @@ body):
    to the fork are the arm's; beyond the fork there may be a tool: fixed frames
    (cameras, a flange beside a tool frame) and gripper joints (:func:`is_tool_joint`:
    a mimic or otherwise coupled joint, a prismatic finger, a joint named like a
-   finger, jaw, knuckle, thumb, gripper or claw). If nothing else lies beyond the
+   finger, hand, jaw, knuckle, thumb, gripper or claw: TIAGo's ``hand_index_joint``,
+   Romeo's ``LHand``). If nothing else lies beyond the
    fork, the arm is determined and its tip is, on the rigid body that holds the fork
    (the links fixed to it, up to the last arm joint and down through fixed joints),
    the frame named most like a tool or flange (:data:`TIP_NAMES`, first match first),
-   else the fork itself (the hand, the gripper's base, the last link). The tool's
+   else the fork itself (the hand, the gripper's base, the last link). A single chain
+   whose last joints are tool joints by coupling or name (a jaw at its end: the
+   SO-100's ``gripper``, the Z1's ``jointGripper``) ends before them. The tool's
    joints are locked (zero, clipped into their limits) and their masses stay on the
    arm.
 3. Otherwise the tree forks before its last arm joint. Each branch of the fork that
@@ -59,7 +62,7 @@ flange and tool-centre-point names (``*_tcp``, Kinova's ``tool_frame``); end-eff
 links (UR's ``ee_link``, Kinova's ``*_end_effector``) and MuJoCo Menagerie's
 ``attachment_site`` after them; the hand and the gripper's base last."""
 
-TOOL_JOINT_WORDS = ("finger", "gripper", "jaw", "knuckle", "thumb", "claw", "grasp")
+TOOL_JOINT_WORDS = ("finger", "gripper", "hand", "jaw", "knuckle", "thumb", "claw", "grasp")
 """Words that make a joint beyond the fork a tool joint (case-insensitive, anywhere in
 its name)."""
 
@@ -195,6 +198,11 @@ def is_tool_joint(joint: TreeJoint) -> bool:
     return joint.coupled or joint.kind == "prismatic" or bool(_TOOL_WORD.search(joint.name))
 
 
+def _named_tool(joint: TreeJoint) -> bool:
+    """A tool joint by its coupling or its name (a prismatic axis may be the arm's)."""
+    return joint.coupled or bool(_TOOL_WORD.search(joint.name))
+
+
 def tip_name_rank(name: str) -> int:
     """Index in :data:`TIP_NAMES` of the first name ``name`` matches, else its length."""
     lowered = name.lower()
@@ -274,7 +282,15 @@ def _arms(tree: Tree, base: str, top: str, moved: bool = False) -> list[ArmBranc
     fork = _fork(tree, top, leaves)
     beyond = [joint for joint in _below(tree, fork) if joint.movable]
     if all(is_tool_joint(joint) for joint in beyond):
-        arm_joints = tuple(j.name for j in tree.path(base, fork) or () if j.movable)
+        movable = [j for j in tree.path(base, fork) or () if j.movable]
+        trailing: list[TreeJoint] = []
+        while len(movable) > 1 and _named_tool(movable[-1]):
+            trailing.insert(0, movable.pop())  # a jaw at the end of a single chain
+        if trailing:
+            fork = movable[-1].child
+            beyond = trailing + beyond
+            leaves = [*leaves, fork]  # the tip is not one of the leaves
+        arm_joints = tuple(j.name for j in movable)
         body = _rigid_body(tree, fork)
         ranks = {name: tip_name_rank(name) for name in body}
         best = min(ranks.values())
