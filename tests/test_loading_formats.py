@@ -52,6 +52,12 @@ def test_the_format_is_told_by_the_content(tmp_path: Path) -> None:
     assert quiet_load(disguised).nv == 7
     urdf = fixtures.spatial_arm(tmp_path)
     assert description_format(urdf) == "urdf"
+    # An exported URDF that keeps the xacro namespace declaration uses no xacro.
+    from cartesian_lq.loading import example_robot_data_dir
+
+    panda = example_robot_data_dir() / "robots" / "panda_description" / "urdf" / "panda.urdf"
+    assert b"xmlns:xacro" in panda.read_bytes()
+    assert description_format(panda) == "urdf"
 
 
 @pytest.mark.parametrize(
@@ -287,3 +293,67 @@ def test_arm_joints_coupled_by_a_tendon_are_one_line(tmp_path: Path) -> None:
     with pytest.raises(errors.CoupledJointsError) as info:
         load_arm(path)
     assert_one_line(info.value, "joint6", "joint7")
+
+
+CONVERSION_RTOL = 1e-5
+"""MuJoCo writes the MJCF it converts with six significant digits (a quaternion's
+0.707107), so its Panda agrees with the URDF's to about 2e-6 relative, not to rounding."""
+
+
+def test_mujocos_conversion_of_a_urdf_loads_as_the_urdf(tmp_path: Path) -> None:
+    """A second, independent source: example-robot-data's Panda URDF, converted to MJCF
+    by MuJoCo's own URDF import, loads with the same chain, M(q), g(q) and tip."""
+    import mujoco
+    from lxml import etree
+
+    from cartesian_lq.loading import example_robot_data_dir
+
+    urdf = example_robot_data_dir() / "robots" / "panda_description" / "urdf" / "panda.urdf"
+    root = etree.parse(str(urdf)).getroot()
+    for link in root.findall("link"):
+        for element in link.findall("visual") + link.findall("collision"):
+            link.remove(element)
+    options = {"balanceinertia": "false", "inertiafromgeom": "false", "fusestatic": "false"}
+    etree.SubElement(etree.SubElement(root, "mujoco"), "compiler", discardvisual="true", **options)
+    converted = tmp_path / "panda.xml"
+    mujoco.mj_saveLastXML(
+        str(converted), mujoco.MjModel.from_xml_string(etree.tostring(root, encoding="unicode"))
+    )
+    expected = quiet_load(urdf)
+    arm = load_arm(converted)
+    assert (arm.base, arm.tip, arm.joint_names) == (
+        expected.base,
+        expected.tip,
+        expected.joint_names,
+    )
+    np.testing.assert_allclose(arm.damping, expected.damping, rtol=CONVERSION_RTOL)
+    np.testing.assert_allclose(arm.effort_limits, expected.effort_limits, rtol=CONVERSION_RTOL)
+    rng = np.random.default_rng(SEED)
+    for _ in range(5):
+        q = expected.random_configuration(rng)
+        M = expected.mass_matrix(q)
+        assert np.abs(arm.mass_matrix(q) - M).max() <= CONVERSION_RTOL * np.abs(M).max()
+        g = expected.gravity(q)
+        assert np.abs(arm.gravity(q) - g).max() <= CONVERSION_RTOL * np.abs(g).max()
+        difference = arm.frame_placement(q).homogeneous - expected.frame_placement(q).homogeneous
+        assert np.abs(difference).max() <= CONVERSION_RTOL
+
+
+def test_the_loading_benchmark_writes_its_report(tmp_path: Path) -> None:
+    import json
+    import sys
+
+    benchmarks = Path(__file__).resolve().parent.parent / "benchmarks"
+    sys.path.insert(0, str(benchmarks))
+    try:
+        import bench_loading
+    finally:
+        sys.path.remove(str(benchmarks))
+    target = tmp_path / "loading.json"
+    assert bench_loading.main(["--rounds", "1", "--json", str(target)]) == 0
+    report = json.loads(target.read_text())
+    assert {"command", "date", "machine", "rows"} <= report.keys()
+    assert report["machine"]["cpu"] and report["machine"]["cores"]
+    assert set(report["rows"]) == {"urdf", "xacro", "mjcf"}
+    for name, row in report["rows"].items():
+        assert (row["format"], row["tip"], row["nv"]) == (name, "panda_hand_tcp", 7), row

@@ -11,17 +11,19 @@ from lxml import etree
 from ..errors import DescriptionFormatError, URDFNotFoundError, XacroError
 from .chain import ChainModel
 
-_XACRO_MARK = re.compile(rb"xmlns:xacro|\$\{|\$\((arg|find|env|optenv|eval|cwd)\b")
+_XACRO_USE = re.compile(rb"\$\{|\$\((arg|find|env|optenv|eval|cwd)\b")
+_XACRO_ELEMENT = re.compile(rb"<xacro:")
+_XACRO_NAMESPACE = re.compile(rb"xmlns:xacro")
 
 
 def description_format(path: str | Path) -> str:
     """``"urdf"``, ``"xacro"`` or ``"mjcf"``: what the file at ``path`` holds.
 
     Told by the content, not the name: the root element ``<mujoco>`` is MJCF; a
-    ``<robot>`` root is xacro where the file's name ends in ``.xacro`` or its text
-    declares the xacro namespace or uses ``${...}`` or ``$(arg|find|...)``, URDF
-    otherwise (``xacro:`` elements without the namespace are leftovers a URDF reader
-    drops).
+    ``<robot>`` root is xacro where the file's name ends in ``.xacro`` or its text uses
+    xacro: ``${...}``, ``$(arg|find|...)``, or ``xacro:`` elements with the xacro
+    namespace declared. Otherwise it is URDF: many exported URDFs keep the namespace
+    declaration, or ``xacro:`` elements without it, which a URDF reader drops.
 
     Args:
         path: the file.
@@ -43,7 +45,10 @@ def description_format(path: str | Path) -> str:
     if root == "mujoco":
         return "mjcf"
     if root == "robot":
-        xacro = path.suffix == ".xacro" or _XACRO_MARK.search(data)
+        uses = _XACRO_USE.search(data) or (
+            _XACRO_ELEMENT.search(data) and _XACRO_NAMESPACE.search(data)
+        )
+        xacro = path.suffix == ".xacro" or uses
         return "xacro" if xacro else "urdf"
     raise DescriptionFormatError(
         f"{path} is not an arm description: its root element is <{root}>, not <robot> "

@@ -16,7 +16,7 @@ body):
    (the links fixed to it, up to the last arm joint and down through fixed joints),
    the frame named most like a tool or flange (:data:`TIP_NAMES`, first match first),
    else the fork itself (the hand, the gripper's base, the last link). A single chain
-   whose last joints are tool joints by coupling or name (a jaw at its end: the
+   whose last joints are tool joints by name (a jaw at its end: the
    SO-100's ``gripper``, the Z1's ``jointGripper``) ends before them. The tool's
    joints are locked (zero, clipped into their limits) and their masses stay on the
    arm.
@@ -199,8 +199,12 @@ def is_tool_joint(joint: TreeJoint) -> bool:
 
 
 def _named_tool(joint: TreeJoint) -> bool:
-    """A tool joint by its coupling or its name (a prismatic axis may be the arm's)."""
-    return joint.coupled or bool(_TOOL_WORD.search(joint.name))
+    """Whether a joint at the end of a single chain is a tool's, by its name alone.
+
+    A prismatic axis may be the arm's, and arm joints coupled to each other are an
+    error for the loader to report.
+    """
+    return bool(_TOOL_WORD.search(joint.name))
 
 
 def tip_name_rank(name: str) -> int:
