@@ -16,6 +16,7 @@ from .errors import (
     URDFNotFoundError,
 )
 from .loading import example_robot_data_dir, load_chain, load_description
+from .loading.chain import caller_stacklevel
 from .loading.report import DescriptionReport, report_chain, report_refusal
 
 PROJECT_URDF_DIR = Path(__file__).resolve().parent.parent / "urdf"
@@ -271,7 +272,7 @@ def _warn_unknown_effort(arm: Arm) -> Arm:
             "they are not saturated, and the default torque "
             "weights use the fallback scale of cartesian_lq.defaults.effort_scale",
             UnknownEffortLimitWarning,
-            stacklevel=3,
+            stacklevel=caller_stacklevel(),
         )
     return arm
 

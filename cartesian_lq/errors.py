@@ -33,6 +33,10 @@ class XacroError(URDFError):
 class PackageNotFoundError(URDFNotFoundError):
     """A ROS package named by ``$(find pkg)`` or ``package://pkg/...`` is nowhere found.
 
+    Args:
+        message: the one-line message.
+        package: the package's name.
+
     Attributes:
         package: the package's name.
     """
@@ -71,6 +75,10 @@ class FrameNotFoundError(CartesianLQError, LookupError):
 
 class AmbiguousTipError(CartesianLQError, ValueError):
     """The description holds several arms below the base and no tip was given.
+
+    Args:
+        message: the one-line message, listing the arms.
+        candidates: each arm's tip and its number of arm joints.
 
     Attributes:
         candidates: each arm's tip and its number of arm joints, as (tip, count) pairs.

@@ -473,6 +473,9 @@ def mujoco_mjcf(arm: Arm) -> str:
     are allowed), and actuators, tendons, equalities, contacts, sensors and keyframes
     removed (the plant drives the joints with ``qfrc_applied``).
 
+    Args:
+        arm: an arm loaded from an MJCF file (``arm.chain.mjcf_xml``).
+
     Raises:
         URDFError: a joint is locked at a value other than zero, or a chain joint is
             missing.

@@ -357,3 +357,20 @@ def test_the_loading_benchmark_writes_its_report(tmp_path: Path) -> None:
     assert set(report["rows"]) == {"urdf", "xacro", "mjcf"}
     for name, row in report["rows"].items():
         assert (row["format"], row["tip"], row["nv"]) == (name, "panda_hand_tcp", 7), row
+
+
+def test_missing_meshes_give_one_warning_at_the_callers_line(tmp_path: Path) -> None:
+    for source, listed in (
+        (MJCF, "MJCF"),
+        (fixtures.missing_meshes(tmp_path), "URDF"),
+    ):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            load_arm(source)
+        meshes = [w for w in caught if issubclass(w.category, errors.MeshWarning)]
+        assert len(meshes) == 1, [str(w.message) for w in caught]
+        assert meshes[0].filename == __file__, meshes[0].filename
+        message = str(meshes[0].message)
+        assert message.startswith(listed) and "the dynamics need none" in message, message
+        if listed == "MJCF":
+            assert "3 mesh file(s) not found (link0.obj, link1.obj, hand.obj)" in message

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import sys
+import types
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -9,7 +12,41 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ChainError
+from ..errors import ChainError, MeshWarning
+
+_PACKAGE = Path(__file__).resolve().parent.parent
+
+
+def caller_stacklevel() -> int:
+    """The ``stacklevel`` of a warning that points at the first caller outside the library.
+
+    Loading is reached through several entry points (``load_arm``, ``load_description``,
+    ``load_chain``), so a fixed level would point into the library on some of them.
+    """
+    frame: types.FrameType | None = sys._getframe(1)
+    level = 1
+    while frame is not None and Path(frame.f_code.co_filename).resolve().is_relative_to(_PACKAGE):
+        frame = frame.f_back
+        level += 1
+    return level
+
+
+def warn_missing_meshes(what: str, missing: Sequence[str], hint: str) -> None:
+    """One :class:`MeshWarning` listing mesh files that cannot be found (eight shown).
+
+    Args:
+        what: the description, e.g. ``"URDF arm.urdf"``.
+        missing: the file names.
+        hint: how to give the files' folders, in a few words.
+    """
+    shown = ", ".join(missing[:8]) + (f", ... ({len(missing)} in all)" if len(missing) > 8 else "")
+    warnings.warn(
+        f"{what}: {len(missing)} mesh file(s) not found ({shown}); the dynamics need "
+        f"none, a viewer draws those links without them ({hint})",
+        MeshWarning,
+        stacklevel=caller_stacklevel(),
+    )
+
 
 DESCRIPTION_FORMATS = ("urdf", "xacro", "mjcf")
 """The formats :func:`cartesian_lq.loading.load_description` reads."""

@@ -37,7 +37,7 @@ from ..errors import (
     NonFiniteError,
     URDFNotFoundError,
 )
-from .chain import ChainModel, reduce_to_chain
+from .chain import ChainModel, reduce_to_chain, warn_missing_meshes
 from .tip import ArmBranch, Tree, TreeJoint, choose_tip, require_one_arm
 
 WORLD = "universe"
@@ -188,6 +188,23 @@ def _default_base(tree: Tree) -> str:
     return link
 
 
+def missing_mesh_files(root: etree._Element, path: Path) -> list[str]:
+    """The mesh files an MJCF names that do not exist (``meshdir`` or ``assetdir``).
+
+    Args:
+        root: the MJCF's root (includes expanded).
+        path: the MJCF file, against whose folder relative names resolve.
+    """
+    compiler = root.find("compiler")
+    folder = "" if compiler is None else compiler.get("meshdir", compiler.get("assetdir", ""))
+    missing = []
+    for mesh in root.iter("mesh"):
+        name = mesh.get("file")
+        if name and not (path.parent / folder / name).is_file() and not Path(name).is_file():
+            missing.append(name)
+    return list(dict.fromkeys(missing))
+
+
 def load_mjcf_chain(
     path: str | Path,
     *,
@@ -207,6 +224,9 @@ def load_mjcf_chain(
             ``meshdir``, not by ``package://``).
         locked_joints: values [rad or m] of joints to lock, by name.
 
+    Warns:
+        MeshWarning: mesh files the MJCF names that do not exist, all in one warning.
+
     Raises:
         URDFNotFoundError: no file at ``path``.
         MJCFError: the file cannot be read or built.
@@ -217,6 +237,9 @@ def load_mjcf_chain(
     if not path.is_file():
         raise URDFNotFoundError(f"no MJCF file at {path}")
     root = _expanded(path)
+    missing = missing_mesh_files(root, path)
+    if missing:
+        warn_missing_meshes(f"MJCF {path}", missing, "they resolve against the compiler's meshdir")
     try:
         full_model = pin.buildModelFromMJCF(str(path))
     except Exception as error:  # Pinocchio raises ValueError/RuntimeError with its message

@@ -18,6 +18,9 @@ def srdf_files(urdf_path: str | Path) -> list[Path]:
 
     ``*.srdf`` in ``../srdf`` relative to the URDF (example-robot-data's layout), then
     next to it; in each folder the one named like the URDF first, the others by name.
+
+    Args:
+        urdf_path: the URDF file.
     """
     urdf_path = Path(urdf_path)
     found: list[Path] = []

@@ -146,7 +146,12 @@ class Tree:
         return tuple(self.children)
 
     def path(self, base: str, link: str) -> list[TreeJoint] | None:
-        """The joints from ``base`` down to ``link``, base first; None if not below."""
+        """The joints from ``base`` down to ``link``, base first; None if not below.
+
+        Args:
+            base: the upper link.
+            link: the lower link.
+        """
         joints: list[TreeJoint] = []
         while link != base:
             joint = self.parent_joint.get(link)
@@ -194,7 +199,11 @@ class TipChoice:
 
 
 def is_tool_joint(joint: TreeJoint) -> bool:
-    """Whether a movable joint beyond the fork belongs to a tool (see the module docstring)."""
+    """Whether a movable joint beyond the fork belongs to a tool (see the module docstring).
+
+    Args:
+        joint: the joint.
+    """
     return joint.coupled or joint.kind == "prismatic" or bool(_TOOL_WORD.search(joint.name))
 
 
@@ -208,7 +217,11 @@ def _named_tool(joint: TreeJoint) -> bool:
 
 
 def tip_name_rank(name: str) -> int:
-    """Index in :data:`TIP_NAMES` of the first name ``name`` matches, else its length."""
+    """Index in :data:`TIP_NAMES` of the first name ``name`` matches, else its length.
+
+    Args:
+        name: a link's or site's name.
+    """
     lowered = name.lower()
     for rank, conventional in enumerate(TIP_NAMES):
         if lowered == conventional or lowered.endswith("_" + conventional):

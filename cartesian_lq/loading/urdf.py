@@ -13,7 +13,6 @@ import contextlib
 import io
 import logging
 import math
-import warnings
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 
@@ -24,12 +23,11 @@ from lxml import etree
 from ..errors import (
     ChainError,
     FrameNotFoundError,
-    MeshWarning,
     NonFiniteError,
     URDFError,
     URDFNotFoundError,
 )
-from .chain import ChainModel, reduce_to_chain
+from .chain import ChainModel, reduce_to_chain, warn_missing_meshes
 from .packages import default_package_dirs, resolve_package_uri
 from .tip import ArmBranch, Tree, TreeJoint, choose_tip, require_one_arm
 
@@ -80,6 +78,11 @@ def unresolved_files(uris: Sequence[str], path: Path, package_dirs: Sequence[str
 
     A URI resolves as :func:`resolve_package_uri` resolves it against
     ``package_dirs``, or as a path relative to the URDF's folder.
+
+    Args:
+        uris: the mesh file names.
+        path: the URDF file.
+        package_dirs: folders for ``package://`` URIs.
     """
     missing = []
     for uri in dict.fromkeys(uris):
@@ -92,14 +95,8 @@ def unresolved_files(uris: Sequence[str], path: Path, package_dirs: Sequence[str
 
 
 def _warn_missing_meshes(path: Path, missing: Sequence[str]) -> None:
-    shown = ", ".join(missing[:8]) + (f", ... ({len(missing)} in all)" if len(missing) > 8 else "")
-    warnings.warn(
-        f"URDF {path}: {len(missing)} mesh file(s) not found ({shown}); the dynamics need "
-        "none, a viewer draws those links without them (package_dirs= adds folders for "
-        "package:// URIs)",
-        MeshWarning,
-        stacklevel=4,
-    )
+    hint = "package_dirs= adds folders for package:// URIs"
+    warn_missing_meshes(f"URDF {path}", missing, hint)
 
 
 def read_urdf(
@@ -153,6 +150,10 @@ def read_urdf(
 
 def urdf_tree(urdf: yourdfpy.URDF, path: Path) -> Tree:
     """The tree of a parsed URDF (mimic joints marked coupled).
+
+    Args:
+        urdf: the parsed URDF.
+        path: its file, for messages.
 
     Raises:
         URDFError: a joint names an unknown link, a link has two parents, or there is
@@ -218,6 +219,12 @@ def find_chain(
     """Find the joints from ``base`` down to ``tip`` (all joint types), base first.
 
     Without ``tip``, the tip is :func:`default_tip`.
+
+    Args:
+        urdf: the parsed URDF.
+        path: its file, for messages.
+        base: the base link; default the root.
+        tip: the tip link; default the tip rule's.
 
     Raises:
         FrameNotFoundError: ``base`` or ``tip`` is not a link of the URDF.
