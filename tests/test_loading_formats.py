@@ -11,6 +11,7 @@ file.
 
 from __future__ import annotations
 
+import re
 import shutil
 import warnings
 from pathlib import Path
@@ -300,25 +301,89 @@ CONVERSION_RTOL = 1e-5
 0.707107), so its Panda agrees with the URDF's to about 2e-6 relative, not to rounding."""
 
 
-def test_mujocos_conversion_of_a_urdf_loads_as_the_urdf(tmp_path: Path) -> None:
-    """A second, independent source: example-robot-data's Panda URDF, converted to MJCF
-    by MuJoCo's own URDF import, loads with the same chain, M(q), g(q) and tip."""
+def mujoco_conversion(urdf: Path, target: Path) -> Path:
+    """MuJoCo's own conversion of a URDF to MJCF (visuals dropped, inertias as written)."""
     import mujoco
     from lxml import etree
 
-    from cartesian_lq.loading import example_robot_data_dir
-
-    urdf = example_robot_data_dir() / "robots" / "panda_description" / "urdf" / "panda.urdf"
     root = etree.parse(str(urdf)).getroot()
     for link in root.findall("link"):
         for element in link.findall("visual") + link.findall("collision"):
             link.remove(element)
     options = {"balanceinertia": "false", "inertiafromgeom": "false", "fusestatic": "false"}
     etree.SubElement(etree.SubElement(root, "mujoco"), "compiler", discardvisual="true", **options)
-    converted = tmp_path / "panda.xml"
-    mujoco.mj_saveLastXML(
-        str(converted), mujoco.MjModel.from_xml_string(etree.tostring(root, encoding="unicode"))
-    )
+    model = mujoco.MjModel.from_xml_string(etree.tostring(root, encoding="unicode"))
+    mujoco.mj_saveLastXML(str(target), model)
+    return target
+
+
+NOT_CONVERTED = {
+    "tiago": "inertia must have positive eigenvalues",
+    "tiago_dual_left": "inertia must have positive eigenvalues",
+    "tiago_dual_right": "inertia must have positive eigenvalues",
+    "pr2_left": "A + B >= C",
+    "pr2_right": "A + B >= C",
+    "icub_left": "inertia must have positive eigenvalues",
+    "icub_right": "inertia must have positive eigenvalues",
+    "romeo_left": "mjMINVAL",
+    "romeo_right": "mjMINVAL",
+    "anymal_kinova": "inertia must have positive eigenvalues",
+    "b1_z1": "inertia must have positive eigenvalues",
+    "human_left": "mjMINVAL",
+    "human_right": "mjMINVAL",
+}
+"""Example-robot-data arms whose URDF MuJoCo's compiler refuses as written (unphysical
+inertia tensors, massless moving bodies), with its reason."""
+
+
+def test_mujocos_conversion_of_every_example_robot_data_arm_loads_as_its_urdf(
+    tmp_path: Path,
+) -> None:
+    """A second, independent source for the MJCF reader: each table arm's URDF, converted
+    by MuJoCo, loads from the same base to the same tip with the same joints, M(q), g(q)
+    and tip placement as the URDF (within the six digits MuJoCo writes)."""
+    from cartesian_lq.apps import menagerie
+
+    rng = np.random.default_rng(SEED)
+    for entry in menagerie.entries():
+        target = tmp_path / f"{entry.name}.xml"
+        if entry.name in NOT_CONVERTED:
+            with pytest.raises(ValueError, match=re.escape(NOT_CONVERTED[entry.name])):
+                mujoco_conversion(entry.urdf_path(), target)
+            continue
+        expected = quiet_load(
+            entry.urdf_path(),
+            base=entry.base,
+            tip=entry.tip,
+            locked_joints=dict(entry.locked_joints) or None,
+        )
+        arm = load_arm(
+            mujoco_conversion(entry.urdf_path(), target),
+            base=entry.base,
+            tip=entry.tip,
+            locked_joints=dict(entry.locked_joints) or None,
+        )
+        assert arm.joint_names == expected.joint_names, entry.name
+        q = expected.random_configuration(rng)
+        M = expected.mass_matrix(q)
+        error_M = np.abs(arm.mass_matrix(q) - M).max() / np.abs(M).max()
+        g = expected.gravity(q)
+        error_g = np.abs(arm.gravity(q) - g).max() / max(np.abs(g).max(), 1.0)
+        difference = arm.frame_placement(q).homogeneous - expected.frame_placement(q).homogeneous
+        assert max(error_M, error_g, np.abs(difference).max()) <= CONVERSION_RTOL, (
+            entry.name,
+            error_M,
+            error_g,
+            np.abs(difference).max(),
+        )
+
+
+def test_mujocos_conversion_of_a_urdf_loads_as_the_urdf(tmp_path: Path) -> None:
+    """The Panda converted by MuJoCo: the tip rule and the drive read as from the URDF."""
+    from cartesian_lq.loading import example_robot_data_dir
+
+    urdf = example_robot_data_dir() / "robots" / "panda_description" / "urdf" / "panda.urdf"
+    converted = mujoco_conversion(urdf, tmp_path / "panda.xml")
     expected = quiet_load(urdf)
     arm = load_arm(converted)
     assert (arm.base, arm.tip, arm.joint_names) == (

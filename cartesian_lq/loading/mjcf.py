@@ -22,6 +22,7 @@ they lie beyond the arm (a gripper's fingers), and refused on the chain.
 from __future__ import annotations
 
 import math
+import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -141,6 +142,66 @@ def _coupled(root: etree._Element) -> set[str]:
     return names
 
 
+def _pinocchio_message(error: BaseException) -> str:
+    """Pinocchio's own words of an error, without its source file and function."""
+    text = str(error)
+    if "message:" in text:
+        text = text.split("message:", 1)[1]
+    return " ".join(text.split())
+
+
+def _renames(tree: Tree, chain: set[str]) -> dict[str, str]:
+    """New names for the joints off the chain that are named like a body or site."""
+    links = set(tree.links)
+    taken = links | {joint.name for joint in tree.parent_joint.values()}
+    renames: dict[str, str] = {}
+    for joint in tree.parent_joint.values():
+        if joint.movable and joint.name in links and joint.name not in chain:
+            new = f"{joint.name}_joint"
+            while new in taken:
+                new += "_"
+            taken.add(new)
+            renames[joint.name] = new
+    return renames
+
+
+def _build(root: etree._Element, path: Path, renames: Mapping[str, str]) -> pin.Model:
+    """Pinocchio's model of the MJCF ``root`` (includes expanded) read from ``path``.
+
+    Pinocchio reads a file: a copy of ``root`` is written to a temporary folder, its
+    asset folders made absolute, the joints of ``renames`` renamed (with every reference
+    to them), and every body that has neither an ``<inertial>`` nor a geom to compute
+    one from given a massless one (MuJoCo's reading of such a body; Pinocchio refuses
+    it otherwise).
+
+    Raises:
+        MJCFError: Pinocchio cannot build the model (its message, one line).
+    """
+    copy = etree.fromstring(etree.tostring(root))
+    compiler = copy.find("compiler")
+    if compiler is None:
+        compiler = etree.SubElement(copy, "compiler")
+    for key in ("meshdir", "assetdir", "texturedir"):
+        folder = path.parent / compiler.get(key, "")
+        compiler.set(key, str(folder.resolve()))
+    from_geoms = compiler.get("inertiafromgeom", "auto") != "false"
+    for body in copy.iter("body"):
+        if body.find("inertial") is None and not (from_geoms and body.find("geom") is not None):
+            etree.SubElement(body, "inertial", pos="0 0 0", mass="0", diaginertia="0 0 0")
+    for element in copy.iter():
+        for key in ("name", "joint", "joint1", "joint2"):
+            if element.get(key) in renames and (key != "name" or element.tag == "joint"):
+                element.set(key, renames[element.get(key)])
+    with tempfile.TemporaryDirectory() as folder:
+        target = Path(folder) / path.name
+        target.write_bytes(etree.tostring(copy))
+        try:
+            return pin.buildModelFromMJCF(str(target))
+        except Exception as error:  # Pinocchio raises ValueError/RuntimeError
+            message = _pinocchio_message(error)
+            raise MJCFError(f"Pinocchio cannot build MJCF {path}: {message}") from error
+
+
 def mjcf_tree(model: pin.Model, coupled: set[str], path: Path) -> Tree:
     """The tree of Pinocchio's model of an MJCF: bodies and sites as links.
 
@@ -240,11 +301,7 @@ def load_mjcf_chain(
     missing = missing_mesh_files(root, path)
     if missing:
         warn_missing_meshes(f"MJCF {path}", missing, "they resolve against the compiler's meshdir")
-    try:
-        full_model = pin.buildModelFromMJCF(str(path))
-    except Exception as error:  # Pinocchio raises ValueError/RuntimeError with its message
-        message = " ".join(str(error).split())
-        raise MJCFError(f"Pinocchio cannot build MJCF {path}: {message}") from error
+    full_model = _build(root, path, {})
     what = f"MJCF {path}"
     tree = mjcf_tree(full_model, _coupled(root), path)
     if base is not None and base not in tree.children:
@@ -283,6 +340,11 @@ def load_mjcf_chain(
         if not math.isfinite(float(value)):
             raise NonFiniteError(f"locked value of joint {name!r} must be finite, got {value}")
     chain_names = [j.name for j in chain if j.movable and j.name not in locked_values]
+    # A joint to be locked that is named like a body or site: Pinocchio's reduction
+    # looks frames up by name alone, so Pinocchio gets it under another name.
+    renames = _renames(tree, set(chain_names))
+    if renames:
+        full_model = _build(root, path, renames)
     coupled = [j.name for j in chain if j.movable and j.coupled and j.name in chain_names]
     if coupled:
         raise CoupledJointsError(
@@ -292,7 +354,9 @@ def load_mjcf_chain(
         )
     if not chain_names:
         raise ChainError(f"{what}: the chain {base!r} -> {arm.tip!r} has no movable joint")
-    model, locked = reduce_to_chain(full_model, chain_names, locked_values)
+    original = {new: old for old, new in renames.items()}
+    locked_by_new = {renames.get(name, name): value for name, value in locked_values.items()}
+    model, locked = reduce_to_chain(full_model, chain_names, locked_by_new, original)
     model.name = root.get("model") or path.stem
     ordered = tuple(model.names[i] for i in range(1, model.njoints))
     rotor = tuple(float(x) for x in model.armature)
