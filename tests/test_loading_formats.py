@@ -439,3 +439,20 @@ def test_missing_meshes_give_one_warning_at_the_callers_line(tmp_path: Path) -> 
         assert message.startswith(listed) and "the dynamics need none" in message, message
         if listed == "MJCF":
             assert "3 mesh file(s) not found (link0.obj, link1.obj, hand.obj)" in message
+
+
+def test_load_chain_names_an_mjcf_or_xacro_it_is_given(tmp_path: Path) -> None:
+    from cartesian_lq.loading import load_chain
+
+    for path, kind in ((MJCF, "an MJCF"), (XACRO, "a xacro")):
+        with pytest.raises(errors.DescriptionFormatError) as info:
+            load_chain(path)
+        assert_one_line(info.value, kind, "load_arm")
+
+
+def test_a_urdf_element_without_its_name_is_one_line(tmp_path: Path) -> None:
+    path = tmp_path / "nameless.urdf"
+    path.write_text('<robot name="r"><link name="a"/><link/></robot>')
+    with pytest.raises(errors.URDFError) as info:
+        load_arm(path)
+    assert_one_line(info.value, "required attribute 'name'")

@@ -22,11 +22,13 @@ from lxml import etree
 
 from ..errors import (
     ChainError,
+    DescriptionFormatError,
     FrameNotFoundError,
     NonFiniteError,
     URDFError,
     URDFNotFoundError,
 )
+from . import dispatch
 from .chain import ChainModel, reduce_to_chain, warn_missing_meshes
 from .packages import default_package_dirs, resolve_package_uri
 from .tip import ArmBranch, Tree, TreeJoint, choose_tip, require_one_arm
@@ -141,7 +143,11 @@ def read_urdf(
                 load_meshes=False,
                 load_collision_meshes=False,
             )
-    except Exception as error:  # yourdfpy raises lxml, KeyError, ValueError, ...
+    except KeyError as error:  # an element without a required attribute
+        raise URDFError(
+            f"cannot parse URDF {path}: an element lacks its required attribute {error}"
+        ) from error
+    except Exception as error:  # yourdfpy raises lxml, ValueError, ...
         raise URDFError(f"cannot parse URDF {path}: {error}") from error
     if not urdf.robot.links:
         raise URDFError(f"URDF {path} has no links")
@@ -320,8 +326,16 @@ def load_chain(
 
     Raises:
         URDFNotFoundError, URDFError, FrameNotFoundError, AmbiguousTipError, ChainError.
+        DescriptionFormatError: the file is an MJCF or xacro file (told by its content).
     """
     path = Path(path)
+    if text is None and path.is_file():
+        kind = dispatch.description_format(path)
+        if kind != "urdf":
+            raise DescriptionFormatError(
+                f"{path} is {'an MJCF' if kind == 'mjcf' else 'a xacro'} file, not a URDF; "
+                "load it with load_arm or cartesian_lq.loading.load_description"
+            )
     unresolved: list[str] = []
     urdf = read_urdf(path, unresolved, text)
     base, arm = resolve_tip(urdf_tree(urdf, path), base, tip, f"URDF {path}")
