@@ -5,7 +5,13 @@ from __future__ import annotations
 import argparse
 import json
 
-from ._options import add_description_options, description_keywords
+from ._options import (
+    HelpFormatter,
+    add_description_options,
+    add_file_options,
+    description_keywords,
+    examples,
+)
 
 __all__ = ["register", "run"]
 
@@ -17,10 +23,29 @@ def register(commands: argparse._SubParsersAction[argparse.ArgumentParser]) -> N
         commands: the subcommands of ``cartesian-lq``.
     """
     parser = commands.add_parser(
-        "inspect", help="show the chain a description gives: base, tip, joints, what is missing"
+        "inspect",
+        help="show the chain a description gives: base, tip, joints, what is missing",
+        description=(
+            "Show the chain the library would use from a URDF, xacro or MJCF file (or a "
+            "catalog arm): the base, the tip and why, each arm joint's range, speed and "
+            "effort limits, rotor inertia and damping, the locked joints, what is missing "
+            "and what follows from it, and the arms to choose from where the tip is open. "
+            "Exit 0 for a usable arm, 2 with the reason otherwise."
+        ),
+        epilog=examples(
+            ("cartesian-lq inspect robot.urdf", "what the library reads of a URDF"),
+            ("cartesian-lq inspect panda.xml --json", "an MJCF file, as JSON for tools"),
+            (
+                "cartesian-lq inspect ur.urdf.xacro --xacro-arg ur_type:=ur5e "
+                "--package-dir ~/ws/src",
+                "a xacro file with an argument and its packages' folder",
+            ),
+        ),
+        formatter_class=HelpFormatter,
     )
     parser.add_argument("source", help="a catalog name or a URDF, xacro or MJCF file")
     add_description_options(parser, "tip link (default: the tip rule's)", "base link")
+    add_file_options(parser)
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
     parser.set_defaults(handler=run)
 

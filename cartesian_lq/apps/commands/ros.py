@@ -3,18 +3,18 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from collections.abc import Sequence
 
-from ..._checks import positive_float
 from ...errors import DivergedError
 from ._options import (
+    HelpFormatter,
     add_description_options,
     add_scheme_options,
     add_summary_options,
     add_weights_option,
+    examples,
 )
-from ._run import PROG, say, write_json
+from ._run import print_error, say, write_json
 
 __all__ = ["register", "run", "split_ros_args"]
 
@@ -33,6 +33,16 @@ def register(commands: argparse._SubParsersAction[argparse.ArgumentParser]) -> N
         "process. Options set the nodes' parameters; anything after --ros-args goes to ROS "
         "(-p name:=value, --params-file FILE, remappings). 'launch-file' prints the path "
         "of the launch description for ros2 launch.",
+        epilog=examples(
+            ("cartesian-lq ros both ur5", "the controller and a simulated UR5 (Ctrl-C)"),
+            ("cartesian-lq ros sim ur5 --mode lockstep", "the simulated arm alone"),
+            (
+                "cartesian-lq ros controller ur5 --ros-args -p dt:=0.002",
+                "the controller node, a ROS parameter",
+            ),
+            ("ros2 launch $(cartesian-lq ros launch-file) arm:=ur5 sim:=true", "with ros2"),
+        ),
+        formatter_class=HelpFormatter,
     )
     parser.add_argument("role", choices=("controller", "sim", "both", "launch-file"))
     parser.add_argument(
@@ -109,11 +119,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         from ...ros.run import run_nodes
     except ImportError as error:  # rclpy or a message package (the ros2 extra)
-        print(
-            f"{PROG}: error: 'ros' needs the ros2 extra (pip install 'cartesian-lq[ros2]'): "
-            f"{error}",
-            file=sys.stderr,
-        )
+        print_error(f"'ros' needs the ros2 extra (pip install 'cartesian-lq[ros2]'): {error}")
         return 1
     if args.role == "launch-file":
         from importlib.resources import files
@@ -121,6 +127,8 @@ def run(args: argparse.Namespace) -> int:
         print(files("cartesian_lq.ros") / "launch" / "cartesian_lq.launch.py")
         return 0
     if args.duration is not None:
+        from ..._checks import positive_float
+
         positive_float("duration", args.duration)
     common = {"arm": args.source, "tip": args.tip, "base": args.base}
     common["controller_name"] = args.controller_name

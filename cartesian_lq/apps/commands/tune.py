@@ -4,13 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
-from ..._checks import positive_float
 from ...errors import ParameterError
-from ._options import add_cluster_options
-from ._run import EXIT_NOT_MET, PROG, jsonable, say
+from ._options import HelpFormatter, add_cluster_options, examples
+from ._run import EXIT_NOT_MET, jsonable, print_error, say
 
 __all__ = ["TUNE_KEYS", "register", "run"]
 
@@ -30,6 +28,11 @@ def register(commands: argparse._SubParsersAction[argparse.ArgumentParser]) -> N
         description="Optuna search of the weight scales of the file's [base] run that "
         "meet [tune] target_error_mm at the quantile over the seeds' plants; prints "
         "weights to paste, writes OUT/tuned.json.",
+        epilog=examples(
+            ("cartesian-lq tune docs/sweeps/panda_tune.toml", "the weights, out/tune/tuned.json"),
+            ("cartesian-lq tune tune.toml --trials 80 --workers 2", "more trials, 2 workers"),
+        ),
+        formatter_class=HelpFormatter,
     )
     add_cluster_options(parser, "out/tune")
     parser.add_argument("--trials", type=int, default=None, help="Optuna trials (default [tune])")
@@ -50,6 +53,7 @@ def run(args: argparse.Namespace) -> int:
     """
     import contextlib
 
+    from ..._checks import positive_float
     from ...sweep import dask_executor
     from ...sweep.config import load_config
     from ...sweep.tune import tune
@@ -102,6 +106,6 @@ def run(args: argparse.Namespace) -> int:
     say(args.quiet)
     say(args.quiet, f"{len(result.trials)} trials written to {out / 'tuned.json'}")
     if not result.met:
-        print(f"{PROG}: error: {result.message}", file=sys.stderr)
+        print_error(result.message)
         return EXIT_NOT_MET
     return 0
