@@ -18,13 +18,17 @@ from .errors import (
     CartesianLQError,
     ChainError,
     ChartError,
+    CoupledJointsError,
+    DescriptionFormatError,
     DivergedError,
     FrameNotFoundError,
     MasslessJointError,
     MeshWarning,
     MissingDynamicsError,
+    MJCFError,
     NonFiniteError,
     NoStationarySolutionError,
+    PackageNotFoundError,
     ParameterError,
     PreviewWindowError,
     ShapeError,
@@ -33,12 +37,13 @@ from .errors import (
     URDFError,
     URDFNotFoundError,
     WeightError,
+    XacroError,
 )
 
 if TYPE_CHECKING:
     from .actuators import Actuators
     from .arm import Arm
-    from .catalog import CATALOG, catalog_names, load_arm
+    from .catalog import CATALOG, catalog_names, inspect_description, load_arm
     from .charts import ChartPolicy
     from .controller import CartesianLQController, StepDiagnostics
     from .coordinates import JointPositions, RelativePosition, TaskCoordinates
@@ -53,6 +58,7 @@ _LAZY = {
     "CATALOG": "catalog",
     "catalog_names": "catalog",
     "load_arm": "catalog",
+    "inspect_description": "catalog",
     "ChartPolicy": "charts",
     "CartesianLQController": "controller",
     "StepDiagnostics": "controller",
@@ -111,14 +117,18 @@ __all__ = [
     "ChainError",
     "ChartError",
     "ChartPolicy",
+    "CoupledJointsError",
+    "DescriptionFormatError",
     "DivergedError",
     "FrameNotFoundError",
     "JointPositions",
+    "MJCFError",
     "MasslessJointError",
     "MeshWarning",
     "MissingDynamicsError",
     "NoStationarySolutionError",
     "NonFiniteError",
+    "PackageNotFoundError",
     "ParameterError",
     "Plant",
     "PreviewWindowError",
@@ -134,8 +144,10 @@ __all__ = [
     "UnknownRobotError",
     "WeightError",
     "Weights",
+    "XacroError",
     "__version__",
     "catalog_names",
+    "inspect_description",
     "load_arm",
     "simulate",
 ]

@@ -360,6 +360,11 @@ def test_unknown_catalog_name() -> None:
         (errors.NonFiniteError, ValueError),
         (errors.ParameterError, ValueError),
         (errors.ChartError, ValueError),
+        (errors.DescriptionFormatError, ValueError),
+        (errors.XacroError, ValueError),
+        (errors.PackageNotFoundError, FileNotFoundError),
+        (errors.MJCFError, ValueError),
+        (errors.CoupledJointsError, ValueError),
     ],
 )
 def test_error_classes_derive_from_base_and_builtin(error: type, builtin: type) -> None:
