@@ -456,3 +456,20 @@ def test_a_urdf_element_without_its_name_is_one_line(tmp_path: Path) -> None:
     with pytest.raises(errors.URDFError) as info:
         load_arm(path)
     assert_one_line(info.value, "required attribute 'name'")
+
+
+def test_a_free_joint_above_the_arm_is_locked_from_the_default_base(tmp_path: Path) -> None:
+    """A floating robot (a free joint on the root body): the default base is the body on
+    the free joint, which is locked; the arm and its MuJoCo plant are the fixed arm's."""
+    from cartesian_lq.mujoco_plant import MujocoPlant
+
+    floating = _edited(
+        tmp_path,
+        '<body name="link0" childclass="acme7">',
+        '<body name="link0" childclass="acme7"><freejoint name="float"/>',
+    )
+    arm, fixed = quiet_load(floating), quiet_load(MJCF)
+    assert (arm.base, arm.tip, arm.joint_names) == (fixed.base, fixed.tip, fixed.joint_names)
+    q = fixed.random_configuration(np.random.default_rng(SEED))
+    np.testing.assert_allclose(arm.mass_matrix(q), fixed.mass_matrix(q), rtol=1e-14, atol=1e-15)
+    assert MujocoPlant(arm).model.nv == arm.nv
