@@ -175,14 +175,18 @@ def load_arm(
     on the arm's last link, else the deepest link common to every leaf, with a
     gripper's joints locked; it asks (AmbiguousTipError) only where the description
     holds several arms. What was chosen, and why, is ``arm.chain`` (``tip_reason``,
-    ``tool_joints``, ``locked_joints``).
+    ``tool_joints``, ``locked_joints``). From an MJCF file the drive is read too: its
+    ``armature`` is ``arm.actuators.rotor_inertia``, its ``damping`` ``arm.damping``,
+    its actuators' force ranges ``arm.effort_limits`` (``arm.chain.not_read`` says
+    what is not modelled).
 
     Args:
         source: a catalog name (see :data:`CATALOG`) or a path to a URDF (``.urdf``),
             xacro (``.urdf.xacro``) or MJCF (``.xml``) file.
         tip: tip link (an MJCF body or site); default: the catalog's tip, or the tip
             rule's.
-        base: base link; default: the catalog's base, or the description's root link.
+        base: base link; default: the catalog's base, or the description's root link
+            (MJCF: the last body fixed to the world above the first joint).
         package_dirs: extra folders for ``package://`` URIs and xacro's
             ``$(find pkg)``, searched first; then ``ROS_PACKAGE_PATH``, the ``share``
             folders of ``AMENT_PREFIX_PATH`` and example-robot-data's share folder.
@@ -194,7 +198,8 @@ def load_arm(
 
     Warns:
         UnknownEffortLimitWarning: joints of the chain have no effort limit
-            (``effort="0"`` or none); they are treated as unlimited.
+            (``effort="0"`` or none; MJCF: no force range); they are treated as
+            unlimited.
         MeshWarning: mesh files that cannot be found, all in one warning.
 
     Raises:

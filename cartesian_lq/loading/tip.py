@@ -11,15 +11,14 @@ body):
    (cameras, a flange beside a tool frame) and gripper joints (:func:`is_tool_joint`:
    a mimic or otherwise coupled joint, a prismatic finger, a joint named like a
    finger, hand, jaw, knuckle, thumb, gripper or claw: TIAGo's ``hand_index_joint``,
-   Romeo's ``LHand``). If nothing else lies beyond the
-   fork, the arm is determined and its tip is, on the rigid body that holds the fork
-   (the links fixed to it, up to the last arm joint and down through fixed joints),
-   the frame named most like a tool or flange (:data:`TIP_NAMES`, first match first),
-   else the fork itself (the hand, the gripper's base, the last link). A single chain
-   whose last joints are tool joints by name (a jaw at its end: the
-   SO-100's ``gripper``, the Z1's ``jointGripper``) ends before them. The tool's
-   joints are locked (zero, clipped into their limits) and their masses stay on the
-   arm.
+   Romeo's ``LHand``). If nothing else lies beyond the fork, the arm is determined
+   and its tip is, on the rigid body that holds the fork (the links fixed to it, up to
+   the last arm joint and down through fixed joints), the frame named most like a tool
+   or flange (:data:`TIP_NAMES`, first match first), else the fork itself (the hand,
+   the gripper's base, the last link). A single chain whose last joints are tool
+   joints by name (a jaw at its end: the SO-100's ``gripper``, the Z1's
+   ``jointGripper``) ends before them. The tool's joints are locked (zero, clipped
+   into their limits) and their masses stay on the arm.
 3. Otherwise the tree forks before its last arm joint. Each branch of the fork that
    holds arm joints of its own is an arm (a branch of fixed frames or of a tool only is
    a frame of the link it hangs from, not an arm); branches are resolved by 2. and 3.
