@@ -9,8 +9,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .arm import Arm
-from .errors import UnknownEffortLimitWarning, UnknownRobotError, URDFNotFoundError
-from .loading import example_robot_data_dir, load_chain
+from .errors import (
+    CartesianLQError,
+    UnknownEffortLimitWarning,
+    UnknownRobotError,
+    URDFNotFoundError,
+)
+from .loading import example_robot_data_dir, load_chain, load_description
+from .loading.chain import caller_stacklevel
+from .loading.report import DescriptionReport, report_chain, report_refusal
 
 PROJECT_URDF_DIR = Path(__file__).resolve().parent.parent / "urdf"
 """The project's own URDFs (the paper's four-link arm, the spatial macro-mini arm)."""
@@ -158,28 +165,49 @@ def load_arm(
     package_dirs: Sequence[str | Path] | None = None,
     locked_joints: Mapping[str, float] | None = None,
     q_nominal: Sequence[float] | None = None,
+    xacro_args: Mapping[str, object] | None = None,
 ) -> Arm:
-    """Load an arm from the catalog or from a URDF file.
+    """Load an arm from the catalog or from a URDF, xacro or MJCF file.
+
+    The file's format is told by its content (``<mujoco>`` is MJCF; a ``<robot>`` that
+    uses xacro is expanded by the xacro package first). Without ``tip``, the tip rule
+    of :mod:`cartesian_lq.loading.tip` chooses it: a frame named like a tool or flange
+    on the arm's last link, else the deepest link common to every leaf, with a
+    gripper's joints locked; it asks (AmbiguousTipError) only where the description
+    holds several arms. What was chosen, and why, is ``arm.chain`` (``tip_reason``,
+    ``tool_joints``, ``locked_joints``). From an MJCF file the drive is read too: its
+    ``armature`` is ``arm.actuators.rotor_inertia``, its ``damping`` ``arm.damping``,
+    its actuators' force ranges ``arm.effort_limits`` (``arm.chain.not_read`` says
+    what is not modelled).
 
     Args:
-        source: a catalog name (see :data:`CATALOG`) or a path to a URDF file.
-        tip: tip link; default: the catalog's tip, or the URDF's only leaf link.
-        base: base link; default: the catalog's base, or the URDF's root link.
-        package_dirs: extra folders for ``package://`` URIs; example-robot-data's
-            share folder is always searched.
+        source: a catalog name (see :data:`CATALOG`) or a path to a URDF (``.urdf``),
+            xacro (``.urdf.xacro``) or MJCF (``.xml``) file.
+        tip: tip link (an MJCF body or site); default: the catalog's tip, or the tip
+            rule's.
+        base: base link; default: the catalog's base, or the description's root link
+            (MJCF: the last body fixed to the world above the first joint).
+        package_dirs: extra folders for ``package://`` URIs and xacro's
+            ``$(find pkg)``, searched first; then ``ROS_PACKAGE_PATH``, the ``share``
+            folders of ``AMENT_PREFIX_PATH`` and example-robot-data's share folder.
         locked_joints: values [rad or m] of joints to lock (added to the catalog's).
         q_nominal: nominal configuration, shape (nq,) [rad]; default: the catalog's, or
             the middle of the joint ranges (±π for unbounded joints).
+        xacro_args: values of a xacro file's ``xacro:arg`` arguments by name, as the
+            xacro tool's ``name:=value`` (e.g. ``{"ur_type": "ur5e"}``).
 
     Warns:
         UnknownEffortLimitWarning: joints of the chain have no effort limit
-            (``effort="0"`` or none); they are treated as unlimited.
+            (``effort="0"`` or none; MJCF: no force range); they are treated as
+            unlimited.
         MeshWarning: mesh files that cannot be found, all in one warning.
 
     Raises:
-        UnknownRobotError: ``source`` is neither a catalog name nor a URDF path.
+        UnknownRobotError: ``source`` is neither a catalog name nor a file.
         URDFNotFoundError, URDFError, FrameNotFoundError, AmbiguousTipError, ChainError:
             see :func:`cartesian_lq.loading.load_chain`.
+        DescriptionFormatError, XacroError, PackageNotFoundError, MJCFError,
+        CoupledJointsError: see :func:`cartesian_lq.loading.load_description`.
     """
     name = str(source)
     entry = CATALOG.get(name) if isinstance(source, str) else None
@@ -205,14 +233,38 @@ def load_arm(
     path = Path(name).expanduser()
     if not path.exists():
         if path.suffix or "/" in name or "\\" in name:
-            raise URDFNotFoundError(f"no URDF file at {path}")
+            kind = {".urdf": "URDF", ".xacro": "xacro", ".xml": "MJCF"}.get(
+                path.suffix, "description"
+            )
+            raise URDFNotFoundError(f"no {kind} file at {path}")
         raise UnknownRobotError(
-            f"{name!r} is neither a catalog arm ({', '.join(CATALOG)}) nor a URDF file"
+            f"{name!r} is neither a catalog arm ({', '.join(CATALOG)}) nor a description file"
         )
-    chain = load_chain(
-        path, tip=tip, base=base, package_dirs=package_dirs, locked_joints=locked_joints
+    chain = load_description(
+        path,
+        tip=tip,
+        base=base,
+        package_dirs=package_dirs,
+        locked_joints=locked_joints,
+        xacro_args=xacro_args,
     )
-    return _warn_unknown_effort(Arm(chain, name=path.stem, q_nominal=q_nominal))
+    return _warn_unknown_effort(Arm(chain, name=_stem(path), q_nominal=q_nominal))
+
+
+def _stem(path: Path) -> str:
+    """The arm's name from its file: ``ur5e.urdf.xacro`` is ``ur5e``."""
+    stem = path.stem
+    for suffix in (".urdf", ".xacro"):
+        stem = stem.removesuffix(suffix)
+    return stem
+
+
+_FORMAT_NAMES = {"urdf": "URDF", "xacro": "xacro", "mjcf": "MJCF"}
+_NO_EFFORT = {
+    "urdf": 'effort="0" or none',
+    "xacro": 'effort="0" or none',
+    "mjcf": "no actuatorfrcrange, actuator forcerange or motor ctrlrange",
+}
 
 
 def _warn_unknown_effort(arm: Arm) -> Arm:
@@ -220,10 +272,58 @@ def _warn_unknown_effort(arm: Arm) -> Arm:
     unknown = arm.unknown_effort_joints
     if unknown:
         warnings.warn(
-            f'{arm.name}: the URDF gives no effort limit (effort="0" or none) for '
-            f"{', '.join(unknown)}; they are not saturated, and the default torque "
+            f"{arm.name}: the {_FORMAT_NAMES[arm.chain.description_format]} gives no effort "
+            f"limit ({_NO_EFFORT[arm.chain.description_format]}) for {', '.join(unknown)}; "
+            "they are not saturated, and the default torque "
             "weights use the fallback scale of cartesian_lq.defaults.effort_scale",
             UnknownEffortLimitWarning,
-            stacklevel=3,
+            stacklevel=caller_stacklevel(),
         )
     return arm
+
+
+def inspect_description(
+    source: str | Path,
+    *,
+    tip: str | None = None,
+    base: str | None = None,
+    package_dirs: Sequence[str | Path] | None = None,
+    xacro_args: Mapping[str, object] | None = None,
+) -> DescriptionReport:
+    """Load a description as :func:`load_arm` does and report what the library would use.
+
+    Args:
+        source: a catalog name or a URDF, xacro or MJCF file.
+        tip: tip link; default the tip rule's.
+        base: base link; default the root.
+        package_dirs: extra folders for ``package://`` URIs and ``$(find pkg)``.
+        xacro_args: values of a xacro file's arguments, by name.
+
+    Returns:
+        The report (:class:`cartesian_lq.loading.report.DescriptionReport`); ``usable``
+        False with the one-line reason where the description cannot be loaded or its
+        dynamics are not usable. Loading's warnings become its ``missing`` lines.
+    """
+    name = str(source)
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            arm = load_arm(
+                source, tip=tip, base=base, package_dirs=package_dirs, xacro_args=xacro_args
+            )
+    except CartesianLQError as error:
+        return report_refusal(name, error)
+    problem = ""
+    try:
+        arm.require_dynamics()
+    except CartesianLQError as error:
+        problem = str(error)
+    return report_chain(
+        name,
+        arm.chain,
+        arm.velocity_limits,
+        arm.effort_limits,
+        arm.actuators.rotor_inertia,
+        [str(w.message) for w in caught],
+        problem,
+    )

@@ -360,6 +360,11 @@ def test_unknown_catalog_name() -> None:
         (errors.NonFiniteError, ValueError),
         (errors.ParameterError, ValueError),
         (errors.ChartError, ValueError),
+        (errors.DescriptionFormatError, ValueError),
+        (errors.XacroError, ValueError),
+        (errors.PackageNotFoundError, FileNotFoundError),
+        (errors.MJCFError, ValueError),
+        (errors.CoupledJointsError, ValueError),
     ],
 )
 def test_error_classes_derive_from_base_and_builtin(error: type, builtin: type) -> None:
@@ -444,15 +449,17 @@ def test_conventional_names_break_the_tie_on_the_last_link(tmp_path: Path) -> No
     assert TIP_NAMES[0] == "tool0"
 
 
-def test_unconventional_frames_on_the_last_link_are_asked_for(tmp_path: Path) -> None:
-    with pytest.raises(errors.AmbiguousTipError) as info:
-        load_arm(write(tmp_path, "camera_probe", ur_like("camera", "probe")))
-    message = str(info.value)
-    assert "camera (2 movable joints), probe (2 movable joints)" in message, message
-    assert "base (" not in message, message
+def test_unconventional_frames_on_the_last_link_make_it_the_tip(tmp_path: Path) -> None:
+    """Frames fixed to the last link determine the arm: the tip is the deepest link
+    common to every leaf, the last link itself, when none is named like a tool."""
+    arm = load_arm(write(tmp_path, "camera_probe", ur_like("camera", "probe")))
+    assert (arm.tip, arm.joint_names) == ("l2", ("j1", "j2")), arm
+    assert arm.chain.tip_reason == "the deepest link common to every leaf", arm.chain
+    assert arm.chain.tool_joints == () and arm.locked_joints == {}, arm.chain
 
 
-def test_the_leaf_beyond_the_most_joints_is_the_tip(tmp_path: Path) -> None:
+def test_a_fork_before_the_last_arm_joint_is_asked_for(tmp_path: Path) -> None:
+    """Two branches of arm joints (three and one) are two arms, whatever their lengths."""
     text = robot(
         "longer",
         *(link(n) for n in ("base", "a1", "a2", "a3", "b1")),
@@ -461,15 +468,24 @@ def test_the_leaf_beyond_the_most_joints_is_the_tip(tmp_path: Path) -> None:
         joint("ja3", "a2", "a3", axis="0 1 0"),
         joint("jb1", "base", "b1", xyz="0.3 0 0"),
     )
-    arm = load_arm(write(tmp_path, "longer", text))
-    assert (arm.tip, arm.joint_names) == ("a3", ("ja1", "ja2", "ja3")), arm
+    with pytest.raises(errors.AmbiguousTipError) as info:
+        load_arm(write(tmp_path, "longer", text))
+    message = str(info.value)
+    assert "a3 (3 arm joints), b1 (1 arm joints)" in message and "\n" not in message, message
+    assert info.value.candidates == (("a3", 3), ("b1", 1)), info.value.candidates
+    arm = load_arm(write(tmp_path, "longer", text), tip="a3")
+    assert (arm.tip, arm.joint_names, arm.locked_joints) == (
+        "a3",
+        ("ja1", "ja2", "ja3"),
+        {"jb1": 0.0},
+    )
 
 
 def test_two_chains_list_their_joint_counts(two_arms: Path) -> None:
     with pytest.raises(errors.AmbiguousTipError) as info:
         load_arm(two_arms)
     message = str(info.value)
-    assert "l_tool (2 movable joints)" in message and "r2 (2 movable joints)" in message
+    assert "l_tool (2 arm joints)" in message and "r2 (2 arm joints)" in message
     assert "\n" not in message and "tip=" in message, message
 
 
@@ -532,3 +548,46 @@ def test_srdf_state_is_read_from_the_preferred_usable_group_state(tmp_path: Path
     positions, label = read_srdf_state(urdf, ["j1", "j2"], [-1.0, -1.0], [1.0, 1.0])
     assert label == "arm.srdf:ready" and positions == pytest.approx({"j1": -0.25})
     assert read_srdf_state(urdf, ["j2"], [-1.0], [1.0]) is None
+
+
+# --------------------------------------------------------- example-robot-data arms
+DETERMINED_ERD_ARMS = {
+    "panda": "panda_hand_tcp",
+    "ur3": "tool0",
+    "ur5": "tool0",
+    "ur10": "tool0",
+    "kinova": "j2s6s200_end_effector",
+    "xarm7": "link_eef",
+    "z1": "link06",
+    "so100": "gripper",
+    "so101": "gripper_link",
+    "anymal_kinova": "j2s6s200_end_effector",
+    "b1_z1": "link06",
+    "hextilt_arm": "flying_arm_5__gripper",
+}
+"""The example-robot-data arms whose tip the rule determines from their base, and the tip
+it chooses; every other arm of the table is one of several arms (or an arm and a head)."""
+
+
+def test_the_tip_rule_on_every_example_robot_data_arm() -> None:
+    """From each table arm's base, the rule gives the hand-picked chain (the same joints)
+    where one arm hangs below the base, and asks otherwise, listing two or more arms."""
+    import warnings
+
+    from cartesian_lq.apps import menagerie
+
+    asked = []
+    for entry in menagerie.entries():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            given = menagerie.load(entry)
+            if entry.name not in DETERMINED_ERD_ARMS:
+                with pytest.raises(errors.AmbiguousTipError) as info:
+                    load_arm(entry.urdf_path(), base=entry.base)
+                assert len(info.value.candidates) >= 2, (entry.name, info.value.candidates)
+                asked.append(entry.name)
+                continue
+            chosen = load_arm(entry.urdf_path(), base=entry.base)
+        assert chosen.tip == DETERMINED_ERD_ARMS[entry.name], (entry.name, chosen.tip)
+        assert chosen.joint_names == given.joint_names, (entry.name, chosen.joint_names)
+    assert len(asked) == len(menagerie.entries()) - len(DETERMINED_ERD_ARMS), asked
