@@ -8,6 +8,8 @@ The run's policy on skips: where ``CI`` is set (``.ci/run`` sets ``CI=true``), a
 skipped because an optional module of the dev extra (mujoco, the notebook tools) is
 missing fails instead, since the dev extra
 installs it there (:func:`require_optional`).
+
+At collection, every test gets the tier markers that ``tests/tiers.py`` declares for it.
 """
 
 from __future__ import annotations
@@ -176,3 +178,23 @@ def require_optional(name: str) -> ModuleType:
 def require_mujoco() -> ModuleType:
     """``require_optional("mujoco")``."""
     return require_optional("mujoco")
+
+
+# ------------------------------------------------------------------ test tiers
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Mark every collected test with its tiers, as ``tests/tiers.py`` declares them.
+
+    Args:
+        config: pytest's configuration.
+        items: the collected tests, marked in place.
+    """
+    import tiers
+
+    root = Path(str(config.rootpath))
+    seen: set[str] = set()
+    for item in items:
+        nodeid = Path(item.path).relative_to(root).as_posix() + "::" + item.name
+        function = nodeid.partition("[")[0]
+        for marker in tiers.markers_of(nodeid, first_case=function not in seen):
+            item.add_marker(getattr(pytest.mark, marker))
+        seen.add(function)

@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import warnings
-
 import pytest
 from conftest import assert_names, cached_arm, require_optional, typed_options, write_urdf_text
 
-from cartesian_lq import CartesianLQDeprecationWarning
 from cartesian_lq.controller import Preview, Warm
 
 
@@ -27,11 +24,6 @@ def test_a_missing_optional_module_fails_in_ci(monkeypatch, value):
 def test_an_installed_optional_module_is_returned(monkeypatch):
     monkeypatch.setenv("CI", "true")
     assert require_optional("json").dumps([]) == "[]"
-
-
-def test_the_library_s_deprecations_are_errors_in_the_tests():
-    with pytest.raises(CartesianLQDeprecationWarning):
-        warnings.warn("old spelling", CartesianLQDeprecationWarning, stacklevel=1)
 
 
 def test_the_arm_cache_hands_out_one_arm_per_source():

@@ -8,11 +8,14 @@ plotting library.
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 __all__ = [
     "DEFAULT_PREVIEW_HORIZON",
+    "EXAMPLES_HEADING",
     "LIBRARY_FEEDFORWARD",
     "TRAJECTORY_CHOICES",
+    "HelpFormatter",
     "add_cluster_options",
     "add_description_options",
     "add_motion_options",
@@ -21,6 +24,7 @@ __all__ = [
     "add_solver_options",
     "add_summary_options",
     "add_weights_option",
+    "examples",
     "preview_horizon",
     "q0_list",
 ]
@@ -34,6 +38,44 @@ LIBRARY_FEEDFORWARD = "library"
 """``feedforward=`` of :func:`add_scheme_options` for the library's default reference model
 (``--feedforward`` then defaults to None: :func:`cartesian_lq.apps.settings.default_feedforward`
 of the scheme)."""
+
+
+EXAMPLES_HEADING = "examples:"
+"""The first line of every command's epilog."""
+
+
+class HelpFormatter(argparse.HelpFormatter):
+    """argparse's help, with the indented lines of a description or epilog kept as written.
+
+    Prose is wrapped to the terminal as usual; a line that starts with two spaces (an
+    example command) keeps its place and spacing.
+    """
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        out: list[str] = []
+        prose: list[str] = []
+        for line in [*text.splitlines(), ""]:
+            if line.strip() and not line.startswith("  "):
+                prose.append(line)
+                continue
+            if prose:  # the paragraph before this line, wrapped
+                out.append(super()._fill_text(" ".join(prose), width, indent))
+                prose = []
+            out.append(indent + line if line.strip() else "")
+        return "\n".join(out[:-1])
+
+
+def examples(*commands: tuple[str, str]) -> str:
+    """A command's epilog: :data:`EXAMPLES_HEADING`, then each command below its comment.
+
+    Args:
+        commands: pairs of a command line as a user types it and what it does.
+
+    Returns:
+        The epilog: for each example a ``# comment`` line and the command's line.
+    """
+    lines = [line for command, comment in commands for line in (f"  # {comment}", f"  {command}")]
+    return "\n".join([EXAMPLES_HEADING, *lines])
 
 
 def preview_horizon(riccati: str, horizon: int | None) -> int | None:
@@ -79,6 +121,60 @@ def add_description_options(parser: argparse.ArgumentParser, tip: str, base: str
     parser.add_argument("--tip", default=None, help=tip)
     if base is not None:
         parser.add_argument("--base", default=None, help=base)
+
+
+def add_file_options(parser: argparse.ArgumentParser) -> None:
+    """How to read a xacro or ROS description: ``--xacro-arg`` and ``--package-dir``.
+
+    For the commands that load the arm themselves (``track``, ``inspect``);
+    :func:`description_keywords` turns them into :func:`cartesian_lq.load_arm`'s
+    keywords.
+
+    Args:
+        parser: the command's parser.
+    """
+    parser.add_argument(
+        "--xacro-arg",
+        action="append",
+        default=[],
+        type=xacro_argument,
+        metavar="NAME:=VALUE",
+        help="a xacro argument of the description (repeatable)",
+    )
+    parser.add_argument(
+        "--package-dir",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="a folder holding ROS packages for package:// and $(find) (repeatable)",
+    )
+
+
+def xacro_argument(text: str) -> tuple[str, str]:
+    """``name:=value`` (the xacro tool's form) as (name, value).
+
+    Args:
+        text: the command-line word.
+
+    Raises:
+        argparse.ArgumentTypeError: no ``:=`` or an empty name.
+    """
+    name, separator, value = text.partition(":=")
+    if not separator or not name.strip():
+        raise argparse.ArgumentTypeError(f"--xacro-arg must be NAME:=VALUE, got {text!r}")
+    return name.strip(), value
+
+
+def description_keywords(args: argparse.Namespace) -> dict[str, Any]:
+    """``package_dirs`` and ``xacro_args`` of :func:`cartesian_lq.load_arm` from the flags.
+
+    Args:
+        args: the parsed command line (of a parser with :func:`add_description_options`).
+    """
+    return {
+        "package_dirs": list(getattr(args, "package_dir", []) or []) or None,
+        "xacro_args": dict(getattr(args, "xacro_arg", []) or []) or None,
+    }
 
 
 def add_motion_options(

@@ -8,11 +8,15 @@ from pathlib import Path
 from ...errors import DivergedError
 from ._options import (
     LIBRARY_FEEDFORWARD,
+    HelpFormatter,
     add_description_options,
+    add_file_options,
     add_motion_options,
     add_output_options,
     add_solver_options,
     add_weights_option,
+    description_keywords,
+    examples,
     preview_horizon,
     q0_list,
 )
@@ -32,13 +36,27 @@ def register(commands: argparse._SubParsersAction[argparse.ArgumentParser]) -> N
         help="track a standard trajectory with a catalog arm or a URDF file",
         description="Track a standard trajectory around the arm's start tip pose, "
         "with default weights, coordinates and start derived from the arm.",
+        epilog=examples(
+            ("cartesian-lq track ur5", "the UR5's default circle, figures in out/track"),
+            ("cartesian-lq track panda --trajectory figure8 --json out/panda.json", "a figure 8"),
+            ("cartesian-lq track path/to/arm.urdf --tip tool0", "your own arm, its tool link"),
+            (
+                "cartesian-lq track ur.urdf.xacro --xacro-arg ur_type:=ur5e --package-dir src",
+                "a xacro description, with its argument and its packages' folder",
+            ),
+            ("cartesian-lq track ur5 --riccati preview --duration 4", "a preview, for 4 s"),
+        ),
+        formatter_class=HelpFormatter,
     )
-    parser.add_argument("source", help="catalog name (see 'robots') or path to a URDF file")
+    parser.add_argument(
+        "source", help="catalog name (see 'robots') or path to a URDF, xacro or MJCF file"
+    )
     add_description_options(
         parser,
-        tip="tip link (default: catalog's or the leaf)",
+        tip="tip link (default: catalog's or the tip rule's)",
         base="base link (default: catalog's or root)",
     )
+    add_file_options(parser)
     parser.add_argument(
         "--coordinates",
         choices=("pose", "position", "planar"),
@@ -113,7 +131,9 @@ def run(args: argparse.Namespace) -> int:
     from .. import track
 
     check_times(args)
-    arm = load_arm(args.source, tip=args.tip, base=args.base)  # a wrong arm fails first
+    arm = load_arm(  # a wrong arm fails first
+        args.source, tip=args.tip, base=args.base, **description_keywords(args)
+    )
     arm.require_dynamics()
     prepare_kernels(args.quiet, friction=bool(np.any(arm.damping + arm.actuators.damping)))
     tracked = track.run_track(
