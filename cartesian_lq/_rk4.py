@@ -2,13 +2,23 @@ r"""Compiled (numba) stage arithmetic of the plant's two integrators.
 
 :class:`cartesian_lq.simulation.Plant` evaluates the accelerations with Pinocchio; the
 vector arithmetic between those calls is done here, in place, in work arrays given by
-the caller (nothing is allocated), so that each stage costs one call of few arguments.
+the caller (nothing is allocated), so that each stage costs one call of few arguments,
+and each stage also writes the joint torque of the next ABA evaluation (the drive less
+the friction at the next stage point), so that ABA is called directly on it.
 
-**Classical RK4** (arms without friction). One work array W of shape (7, nv), rows
+**The drive rows.** Both work arrays end with three rows of the drive (see
+:data:`DRIVE_ROWS`): ``W[-3]`` the torque τ_s = d − D q̇_s at the next stage point
+(q_s, q̇_s), ``W[-2]`` the drive d = B_a u_a + τ_d, held over the period, ``W[-1]`` the
+viscous friction D = V + C_a (zero without friction: τ_s = d). :func:`start_period`
+clips the command, sets the drive and the first stage's torque, and copies the state
+into the arrays the period integrates in place.
+
+**Classical RK4** (arms without friction). One work array W of shape (10, nv), rows
 
 * 0, 1: the next stage point (q_s, q̇_s) at which the acceleration is evaluated,
 * 2, 3: the stage velocities q̇_2, q̇_3,
-* 4, 5, 6: the stage accelerations a_1, a_2, a_3.
+* 4, 5, 6: the stage accelerations a_1, a_2, a_3,
+* 7, 8, 9: the drive rows (τ_s, d, D).
 
 The arithmetic, in the order of the textbook scheme (IEEE, no reassociation):
 
@@ -39,12 +49,13 @@ The matrices are L's functions X diag(f(λ)) X⁻¹ from the generalised eigenpr
 D x = λ M₀ x (symmetric-definite: λ real and >= 0, X M₀-orthonormal), solved by a
 Cholesky factor and cyclic Jacobi rotations: :func:`friction_operators` writes them
 into ops (9, nv, nv), rows L, τφ₁, τ²φ₂ (half step), h f₁, h f₂, h f₃, h² g₁, h² g₂,
-h² g₃. Its stage work array E has shape (8, nv), rows
+h² g₃. Its stage work array E has shape (11, nv), rows
 
 * 0, 1: the next stage point (q_s, q̇_s),
 * 2, 3, 4: ã_y, ã_a, ã_b,
 * 5, 6: q_a, v_a,
-* 7: scratch.
+* 7: scratch,
+* 8, 9, 10: the drive rows (τ_s, d, D).
 """
 
 from __future__ import annotations
@@ -54,11 +65,17 @@ import math
 from ._compiled.dense import all_finite as _all_finite
 from ._compiled.dense import compiled
 
-WORK_ROWS = 7
+DRIVE_ROWS = 3
+"""The last rows of both work arrays: τ_s, the drive d and the friction D (module docstring)."""
+
+WORK_ROWS = 7 + DRIVE_ROWS
 """Rows of the RK4 work array W (see the module docstring)."""
 
-ETD_WORK_ROWS = 8
+ETD_WORK_ROWS = 8 + DRIVE_ROWS
 """Rows of the exponential scheme's work array E (see the module docstring)."""
+
+LIMIT_ROWS = 4
+"""Rows of the actuator array A of :func:`start_period`: −u_max, u_max, B_a, τ_d."""
 
 OPERATORS = 9
 """Matrices written by :func:`friction_operators` (see the module docstring)."""
@@ -74,10 +91,55 @@ _JACOBI_TOLERANCE = 1e-32  # stop at an off-diagonal norm 1e-16 of the Frobenius
 
 
 @compiled
+def start_period(command, A, applied, saturated, q, v, q_next, v_next, W, unit_drive):
+    """Clip the command, set the drive rows of W, copy (q, q̇) into (q_next, v_next).
+
+    The clipping is ``numpy.minimum(numpy.maximum(u, −u_max), u_max)`` entry by entry
+    (NaN stays NaN and counts as clipped), the drive ``B_a u + τ_d`` (``u`` itself when
+    ``unit_drive``: unit gains, no disturbance), and τ_s of the first stage d − D q̇.
+
+    Args:
+        command: u_a as commanded, shape (nv,) [N m].
+        A: rows −u_max, u_max, B_a, τ_d, shape (4, nv).
+        applied: output, the clipped command, shape (nv,) [N m].
+        saturated: output, whether each entry was clipped, shape (nv,) bool.
+        q: joint positions at the period's start, shape (nv,) [rad].
+        v: joint velocities at the period's start, shape (nv,) [rad/s].
+        q_next: output, a copy of q (the period integrates it in place).
+        v_next: output, a copy of v (the period integrates it in place).
+        W: a work array (RK4's or the exponential scheme's), its drive rows written.
+        unit_drive: whether the drive is the clipped command itself.
+    """
+    rows = W.shape[0]
+    torque, drive, friction = W[rows - 3], W[rows - 2], W[rows - 1]
+    for i in range(q.size):
+        u = command[i]
+        clipped = A[0, i] if A[0, i] > u else u
+        clipped = A[1, i] if A[1, i] < clipped else clipped
+        applied[i] = clipped
+        saturated[i] = clipped != u
+        d = clipped if unit_drive else A[2, i] * clipped + A[3, i]
+        drive[i] = d
+        torque[i] = d - friction[i] * v[i]
+        q_next[i] = q[i]
+        v_next[i] = v[i]
+
+
+@compiled
+def _stage_torque(v, W):
+    """τ_s = d − D q̇_s into W's torque row for the next ABA evaluation at velocity v."""
+    rows = W.shape[0]
+    torque, drive, friction = W[rows - 3], W[rows - 2], W[rows - 1]
+    for i in range(v.size):
+        torque[i] = drive[i] - friction[i] * v[i]
+
+
+@compiled
 def rk4_stage(q, v, a, c, stage, W):
     """Keep stage ``stage`` (0, 1, 2) with acceleration a, and set W[0:2] to the next point.
 
-    The stage's velocity is v for stage 0, else the current point's W[1].
+    The stage's velocity is v for stage 0, else the current point's W[1]. The next
+    point's torque τ_s goes into the torque row.
     """
     for i in range(q.size):
         velocity = v[i] if stage == 0 else W[1, i]
@@ -86,14 +148,23 @@ def rk4_stage(q, v, a, c, stage, W):
         W[4 + stage, i] = a[i]
         W[0, i] = q[i] + c * velocity
         W[1, i] = v[i] + c * a[i]
+    _stage_torque(W[1], W)
 
 
 @compiled
 def rk4_finish(q, v, a, sixth, W):
-    """The RK4 update of (q, v) in place, a being the last stage's acceleration."""
+    """The RK4 update of (q, v) in place, a being the last stage's acceleration.
+
+    Sets the torque row to τ_s at the new (q, v) (the next step's first stage).
+
+    Returns:
+        Whether every entry of the new q and v is finite.
+    """
     for i in range(q.size):
         q[i] += sixth * (v[i] + 2.0 * (W[2, i] + W[3, i]) + W[1, i])
         v[i] += sixth * (W[4, i] + 2.0 * (W[5, i] + W[6, i]) + a[i])
+    _stage_torque(v, W)
+    return _all_finite(q) and _all_finite(v)
 
 
 @compiled
@@ -289,6 +360,7 @@ def etd_stage(q, v, a, stage, tau, ops, E):
     """Keep stage ``stage`` (0, 1, 2) of the exponential scheme and set E[0:2] to the next point.
 
     a is the acceleration at the current stage point E[0:2] (at (q, v) for stage 0).
+    The next point's torque τ_s goes into the torque row.
     """
     nv = q.size
     d = E[7]
@@ -309,6 +381,7 @@ def etd_stage(q, v, a, stage, tau, ops, E):
             for i in range(nv):
                 E[5, i] = E[0, i]
                 E[6, i] = E[1, i]
+        _stage_torque(E[1], E)
         return
     for i in range(nv):  # stage c from (q_a, v_a): w = 2 ã_b − ã_y − L (v_a − v)
         d[i] = E[6, i] - v[i]
@@ -320,11 +393,18 @@ def etd_stage(q, v, a, stage, tau, ops, E):
         d[i] = E[5, i] + tau * E[6, i] + _times(ops[2], E[0], i)
     for i in range(nv):
         E[0, i] = d[i]
+    _stage_torque(E[1], E)
 
 
 @compiled
 def etd_finish(q, v, a, h, ops, E):
-    """The exponential RK4 update of (q, v) in place, a being the last stage's acceleration."""
+    """The exponential RK4 update of (q, v) in place, a being the last stage's acceleration.
+
+    Sets the torque row to τ_s at the new (q, v) (the next step's first stage).
+
+    Returns:
+        Whether every entry of the new q and v is finite.
+    """
     nv = q.size
     d = E[7]
     for i in range(nv):
@@ -340,3 +420,5 @@ def etd_finish(q, v, a, h, ops, E):
         d[i] = dv
     for i in range(nv):
         v[i] += d[i]
+    _stage_torque(v, E)
+    return _all_finite(q) and _all_finite(v)

@@ -16,7 +16,8 @@ with hysteresis so that the switch never chatters.
 Angular velocities are expressed in the base (world) frame throughout:
 ``dR/dt = [omega]_x R`` and ``omega = J_wE(angles) @ angle_rates``.
 
-Everything here is pure numpy and works on one orientation at a time.
+Everything here is pure numpy and works on one orientation at a time, except
+:func:`angles_from_rotations`, the angles of a recorded run at once.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._checks import as_array, as_vector
-from .errors import ChartError, NonFiniteError, ParameterError
+from .errors import ChartError, NonFiniteError, ParameterError, ShapeError
 
 __all__ = [
     "CHARTS",
@@ -38,6 +39,7 @@ __all__ = [
     "angle_difference",
     "angle_rates_from_angular_velocity",
     "angles_from_rotation",
+    "angles_from_rotations",
     "angular_velocity_from_angle_rates",
     "angular_velocity_matrix",
     "convert_angle_rates",
@@ -226,6 +228,85 @@ def angles_from_rotation(rotation: ArrayLike, chart: str) -> np.ndarray:
     residual = (_rot_z(yaw) @ _rot_y(pitch)).T @ R  # = Rx(roll)
     roll = math.atan2(residual[2, 1], residual[1, 1])
     return np.array([_wrap_scalar(roll), pitch, _wrap_scalar(yaw)])
+
+
+_hypot = np.frompyfunc(math.hypot, 2, 1)  # math's hypot, as angles_from_rotation reads it
+
+
+def _rotations(axis: str, angles: np.ndarray) -> np.ndarray:
+    """The elementary rotations about ``axis`` of K angles, shape (K, 3, 3)."""
+    c, s = np.cos(angles), np.sin(angles)
+    out = np.zeros((angles.size, 3, 3))
+    i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
+    out[:, i, i], out[:, i, j], out[:, j, i], out[:, j, j] = c, -s, s, c
+    out[:, 3 - i - j, 3 - i - j] = 1.0
+    return out
+
+
+def _batch_angles(R: np.ndarray, chart: str) -> np.ndarray:
+    """:func:`angles_from_rotation` of K checked rotations (K, 3, 3) in one chart, (K, 3)."""
+    out = np.zeros((R.shape[0], 3))
+    if chart == "zyz":
+        sine = _hypot(R[:, 0, 2], R[:, 1, 2]).astype(float)
+        middle = np.arctan2(sine, R[:, 2, 2])
+        first = np.arctan2(R[:, 1, 2], R[:, 0, 2])
+        residual = np.matmul(_rotations("z", first), _rotations("y", middle))
+        residual = np.matmul(residual.transpose(0, 2, 1), R)  # = Rz(psi)
+        last = np.arctan2(residual[:, 1, 0], residual[:, 0, 0])
+    else:
+        sine = _hypot(R[:, 0, 0], R[:, 1, 0]).astype(float)  # cos(pitch)
+        middle = np.arctan2(-R[:, 2, 0], sine)
+        last = np.arctan2(R[:, 1, 0], R[:, 0, 0])
+        residual = np.matmul(_rotations("z", last), _rotations("y", middle))
+        residual = np.matmul(residual.transpose(0, 2, 1), R)  # = Rx(roll)
+        first = np.arctan2(residual[:, 2, 1], residual[:, 1, 1])
+    singular = sine < SINGULAR_TOLERANCE
+    first, last = wrap_angle(first), wrap_angle(last)
+    if np.any(singular):  # the whole rotation about z in phi (zyz) or yaw (rpy)
+        pole = R[singular]
+        residual = np.matmul(pole, _rotations("y", middle[singular]).transpose(0, 2, 1))
+        about_z = wrap_angle(np.arctan2(residual[:, 1, 0], residual[:, 0, 0]))
+        if chart == "zyz":
+            first[singular], last[singular] = about_z, 0.0
+        else:
+            first[singular], last[singular] = 0.0, about_z
+    out[:, 0], out[:, 1], out[:, 2] = first, middle, last
+    return out
+
+
+def angles_from_rotations(rotations: ArrayLike, chart: ArrayLike) -> np.ndarray:
+    """Return the angles of K rotation matrices, each in its chart (vectorised).
+
+    :func:`angles_from_rotation` of every rotation, with the same arithmetic (the same
+    numbers where numpy's elementwise sine and cosine are the C library's).
+
+    Args:
+        rotations: Rotation matrices of shape (K, 3, 3).
+        chart: One of :data:`CHARTS` for all of them, or one per rotation, shape (K,).
+
+    Returns:
+        Angles of shape (K, 3) [rad] (see :func:`angles_from_rotation`).
+
+    Raises:
+        ChartError: a chart is unknown.
+        ShapeError: ``rotations`` does not have shape (K, 3, 3), or ``chart`` is neither
+            one name nor K of them.
+        NonFiniteError: ``rotations`` contains NaN or infinity.
+    """
+    R = np.asarray(rotations, dtype=float)
+    if R.ndim != 3 or R.shape[1:] != (3, 3):
+        raise ShapeError(f"rotations must have shape (K, 3, 3), got shape {R.shape}")
+    R = as_array("rotations", R, R.shape)
+    names = np.asarray(chart)
+    if names.ndim == 0:
+        return _batch_angles(R, _check_chart(str(names)))
+    if names.shape != (R.shape[0],):
+        raise ShapeError(f"chart must be one name or {R.shape[0]} of them, got {names.shape}")
+    out = np.empty((R.shape[0], 3))
+    for name in np.unique(names):
+        rows = names == name
+        out[rows] = _batch_angles(R[rows], _check_chart(str(name)))
+    return out
 
 
 def angular_velocity_matrix(angles: ArrayLike, chart: str) -> np.ndarray:

@@ -411,12 +411,7 @@ class CoordinateMap:
             chart: chart of each state, shape (K,).
         """
         if self.task.has_orientation:
-            angles = np.array(
-                [
-                    charts.angles_from_rotation(R, str(c))
-                    for R, c in zip(rotation, chart, strict=True)
-                ]
-            ).reshape(-1, 3)
+            angles = charts.angles_from_rotations(rotation.reshape(-1, 3, 3), chart)
             task_value = np.hstack((position, angles))
         else:
             task_value = position[:, self._components]

@@ -26,6 +26,7 @@ import pinocchio as pin
 from ._checks import as_vector, choice, positive_float
 from ._rk4 import (
     ETD_WORK_ROWS,
+    LIMIT_ROWS,
     OPERATOR_SCRATCH,
     OPERATORS,
     WORK_ROWS,
@@ -35,11 +36,12 @@ from ._rk4 import (
     friction_operators,
     rk4_finish,
     rk4_stage,
+    start_period,
 )
 from .actuators import Actuators
 from .arm import Arm
 from .coordinates import CoordinateMap, TaskCoordinates
-from .errors import ParameterError
+from .errors import ParameterError, ShapeError
 from .references import Reference, ReferenceSample, ReferenceWindow
 
 
@@ -245,26 +247,38 @@ class Plant:
         self._drive_is_command = bool(
             np.all(self.actuators.gain == 1.0) and not np.any(self._disturbance)
         )
-        self._work = np.empty((WORK_ROWS, arm.nv))  # RK4 stages (see _rk4)
-        self._point = (self._work[0], self._work[1])
-        if self._exponential:  # the exponential scheme's matrices and stages (see _rk4)
+        rows = ETD_WORK_ROWS if self._exponential else WORK_ROWS
+        work = np.zeros((rows, arm.nv))  # the scheme's stages and drive rows (see _rk4)
+        work[-1] = self._friction  # D = V + C_a, the friction row
+        self._work = work
+        self._point = (work[0], work[1])
+        self._torque_row, self._drive_row = work[-3], work[-2]
+        limits = np.empty((LIMIT_ROWS, arm.nv))  # −u_max, u_max, B_a, τ_d
+        limits[0] = self.actuators.command_limit
+        np.negative(limits[0], out=limits[0])
+        limits[1], limits[2], limits[3] = (
+            self.actuators.command_limit,
+            self.actuators.gain,
+            self._disturbance,
+        )
+        self._limits = limits
+        self._applied = np.empty(arm.nv)  # the clipped command of integrate()
+        self._saturated = np.empty(arm.nv, dtype=bool)
+        if self._exponential:  # the exponential scheme's matrices (see _rk4)
             self._rotor = np.array(self.actuators.rotor_inertia, dtype=float)
             self._friction_vector = np.array(self._friction, dtype=float)
             self._operators = np.empty((OPERATORS, arm.nv, arm.nv))
             self._operator_scratch = np.empty((OPERATOR_SCRATCH, arm.nv, arm.nv))
             self._rates = np.empty(arm.nv)
             self._phi = np.empty((2, 5))
-            self._etd_work = np.empty((ETD_WORK_ROWS, arm.nv))
-        # q̈ of a stage: ABA called directly when nothing is added to the drive torque
-        # (and no subclass changes _acceleration), else through _acceleration
-        direct = (
-            self._ideal
-            and not self._has_friction
-            and type(self)._acceleration is Plant._acceleration
-        )
+        # q̈ of a stage: ABA called directly on the torque row τ_s = d − D q̇_s (the
+        # stages write it) for ideal actuators and no subclass changing _acceleration,
+        # else _acceleration on the drive row d
+        direct = self._ideal and type(self)._acceleration is Plant._acceleration
         self._stage_acceleration = (
             partial(pin.aba, self._model, self._data) if direct else self._acceleration
         )
+        self._stage_input = self._torque_row if direct else self._drive_row
 
     @property
     def actuators(self) -> Actuators:
@@ -313,33 +327,51 @@ class Plant:
         Returns:
             New arrays (q, q̇), shapes (nq,), (nv,); non-finite if the motion diverged.
         """
-        command, _ = self.actuators.saturate(command)
-        drive = (
-            command if self._drive_is_command else self.actuators.gain * command + self._disturbance
-        )
-        if self._exponential:
-            return self._integrate_exponential(q, v, drive, dt, substeps)
-        acceleration = self._stage_acceleration
-        h = dt / substeps
-        half, sixth = 0.5 * h, h / 6.0
+        command, _ = self.actuators.saturate(command)  # checked here; clipped again below
         q, v = np.array(q, dtype=float), np.array(v, dtype=float)
-        W = self._work
-        q_s, v_s = self._point
-        for _ in range(substeps):  # classical RK4; stage arithmetic compiled
-            rk4_stage(q, v, acceleration(q, v, drive), half, 0, W)
-            rk4_stage(q, v, acceleration(q_s, v_s, drive), half, 1, W)
-            rk4_stage(q, v, acceleration(q_s, v_s, drive), h, 2, W)
-            rk4_finish(q, v, acceleration(q_s, v_s, drive), sixth, W)
+        start_period(
+            command,
+            self._limits,
+            self._applied,
+            self._saturated,
+            q,
+            v,
+            q,
+            v,
+            self._work,
+            self._drive_is_command,
+        )
+        self._advance(q, v, dt, substeps)
         return q, v
 
-    def _integrate_exponential(
-        self, q: np.ndarray, v: np.ndarray, drive: np.ndarray, dt: float, substeps: int
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Exponential RK4 steps, the friction matrix frozen at the period's start."""
-        acceleration = self._stage_acceleration
+    def _advance(self, q: np.ndarray, v: np.ndarray, dt: float, substeps: int) -> bool:
+        """Integrate (q, q̇) over dt in place, the drive rows set (:func:`_rk4.start_period`).
+
+        The trusted path of :func:`simulate` and :meth:`integrate`: nothing is checked.
+
+        Returns:
+            Whether the new state is finite.
+        """
+        if self._exponential:
+            return self._advance_exponential(q, v, dt, substeps)
+        acceleration, torque = self._stage_acceleration, self._stage_input
         h = dt / substeps
-        q, v = np.array(q, dtype=float), np.array(v, dtype=float)
-        ops, E = self._operators, self._etd_work
+        half, sixth = 0.5 * h, h / 6.0
+        W = self._work
+        q_s, v_s = self._point
+        finite = True
+        for _ in range(substeps):  # classical RK4; stage arithmetic compiled
+            rk4_stage(q, v, acceleration(q, v, torque), half, 0, W)
+            rk4_stage(q, v, acceleration(q_s, v_s, torque), half, 1, W)
+            rk4_stage(q, v, acceleration(q_s, v_s, torque), h, 2, W)
+            finite = rk4_finish(q, v, acceleration(q_s, v_s, torque), sixth, W)
+        return finite
+
+    def _advance_exponential(self, q: np.ndarray, v: np.ndarray, dt: float, substeps: int) -> bool:
+        """Exponential RK4 steps in place, the friction matrix frozen at the period's start."""
+        acceleration, torque = self._stage_acceleration, self._stage_input
+        h = dt / substeps
+        ops, E = self._operators, self._work
         if not (
             finite_state(q, v)
             and friction_operators(
@@ -353,15 +385,18 @@ class Plant:
                 self._phi,
             )
         ):  # a diverged state or no positive definite M + J_a: nothing to integrate
-            return np.full_like(q, np.nan), np.full_like(v, np.nan)
+            q.fill(np.nan)
+            v.fill(np.nan)
+            return False
         tau = 0.5 * h
-        q_s, v_s = E[0], E[1]
+        q_s, v_s = self._point
+        finite = True
         for _ in range(substeps):  # stage arithmetic compiled (see _rk4)
-            etd_stage(q, v, acceleration(q, v, drive), 0, tau, ops, E)
-            etd_stage(q, v, acceleration(q_s, v_s, drive), 1, tau, ops, E)
-            etd_stage(q, v, acceleration(q_s, v_s, drive), 2, tau, ops, E)
-            etd_finish(q, v, acceleration(q_s, v_s, drive), h, ops, E)
-        return q, v
+            etd_stage(q, v, acceleration(q, v, torque), 0, tau, ops, E)
+            etd_stage(q, v, acceleration(q_s, v_s, torque), 1, tau, ops, E)
+            etd_stage(q, v, acceleration(q_s, v_s, torque), 2, tau, ops, E)
+            finite = etd_finish(q, v, acceleration(q_s, v_s, torque), h, ops, E)
+        return finite
 
     def energy(self, q: np.ndarray, v: np.ndarray) -> float:
         """Kinetic plus potential energy [J] (rotor inertia included)."""
@@ -616,42 +651,53 @@ def simulate(
     coordinate_map = task_space.coordinates if task_space is not None else None
     frame_id = arm.frame_id(None if task_space is None else getattr(task_space.task, "frame", None))
     reporter = controller if isinstance(controller, DiagnosticsCapable) else None
-    rng = np.random.default_rng(noise.seed) if noise is not None else None
 
     record = _Recorder(steps, arm, coordinate_map, reference.has_orientation)
+    record.q[0], record.v[0] = q, v
     controller.reset()
     bar = _progress_bar(progress, steps)
-    diverged = False
     # The whole reference at once (vectorised); each step sees views of it.
     samples = reference.window(0.0, dt, steps - 1 + (horizon if window else 0))
-    step, saturate, integrate = (
-        controller.step_reference,
-        sim_plant.actuators.saturate,
-        sim_plant.integrate,
-    )
-    clock = time.perf_counter
+    advance = _period_advance(sim_plant, record, dt, substeps)
+    noise_rows = _NoiseRows(noise, arm.nq, arm.nv) if noise is not None else None
+    step, clock, command_shape = controller.step_reference, time.perf_counter, (arm.nv,)
+    q_rows, v_rows, flag_rows, times = record.q, record.v, record.saturated, record.step_time
+    errors, chart_names = record.coordinate_error, record.charts
+    count, diverged = steps, False
     for k in range(steps):
         target = samples.segment(k, horizon) if window else samples._sample_view(k)
-        q_measured, v_measured = q, v
-        if rng is not None and noise is not None:
-            q_measured = q + rng.normal(0.0, 1.0, arm.nq) * noise.position_std
-            v_measured = v + rng.normal(0.0, 1.0, arm.nv) * noise.velocity_std
+        q, v = q_rows[k], v_rows[k]
+        q_measured, v_measured = (q, v) if noise_rows is None else noise_rows.add(k, q, v)
         start = clock()
         command = step(q_measured, v_measured, target)
-        elapsed = clock() - start
-        applied, saturated = saturate(command)
-        diagnostics = reporter.diagnostics if reporter is not None else None
-        flags = getattr(diagnostics, "saturated", None)
-        if flags is not None:  # the controller clipped its own command already
-            np.logical_or(saturated, flags, out=saturated)
-        record.store(k, q, v, applied, saturated, diagnostics, elapsed)
-        q, v = integrate(q, v, applied, dt, substeps)
+        times[k] = clock() - start
+        if not (
+            type(command) is np.ndarray
+            and command.shape == command_shape
+            and command.dtype == np.float64
+            and command.flags.c_contiguous
+        ):
+            command = _command_array(command, command_shape)
+        finite = advance(k, command)  # clips into the record, then integrates into row k + 1
+        if reporter is not None:
+            diagnostics = reporter.diagnostics
+            flags = getattr(diagnostics, "saturated", None)
+            if flags is not None:  # the controller clipped its own command already
+                row = flag_rows[k]
+                np.logical_or(row, flags, out=row)
+            chart_names.append(getattr(diagnostics, "chart", "zyz"))
+            if errors is not None:
+                error = getattr(diagnostics, "error", None)
+                if error is not None:
+                    errors[k] = error
+        else:
+            chart_names.append("zyz")
         if bar is not None:
             bar(k, steps)
-        if not finite_state(q, v):
-            diverged = True
-            record.truncate(k + 1)
+        if not finite:
+            diverged, count = True, k + 1
             break
+    record.truncate(count)
     record.finish(frame_id, samples, dt)
     meta = {
         "arm": arm.name,
@@ -679,47 +725,125 @@ def _joint_limits(arm: Arm) -> dict[str, list[float | None]]:
     }
 
 
+def _command_array(command: object, shape: tuple[int]) -> np.ndarray:
+    """A controller's command as a C-contiguous float array of ``shape``, checked."""
+    array = np.ascontiguousarray(command, dtype=float)
+    if array.shape != shape:
+        raise ShapeError(f"command must have shape {shape}, got shape {array.shape}")
+    return array
+
+
+def _period_advance(plant: Plant, record: _Recorder, dt: float, substeps: int):
+    """``advance(k, command)``: clip into the record's row k, integrate into row k + 1.
+
+    Returns whether the state of row k + 1 is finite. A :class:`Plant` whose
+    :meth:`Plant.integrate` is its own integrates in place in the record (no copies, no
+    checks: the command is the loop's, checked); a subclass with its own ``integrate``
+    (another plant's dynamics, or a varying period) is called through it.
+    """
+    q_rows, v_rows = record.q, record.v
+    applied_rows, flag_rows = record.command, record.saturated
+    if type(plant).integrate is Plant.integrate:
+        limits, work, unit = plant._limits, plant._work, plant._drive_is_command
+        integrate = plant._advance
+
+        def advance(k: int, command: np.ndarray) -> bool:
+            q, v = q_rows[k + 1], v_rows[k + 1]
+            start_period(
+                command,
+                limits,
+                applied_rows[k],
+                flag_rows[k],
+                q_rows[k],
+                v_rows[k],
+                q,
+                v,
+                work,
+                unit,
+            )
+            return integrate(q, v, dt, substeps)
+
+        return advance
+    saturate, integrate_general = plant.actuators.saturate, plant.integrate
+
+    def advance_general(k: int, command: np.ndarray) -> bool:
+        applied, saturated = saturate(command)
+        applied_rows[k], flag_rows[k] = applied, saturated
+        q, v = integrate_general(q_rows[k], v_rows[k], applied, dt, substeps)
+        q_rows[k + 1], v_rows[k + 1] = q, v
+        return finite_state(q_rows[k + 1], v_rows[k + 1])
+
+    return advance_general
+
+
+class _NoiseRows:
+    """The sensor noise of every step, drawn a block of steps at a time.
+
+    A block's draws are the per-step draws (q's then q̇'s, step after step) in one call,
+    so the numbers are those of one ``normal(0, 1, nq)`` and one ``normal(0, 1, nv)``
+    per step.
+    """
+
+    BLOCK = 1024
+    """Steps drawn at once."""
+
+    def __init__(self, noise: SensorNoise, nq: int, nv: int) -> None:
+        self._rng = np.random.default_rng(noise.seed)
+        self._noise, self._nq, self._nv = noise, nq, nv
+        self._start = -self.BLOCK
+        self._q = self._v = np.empty((0, nq))
+
+    def add(self, k: int, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The measured (q, q̇) of step k: the true ones plus the step's noise."""
+        j = k - self._start
+        if j >= self.BLOCK:
+            self._start, j = k, 0
+            draws = self._rng.normal(0.0, 1.0, (self.BLOCK, self._nq + self._nv))
+            self._q = draws[:, : self._nq] * self._noise.position_std
+            self._v = draws[:, self._nq :] * self._noise.velocity_std
+        return q + self._q[j], v + self._v[j]
+
+
 class _Recorder:
+    """The run's arrays, written row by row by the loop, the rest derived by :meth:`finish`.
+
+    q and q̇ have one row more than the steps: the loop integrates each period into the
+    next row; :meth:`truncate` keeps the recorded ones.
+    """
+
     def __init__(self, steps: int, arm: Arm, coordinate_map, has_orientation: bool) -> None:
         self.arm, self.map = arm, coordinate_map
         m = coordinate_map.size if coordinate_map is not None else 0
+        self.q = np.zeros((steps + 1, arm.nq))
+        self.v = np.zeros((steps + 1, arm.nv))
+        self.command = np.zeros((steps, arm.nv))
+        self.saturated = np.zeros((steps, arm.nv), dtype=bool)
+        self.step_time = np.zeros(steps)
+        self.coordinate_error = np.full((steps, m), np.nan) if m else None
+        self.charts: list[str] = []
         self.arrays: dict[str, Any] = {
             "t": np.zeros(steps),
-            "q": np.zeros((steps, arm.nq)),
-            "v": np.zeros((steps, arm.nv)),
-            "command": np.zeros((steps, arm.nv)),
-            "saturated": np.zeros((steps, arm.nv), dtype=bool),
+            "q": self.q,
+            "v": self.v,
+            "command": self.command,
+            "saturated": self.saturated,
             "tip_position": np.zeros((steps, 3)),
             "tip_rotation": np.zeros((steps, 3, 3)),
             "reference_position": np.zeros((steps, 3)),
             "reference_velocity": np.zeros((steps, 3)),
             "reference_rotation": np.zeros((steps, 3, 3)) if has_orientation else None,
             "coordinates": np.zeros((steps, m)) if m else None,
-            "coordinate_error": np.full((steps, m), np.nan) if m else None,
+            "coordinate_error": self.coordinate_error,
             "chart": np.full(steps, "zyz", dtype="<U3"),
-            "step_time": np.zeros(steps),
+            "step_time": self.step_time,
         }
-        # per-step rows are written through these (the dictionary is for the end)
-        a = self.arrays
-        self._rows = (a["q"], a["v"], a["command"], a["saturated"], a["step_time"])
-        self._errors = a["coordinate_error"]
-        self._charts: list[str] = []
-
-    def store(self, k, q, v, command, saturated, diagnostics, elapsed):
-        q_rows, v_rows, commands, flags, times = self._rows
-        q_rows[k], v_rows[k], commands[k], flags[k], times[k] = q, v, command, saturated, elapsed
-        self._charts.append(getattr(diagnostics, "chart", "zyz"))
-        if self._errors is not None:
-            error = getattr(diagnostics, "error", None)
-            if error is not None:
-                self._errors[k] = error
 
     def finish(self, frame_id: int, samples: ReferenceWindow, dt: float) -> None:
         """Reference, tip placements and coordinates of the recorded states."""
         a, model = self.arrays, self.arm.model
         count = a["t"].size
         a["t"][:] = np.arange(count) * dt  # k dt, as the loop's clock
-        a["chart"][:] = self._charts[:count]
+        a["chart"][:] = self.charts[:count]
         a["reference_position"][:] = samples.positions[:count]
         a["reference_velocity"][:] = samples.velocities[:count]
         if a["reference_rotation"] is not None and samples.rotations is not None:
