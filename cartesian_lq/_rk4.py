@@ -86,6 +86,10 @@ OPERATOR_SCRATCH = 4
 _SERIES_BELOW = 1.0
 """|z| below which the φ-functions are summed as their series (else the recurrence)."""
 _SERIES_TERMS = 20  # |z|^20 / 20! < 5e-19 for |z| < 1
+_OPERATOR_SERIES_BELOW = 1.0 / 16.0
+"""‖h L‖_∞ below which the operators are summed as power series of L (else eigenvectors)."""
+_OPERATOR_TERMS = 10  # ‖hL‖^10 / 10! < 3e-19 for ‖hL‖ < 1/16
+_OPERATOR_SERIES_TOLERANCE = 1e-18  # the series stops at ‖hL‖^J / J! below this times ‖hL‖
 _JACOBI_SWEEPS = 50
 _JACOBI_TOLERANCE = 1e-32  # stop at an off-diagonal norm 1e-16 of the Frobenius norm
 
@@ -257,8 +261,16 @@ def friction_operators(M, rotor, D, h, ops, T, lam, phi):
         h: the step [s].
         ops: output, shape (9, nv, nv) (rows in the module docstring).
         T: scratch, shape (4, nv, nv).
-        lam: output, the eigenvalues λ of M₀⁻¹ D, shape (nv,) [1/s].
+        lam: scratch, shape (nv,): the eigenvalues λ of M₀⁻¹ D [1/s] where they are
+            computed (see below).
         phi: scratch, shape (2, 5).
+
+    Where friction is slow against the step (‖h L‖_∞ < 1/16, L = M₀⁻¹ D), each
+    operator is its power series in L, at most :data:`_OPERATOR_TERMS` terms (to the
+    first J with ‖h L‖^J / J! < 1e-18 ‖h L‖: the rest is below the rounding), with the
+    φ-combinations' coefficients in closed form (f₁: (j+1)²/(j+3)!, f₂: (j+1)/(j+3)!,
+    f₃: (1−j)/(j+3)!, g₁: (j+2)²/(j+4)!, g₂: (j+2)/(j+4)!, g₃: −j/(j+4)!, times
+    (−h)^j; no cancellation); else from the eigen-decomposition below.
 
     Returns:
         False if M₀ is not positive definite (nothing written to ops), else True.
@@ -287,6 +299,8 @@ def friction_operators(M, rotor, D, h, ops, T, lam, phi):
             for k in range(j, i):
                 s -= C[i, k] * Ci[k, j]
             Ci[i, j] = s / C[i, i]
+    if _series_operators(C, Ci, D, h, ops, S, U):
+        return True
     for i in range(nv):  # S = C⁻¹ D C⁻ᵀ, symmetric positive semi-definite
         for j in range(i, nv):
             s = 0.0
@@ -343,6 +357,74 @@ def friction_operators(M, rotor, D, h, ops, T, lam, phi):
                 xw = S[i, k] * w
                 for j in range(nv):
                     ops[m, i, j] += xw * Ci[k, j]
+    return True
+
+
+@compiled
+def _series_operators(C, Ci, D, h, ops, L, P):
+    """The operators as power series of L = M₀⁻¹ D, if ‖h L‖_∞ < 1/16 (else False).
+
+    Ci = C⁻¹ is read; C, L and P are overwritten (scratch).
+    """
+    nv = D.size
+    norm = 0.0
+    for i in range(nv):  # L = C⁻ᵀ C⁻¹ D
+        row = 0.0
+        for j in range(nv):
+            s = 0.0
+            for k in range(max(i, j), nv):
+                s += Ci[k, i] * Ci[k, j]
+            L[i, j] = s * D[j]
+            row += abs(L[i, j])
+        norm = max(norm, row)
+    if not h * norm < _OPERATOR_SERIES_BELOW:
+        return False
+    tau = 0.5 * h
+    for i in range(nv):
+        for j in range(nv):
+            ops[0, i, j] = L[i, j]
+            P[i, j] = 1.0 if i == j else 0.0  # L⁰
+            for m in range(1, OPERATORS):
+                ops[m, i, j] = 0.0
+    # the terms that matter: ‖hL‖^J / J! below 1e-18 ‖hL‖ (h² g₃ starts at ‖hL‖)
+    terms, bound, stop = 1, h * norm, _OPERATOR_SERIES_TOLERANCE * h * norm
+    while terms < _OPERATOR_TERMS and bound >= stop:
+        terms += 1
+        bound *= h * norm / terms
+    factorial = 1.0  # j!
+    for j in range(terms):
+        half, full = (-tau) ** j, (-h) ** j
+        f3, f4 = (
+            factorial * (j + 1) * (j + 2) * (j + 3),
+            factorial * (j + 1) * (j + 2) * (j + 3) * (j + 4),
+        )
+        weights = (
+            0.0,
+            tau * half / (factorial * (j + 1)),
+            tau * tau * half / (factorial * (j + 1) * (j + 2)),
+            h * full * (j + 1) * (j + 1) / f3,
+            h * full * (j + 1) / f3,
+            h * full * (1 - j) / f3,
+            h * h * full * (j + 2) * (j + 2) / f4,
+            h * h * full * (j + 2) / f4,
+            h * h * full * -j / f4,
+        )
+        for m in range(1, OPERATORS):
+            w = weights[m]
+            for i in range(nv):
+                for k in range(nv):
+                    ops[m, i, k] += w * P[i, k]
+        if j + 1 < terms:  # P ← P L, through C
+            for i in range(nv):
+                for k in range(nv):
+                    s = 0.0
+                    for r in range(nv):
+                        s += P[i, r] * L[r, k]
+                    C[i, k] = s
+            for i in range(nv):
+                for k in range(nv):
+                    P[i, k] = C[i, k]
+        factorial *= j + 1
     return True
 
 

@@ -24,6 +24,7 @@ and a joint PD closed loop is stable and settles for V dt / M up to 1e3.
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 
@@ -284,3 +285,67 @@ def test_unknown_integrator_is_refused():
     assert INTEGRATORS == ("auto", "rk4", "exponential")
     with pytest.raises(ParameterError, match="integrator"):
         Plant(load_arm("ur5"), integrator="euler")
+
+
+# ------------------------------------------------------------ the operators themselves
+OPERATOR_RTOL = 1e-14
+"""The scheme's matrices against long-double power series, over the largest of their update."""
+
+
+def series_operators(M0: np.ndarray, D: np.ndarray, h: float) -> list[np.ndarray]:
+    """L, τφ₁, τ²φ₂ (τ = h/2) and h f₁..f₃, h² g₁..g₃ of −hL, as long-double power series."""
+    L = np.linalg.solve(M0, np.diag(D)).astype(np.longdouble)
+    nv = D.size
+
+    def phi(step, k):
+        Z, out, power = -np.longdouble(step) * L, np.zeros((nv, nv), np.longdouble), None
+        power = np.eye(nv, dtype=np.longdouble)
+        for j in range(60):
+            out += power / np.longdouble(math.factorial(j + k))
+            power = power @ Z
+        return out
+
+    tau, h_ = np.longdouble(h) / 2, np.longdouble(h)
+    p = [None, *(phi(h, k) for k in range(1, 5))]
+    return [
+        L,
+        tau * phi(h / 2, 1),
+        tau * tau * phi(h / 2, 2),
+        h_ * (p[1] - 3 * p[2] + 4 * p[3]),
+        h_ * (p[2] - 2 * p[3]),
+        h_ * (4 * p[3] - p[2]),
+        h_ * h_ * (p[2] - 3 * p[3] + 4 * p[4]),
+        h_ * h_ * (p[3] - 2 * p[4]),
+        h_ * h_ * (4 * p[4] - p[3]),
+    ]
+
+
+@pytest.mark.parametrize("norm", [1e-9, 1e-6, 1e-3, 0.03, 0.0624, 0.0626, 0.3, 1.0])
+def test_friction_operators_equal_their_power_series(norm):
+    """Both ways of forming the matrices, the power series of L below ‖hL‖_∞ = 1/16 and
+    the eigenvectors above, against the series summed in long double (the Panda's
+    inertia, rotor inertia, unequal friction scaled to ‖hL‖_∞ = norm)."""
+    import pinocchio as pin
+
+    from cartesian_lq._rk4 import OPERATOR_SCRATCH, OPERATORS, friction_operators
+
+    arm = load_arm("panda")
+    q = arm.q_nominal + np.linspace(-0.3, 0.3, arm.nv)
+    M = pin.crba(arm.model, arm.create_data(), q)
+    rotor = np.full(arm.nv, 0.05)
+    M0 = np.triu(M) + np.triu(M, 1).T + np.diag(rotor)
+    h = DT / 2
+    shape = np.linspace(1.0, 4.0, arm.nv)
+    D = shape * norm / (h * np.abs(np.linalg.solve(M0, np.diag(shape))).sum(axis=1).max())
+    ops = np.empty((OPERATORS, arm.nv, arm.nv))
+    scratch = np.empty((OPERATOR_SCRATCH, arm.nv, arm.nv))
+    assert friction_operators(M, rotor, D, h, ops, scratch, np.empty(arm.nv), np.empty((2, 5)))
+    expected = series_operators(M0, D, h)
+    for m, matrix in enumerate(expected):
+        # h² g₃ is O(hL) against h² g₁ of the same update (and h f₃ against h f₁): each
+        # matrix is measured against the largest of its update (L; τφ₁; τ²φ₂; the q̇
+        # update's h f; the q update's h² g)
+        family = {0: [0], 1: [1], 2: [2]}.get(m, [3, 4, 5] if m < 6 else [6, 7, 8])
+        scale = max(float(np.abs(expected[k]).max()) for k in family)
+        error = float(np.abs(ops[m] - matrix).max()) / scale
+        assert error <= OPERATOR_RTOL, f"operator {m} at ‖hL‖ {norm}: {error:.3g}"
