@@ -12,7 +12,8 @@ record is then replayed. Each round times, one after the other:
 * ``step``: the same controller (reset) stepped through the recorded states and
   reference samples with :meth:`step_reference`, wall time / steps;
 * ``plant``: :meth:`Plant.integrate` from the recorded states with the recorded
-  commands, wall time / steps;
+  commands, wall time / steps (the public call: its checks, clipping and copies,
+  which the loop's own path skips);
 * ``aba``: the ``4 * substeps`` calls of Pinocchio's ``aba`` that a period of the
   plant makes, at the recorded states (the part of the plant no compiled code
   removes while ABA is called through Pinocchio's Python binding).
@@ -26,6 +27,7 @@ burst of another process's load falls on all of them.
 Usage (``PYTHONPATH`` chooses the tree measured; this script uses only the public API)::
 
     python benchmarks/bench_loop.py --json benchmarks/results/loop.json [--arms ur5 panda]
+    python benchmarks/bench_loop.py --table benchmarks/results/loop.json
 """
 
 from __future__ import annotations
@@ -181,7 +183,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--duration", type=float, default=2.0, help="simulated time [s]")
     parser.add_argument("--rounds", type=int, default=7)
     parser.add_argument("--json", type=Path, help="write the report here")
+    parser.add_argument("--table", type=Path, help="print the table of a written report")
     args = parser.parse_args(argv)
+    if args.table:
+        print(table(json.loads(args.table.read_text())))
+        return 0
     report = {
         "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "command": " ".join(sys.argv),

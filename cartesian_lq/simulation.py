@@ -661,7 +661,8 @@ def simulate(
     advance = _period_advance(sim_plant, record, dt, substeps)
     noise_rows = _NoiseRows(noise, arm.nq, arm.nv) if noise is not None else None
     step, clock, command_shape = controller.step_reference, time.perf_counter, (arm.nv,)
-    q_rows, v_rows, flag_rows, times = record.q, record.v, record.saturated, record.step_time
+    q_rows, v_rows, times = record.q, record.v, record.step_time
+    controller_flags = record.controller_saturated
     errors, chart_names = record.coordinate_error, record.charts
     count, diverged = steps, False
     for k in range(steps):
@@ -683,8 +684,7 @@ def simulate(
             diagnostics = reporter.diagnostics
             flags = getattr(diagnostics, "saturated", None)
             if flags is not None:  # the controller clipped its own command already
-                row = flag_rows[k]
-                np.logical_or(row, flags, out=row)
+                controller_flags[k] = flags
             chart_names.append(getattr(diagnostics, "chart", "zyz"))
             if errors is not None:
                 error = getattr(diagnostics, "error", None)
@@ -817,7 +817,8 @@ class _Recorder:
         self.q = np.zeros((steps + 1, arm.nq))
         self.v = np.zeros((steps + 1, arm.nv))
         self.command = np.zeros((steps, arm.nv))
-        self.saturated = np.zeros((steps, arm.nv), dtype=bool)
+        self.saturated = np.zeros((steps, arm.nv), dtype=bool)  # by the plant's limits
+        self.controller_saturated = np.zeros((steps, arm.nv), dtype=bool)  # its diagnostics
         self.step_time = np.zeros(steps)
         self.coordinate_error = np.full((steps, m), np.nan) if m else None
         self.charts: list[str] = []
@@ -839,9 +840,10 @@ class _Recorder:
         }
 
     def finish(self, frame_id: int, samples: ReferenceWindow, dt: float) -> None:
-        """Reference, tip placements and coordinates of the recorded states."""
+        """Saturation flags, reference, tip placements and coordinates of the recorded states."""
         a, model = self.arrays, self.arm.model
         count = a["t"].size
+        np.logical_or(a["saturated"], self.controller_saturated[:count], out=a["saturated"])
         a["t"][:] = np.arange(count) * dt  # k dt, as the loop's clock
         a["chart"][:] = self.charts[:count]
         a["reference_position"][:] = samples.positions[:count]
