@@ -192,8 +192,10 @@ class Plant:
       accurate for any friction: it is exact for a constant torque on a constant
       inertia whatever h λ_max (``tests/test_stiff_plant.py``), and has the
       quasi-steady velocity (V + C_a)⁻¹ (τ − n − g) right when friction acts faster
-      than h. Extra cost per period: one ``crba``, a Cholesky factor and a Jacobi
-      eigen-decomposition of nv x nv (compiled, no BLAS). Its accuracy against
+      than h. Extra cost per period: one ``crba``, a Cholesky factor and the
+      matrices' power series in (M + J_a)⁻¹ (V + C_a) where friction is slow against
+      the step, a Jacobi eigen-decomposition of nv x nv where it is not (compiled, no
+      BLAS; see :func:`cartesian_lq._rk4.friction_operators`). Its accuracy against
       substeps and scipy's Radau, and its cost per period against RK4 at the substeps
       its stability needs: ``benchmarks/README.md`` (``bench_simulation.py --plants``).
 
