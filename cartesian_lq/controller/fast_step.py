@@ -70,7 +70,7 @@ class FastConfig:
     Attributes:
         cfg_i: the kernel's integer configuration.
         cfg_f: the kernel's float configuration (copied to the head of the work array).
-        sizes: the layout's sizes (1, *layout.SIZES) of this configuration.
+        sizes: the layout's sizes ``(1, *layout.SIZES)`` of this configuration.
         extra_frames: frames whose placements and Jacobians the extra coordinates need.
         samples: reference samples per step (1, or N + 1 for preview).
         keeps_warm_start: whether R, h are carried from step to step (warm, terminal,

@@ -7,7 +7,8 @@ driven into its range stops there like a hard stop), and reports per run how nea
 joint came to its range (negative: past it, into MuJoCo's stop), the peak speed as a
 fraction of the URDF's limit, the time at a limit, and the Cartesian error.
 
-Controllers (the same weights for both LQ rows, :data:`~.comparison.LQ_WEIGHTS`):
+Controllers (the same weights for both LQ rows,
+:data:`~cartesian_lq.studies.comparison.LQ_WEIGHTS`):
 
 * ``LQ clipped``: ``limits="torque"``, the command clipped to ±u_max after the fact;
 * ``LQ limits``: ``limits="all"``, the constrained step of :mod:`cartesian_lq.limits`,
