@@ -10,6 +10,7 @@ that page where it has one), and each cross-reference written on a hand-written 
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from html.parser import HTMLParser
@@ -118,3 +119,12 @@ def test_every_cross_reference_of_a_written_page_resolves(site):
             continue  # the API pages: their docstrings also name numpy, pinocchio, ...
         unresolved += [f"{relative}: {name}" for name in page.unlinked]
     assert not unresolved, "cross-references that resolved to nothing:\n" + "\n".join(unresolved)
+
+
+def test_every_relative_link_of_the_readme_resolves():
+    text = (ROOT / "README.md").read_text()
+    targets = re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", text)
+    relative = [t for t in targets if not urlsplit(t).scheme]
+    assert relative, "the README links to no file of the repository"
+    missing = [t for t in relative if not (ROOT / t).exists()]
+    assert not missing, f"README links to files that do not exist: {missing}"
