@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import re
 import sys
 from collections.abc import Callable
@@ -611,22 +612,117 @@ A run of {loop["cycles"]} cycles ({loop["outcome"]}).
 # --- the arms of example-robot-data -----------------------------------------------------
 
 MENAGERIE = Source("menagerie.json", "python benchmarks/results_record.py menagerie")
+TRACK = Source("track.json", "python benchmarks/results_record.py track")
+
+
+def _scale(value: float) -> str:
+    """A torque weight factor as a power of ten (the tuning's ladder is half decades)."""
+    exponent = math.log10(value)
+    return "1" if exponent == 0 else f"10^{exponent:g}"
+
+
+def _track_table(runs: list[dict]) -> str:
+    by_arm: dict[str, dict[str, dict]] = {}
+    for run in runs:
+        summary = run["result"]
+        by_arm.setdefault(summary["arm"], {})[summary["feedforward"]] = summary
+    rows = []
+    for arm, models in by_arm.items():
+        default = next(v for k, v in models.items() if k != "moving")
+        moving = models.get("moving")
+        cells = [
+            arm,
+            f"{default['period']:.2g}",
+            _g(default["max_position_error_mm"]),
+            _mrad(default["max_orientation_error_rad"]),
+            f"{default['peak_torque_fraction']:.2f}",
+            _scale(default["torque_scale"]),
+            f"{default['gain_margin'][1]:.2f}",
+        ]
+        if moving is not None:
+            cells += [
+                _g(moving["max_position_error_mm"]),
+                _mrad(moving["max_orientation_error_rad"]),
+                _scale(moving["torque_scale"]),
+            ]
+        rows.append(cells)
+    return _table(
+        [
+            "arm",
+            "period [s]",
+            "max error [mm]",
+            "max rot. error [mrad]",
+            "peak τ / limit",
+            "torque weight scale",
+            "gain margin (upper)",
+            "moving model: max error [mm]",
+            "max rot. error [mrad]",
+            "torque weight scale",
+        ],
+        rows,
+    )
+
+
+def _mrad(value: float | None) -> str:
+    return "–" if value is None else f"{1e3 * value:.2f}"
 
 
 def robots_page() -> str:
-    """Every serial arm of example-robot-data on its default circle, own plant and MuJoCo."""
+    """The catalog's arms with the derived defaults, and every arm of example-robot-data."""
     from cartesian_lq.apps.menagerie import table
 
-    data = MENAGERIE.load()
-    return f"""# Every serial arm of example-robot-data
+    track, menagerie = TRACK.load(), MENAGERIE.load()
+    default = track["runs"][0]["result"]
+    return f"""# Arms
+
+## The catalog, with the defaults derived from each arm
+
+`cartesian-lq track ARM --duration {default["duration"]:g}`: the default circle (5 % of the
+reach, a period the joints can follow), dt = {default["dt"] * 1e3:g} ms,
+`limits="{default["limits"]}"`, the torque weight tuned to the run
+({{func}}`cartesian_lq.tuning.tune_weights`: the factor on the Bryson weight it chose), with
+the library's default reference model and with the moving one. The gain margin is the
+largest factor on Γ for which the frozen loop at the start stays stable (a plant that much
+lighter than the model).
+
+{provenance(TRACK, track)}
+{_track_table(track["runs"])}
+
+## Every serial arm of example-robot-data
 
 The default `run_track` circle at dt = 1 ms for 2 s on each arm of
 {{mod}}`cartesian_lq.apps.menagerie`, loaded by URDF path with its own damping, inertias and
 effort limits, in the library's plant and in MuJoCo (its own integrator, the same controller
 and reference).
 
-{provenance(MENAGERIE, data)}
-{table(data["runs"][0]["result"])}
+{provenance(MENAGERIE, menagerie)}
+{table(menagerie["runs"][0]["result"])}
+"""
+
+
+# --- the reference model's terms ----------------------------------------------------------
+
+MODEL_TERMS = Source("model_terms.json", "python benchmarks/results_record.py model_terms")
+
+
+def model_terms_page() -> str:
+    """Each term the moving reference model leaves out, switched on alone and together."""
+    from cartesian_lq.studies.model_terms import format_table
+
+    data = MODEL_TERMS.load()
+    return f"""# What the moving model leaves out
+
+The moving reference model propagates the error with the sample's reference velocity and
+Jacobian, frozen over its horizon. Each term it leaves out, switched on alone: the
+reference's acceleration (`reference`), the drift J̇q̇ of the task velocity (`drift`), the
+exact discretisation of the sample (`exact`); then `reference+drift` (the accelerating
+model) and `all`, with the acceleration held constant over the horizon. The percentage is
+the share of the moving model's error each removes. On the comparison's scenarios (their
+weights and plants, steady error) and the catalog's default circles (Bryson weights, the
+whole run); {{doc}}`../guide/controller` explains the models.
+
+{provenance(MODEL_TERMS, data)}
+{format_table(data["runs"][0]["result"])}
 """
 
 
@@ -637,6 +733,7 @@ PAGE_WRITERS: dict[str, Callable[[], str]] = {
     "comparison.md": comparison_page,
     "preview.md": preview_page,
     "limits.md": limits_page,
+    "models.md": model_terms_page,
     "robots.md": robots_page,
     "speed.md": speed_page,
     "sweeps.md": sweeps_page,

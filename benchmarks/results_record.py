@@ -56,6 +56,9 @@ RECIPES: dict[str, list[list[str]]] = {
     "comparison": [[*CLI, "compare", "--no-limits", "--quiet"]],
     "limit_study": [["python", "-m", "cartesian_lq.studies.limit_study"]],
     "menagerie": [["python", "-m", "cartesian_lq.apps.menagerie"]],
+    "model_terms": [
+        ["python", "-m", "cartesian_lq.apps.model_terms", "--acceleration-time", "inf"]
+    ],
     "track": [
         [*CLI, "track", name, "--duration", "2", *options, "--quiet"]
         for options in ([], ["--feedforward", "moving"])
