@@ -168,6 +168,24 @@ end of link 2; deviations are over t ≥ {printed["start_up_s"]:g} s, after the 
 COMPARISON = Source("comparison.json", "python benchmarks/results_record.py comparison")
 
 
+def _split_table(scenarios: dict) -> str:
+    rows = []
+    for name, scenario in scenarios.items():
+        for controller, run in scenario["controllers"].items():
+            fast, slow = run.get("fast_share_small"), run.get("slow_share_large")
+            if fast is not None and slow is not None:
+                rows.append([name, controller, f"{fast:.2f}", f"{slow:.2f}"])
+    return _table(
+        [
+            "scenario",
+            "controller",
+            "share of the fast motion made by the small arm",
+            "share of the slow motion made by the large arm",
+        ],
+        rows,
+    )
+
+
 def comparison_page() -> str:
     """The LQ variants against RR+PD and OSC: errors, torques, step times, targets."""
     import comparison_tables
@@ -197,6 +215,14 @@ The LQ steps are the compiled kernel, the baselines plain numpy: compare within 
 (b) the default LQ controller's error over the best baseline's.
 
 {comparison_tables.targets_table(scenarios)}
+
+## How the redundant arms split the motion
+
+On the arms with a small manipulator on a large one, the share of the reference's fast
+motion made by the small manipulator and of its slow motion made by the large arm (1: all
+of it; above 1, the two arms partly work against each other). The paper intends both near 1.
+
+{_split_table(scenarios)}
 """
 
 
