@@ -8,6 +8,7 @@ import re
 import shlex
 import subprocess
 import sys
+import time
 import types
 import warnings
 from pathlib import Path
@@ -23,12 +24,15 @@ from cartesian_lq.apps.commands import paper as paper_command
 from cartesian_lq.apps.commands import robots
 from cartesian_lq.apps.commands._options import DEFAULT_PREVIEW_HORIZON
 from cartesian_lq.apps.commands.ros import split_ros_args
-from cartesian_lq.apps.warmup import compile_kernels
+from cartesian_lq.apps.warmup import LOCK_NAME, compile_kernels
 from cartesian_lq.studies import figures, paper
 from cartesian_lq.studies.figures import PAPER_FIGURES
 
 SCRIPT = Path(sys.executable).with_name("cartesian-lq")
-COMPILING = "compiling the servo and plant kernels (first run only"
+COMPILING = "compiling the servo and plant kernels"
+NUMPY_WHILE_COLD = "this run steps the numpy implementation"
+BACKGROUND_TIMEOUT_S = 1800.0
+"""How long the test waits for the background compile [s] (a loaded machine's worst)."""
 
 
 @pytest.fixture(autouse=True, scope="module")
@@ -242,21 +246,55 @@ def test_console_script_help():
     ]
 
 
-def test_a_cold_cache_is_compiled_before_the_run_and_announced_once(tmp_path):
-    """A fresh numba cache: the message, then the time; the second run says nothing."""
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"))
+def test_a_cold_cache_steps_numpy_compiles_aside_and_the_next_run_is_compiled(tmp_path):
+    """A fresh numba cache: the paper run says it steps numpy and compiles in the
+    background; once that process is done the cache is complete and a run says nothing."""
+    cache = tmp_path / "numba-cache"
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache))
     command = [sys.executable, "-m", "cartesian_lq.apps.cli", "paper", "--duration", "0.003"]
-    command += ["--out", str(tmp_path / "out")]
+    command += ["--out", str(tmp_path / "out"), "--json", str(tmp_path / "paper.json")]
+    check = [sys.executable, "-m", "cartesian_lq.apps.cli", "warmup", "--check", "--no-friction"]
+    probe = subprocess.run(check, capture_output=True, text=True, env=env, timeout=600)
+    assert probe.returncode == 1, probe.stdout + probe.stderr
+    assert not list(cache.rglob("*.nbi")), "the probe compiled nothing"
+    cold = subprocess.run(command, capture_output=True, text=True, env=env, timeout=600)
+    assert cold.returncode == 0, cold.stderr
+    assert NUMPY_WHILE_COLD in cold.stderr and "background" in cold.stderr, cold.stderr
+    assert json.loads((tmp_path / "paper.json").read_text())["implementation"] == "numpy"
+    lock = cache / LOCK_NAME
+    deadline = time.monotonic() + BACKGROUND_TIMEOUT_S
+    while lock.exists() and time.monotonic() < deadline:
+        time.sleep(0.5)
+    assert not lock.exists(), "the background compile still holds the cache"
+    probe = subprocess.run(check, capture_output=True, text=True, env=env, timeout=600)
+    assert probe.returncode == 0, probe.stdout + probe.stderr
+    warm = subprocess.run(command, capture_output=True, text=True, env=env, timeout=600)
+    assert warm.returncode == 0, warm.stderr
+    assert not any("compil" in line for line in warm.stderr.splitlines()), warm.stderr
+    assert json.loads((tmp_path / "paper.json").read_text())["implementation"] == "compiled"
+
+
+def test_warmup_compiles_a_cold_cache_in_the_foreground_and_says_so(tmp_path):
+    """``cartesian-lq warmup`` on a fresh cache: the message, the count and time; again: cached."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"))
+    command = [sys.executable, "-m", "cartesian_lq.apps.cli", "warmup", "--no-friction"]
     runs = [
         subprocess.run(command, capture_output=True, text=True, env=env, timeout=1800)
         for _ in range(2)
     ]
     for run in runs:
         assert run.returncode == 0, run.stderr
-    cold, warm = (run.stderr.splitlines() for run in runs)
-    assert cold[0].startswith(COMPILING) and cold[0].endswith(" s)..."), cold
-    assert re.fullmatch(r"compiled in \d+\.\d s", cold[1]), cold
-    assert not any("compil" in line for line in warm), warm
+    cold, warm = (run.stdout.splitlines() for run in runs)
+    assert cold[0].startswith(COMPILING + " into ") and cold[0].endswith("..."), cold
+    assert re.fullmatch(r"compiled \d+ kernels in \d+\.\d s; later runs .*", cold[1]), cold
+    assert warm == [f"numba cache {tmp_path / 'numba-cache'}: every kernel is cached already"]
+
+
+def test_warmup_check_on_a_warm_cache_exits_0_and_compiles_nothing(capsys):
+    assert cli.main(["warmup", "--check"]) == 0
+    assert capsys.readouterr().out.strip().endswith(": ready")
+    assert cli.main(["warmup", "--check", "--quiet"]) == 0
+    assert capsys.readouterr().out == ""
 
 
 # ------------------------------------------------------------- warnings and errors

@@ -12,15 +12,29 @@ its signature in the cache loads it silently, one that does not broadcasts a
 ``"numba:compile"`` event (:mod:`numba.core.event`) before compiling. The first such
 event calls ``on_compile`` (the command prints what is happening); with a warm cache
 there is none and nothing is printed.
+
+Where the machine code is kept: numba's cache, in ``NUMBA_CACHE_DIR`` when that is set,
+else in the ``__pycache__`` folders beside the kernels' sources
+(:func:`cache_location`). A container or a CI job that should not compile on every run
+sets ``NUMBA_CACHE_DIR`` to a folder it keeps (an image layer, a CI cache) and runs
+``cartesian-lq warmup`` once to fill it. A command that finds the cache cold need not
+wait for the compile: :func:`kernels_cached` says so without compiling anything, and
+:func:`start_background_compile` compiles in a separate, detached process (one at a
+time per cache: :data:`LOCK_NAME`) while the command steps the numpy implementation.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import os
+import subprocess
+import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
+import numba
 import numpy as np
 from numba.core import event
 
@@ -29,7 +43,16 @@ from ..controller import CartesianLQController, Preview, Warm
 from ..defaults import default_coordinates, default_extra, default_weights, make_trajectory
 from ..simulation import Plant, simulate
 
-__all__ = ["COMPILE_ESTIMATE_S", "CompileReport", "compile_kernels"]
+__all__ = [
+    "COMPILE_ESTIMATE_S",
+    "LOCK_NAME",
+    "CompileReport",
+    "background_compile_running",
+    "cache_location",
+    "compile_kernels",
+    "kernels_cached",
+    "start_background_compile",
+]
 
 COMPILE_ESTIMATE_S = 60.0
 """What the commands announce for a cold compile [s]; the measured cold and warm times
@@ -106,6 +129,140 @@ def _closed_loops(friction: bool) -> None:
             arm, coordinates=coordinates, dt=_DT, weights=weights, extra=extra, **options
         )
         simulate(arm, controller, reference, q0, duration=_SAMPLES * _DT, plant=plant)
+
+
+class _ColdCache(BaseException):
+    """Raised by :class:`_Probe` at numba's first compile: the probe compiles nothing.
+
+    A ``BaseException``, so that no ``except Exception`` on the way (the controller's
+    fallbacks) can swallow it.
+    """
+
+
+class _Probe(event.Listener):
+    """Stops the warm-up at numba's first compile, before it starts."""
+
+    def on_start(self, event_: event.Event) -> None:
+        raise _ColdCache
+
+    def on_end(self, event_: event.Event) -> None:
+        pass
+
+
+def kernels_cached(*, friction: bool = True) -> bool:
+    """Whether every kernel a run uses loads from numba's cache; nothing is compiled.
+
+    Runs :func:`compile_kernels`'s closed loops and stops at the first kernel numba
+    would compile (its ``"numba:compile"`` event, sent before the compile starts). When
+    every kernel loads, they stay loaded: a later :func:`compile_kernels` returns at once.
+
+    Args:
+        friction: also the plant's exponential scheme (as in :func:`compile_kernels`).
+
+    Returns:
+        True when nothing needs compiling (the kernels are now loaded).
+    """
+    if friction in _loaded or True in _loaded:
+        return True
+    try:
+        with event.install_listener("numba:compile", _Probe()):
+            _closed_loops(friction)
+    except _ColdCache:
+        return False
+    _loaded.add(friction)
+    return True
+
+
+def cache_location() -> Path:
+    """The folder of numba's cache of the kernels: ``NUMBA_CACHE_DIR``, else ``__pycache__``.
+
+    Without ``NUMBA_CACHE_DIR`` numba writes beside each kernel's source; this returns
+    the servo kernel's (``cartesian_lq/_compiled/__pycache__``). (numba falls back to a
+    per-user folder where the package's folder is not writable.)
+    """
+    if numba.config.CACHE_DIR:
+        return Path(numba.config.CACHE_DIR)
+    return Path(__file__).resolve().parent.parent / "_compiled" / "__pycache__"
+
+
+LOCK_NAME = "cartesian_lq-warmup.lock"
+"""The file in :func:`cache_location` that a background compile holds (its process id)."""
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True
+
+
+def background_compile_running() -> bool:
+    """Whether a background compile (:func:`start_background_compile`) holds the cache.
+
+    A lock left by a process that no longer runs is removed.
+    """
+    lock = cache_location() / LOCK_NAME
+    try:
+        pid = int(lock.read_text().strip() or 0)
+    except (OSError, ValueError):
+        return False
+    if pid and _alive(pid):
+        return True
+    lock.unlink(missing_ok=True)
+    return False
+
+
+_BACKGROUND = (
+    "import sys\n"
+    "from cartesian_lq.apps.warmup import _compile_holding_lock\n"
+    "_compile_holding_lock(sys.argv[1], sys.argv[2] == 'friction')\n"
+)
+
+
+def start_background_compile(*, friction: bool = True) -> int | None:
+    """Compile the kernels in a detached process that outlives this one.
+
+    It runs :func:`compile_kernels` into the same cache (the environment is passed on)
+    and removes :data:`LOCK_NAME` when done; its output is discarded. At most one per
+    cache: when one is running already, none is started.
+
+    Args:
+        friction: also the plant's exponential scheme (as in :func:`compile_kernels`).
+
+    Returns:
+        The new process's id; None when one was running already.
+    """
+    if background_compile_running():
+        return None
+    folder = cache_location()
+    folder.mkdir(parents=True, exist_ok=True)
+    lock = folder / LOCK_NAME
+    try:
+        descriptor = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+    except FileExistsError:  # another command started one just now
+        return None
+    process = subprocess.Popen(
+        [sys.executable, "-c", _BACKGROUND, str(lock), "friction" if friction else "plain"],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,  # not stopped with this command's terminal
+    )
+    with os.fdopen(descriptor, "w") as file:
+        file.write(str(process.pid))
+    process.returncode = 0  # detached on purpose: no "still running" warning at exit
+    return process.pid
+
+
+def _compile_holding_lock(lock: str, friction: bool) -> None:
+    """The background process: :func:`compile_kernels`, then the lock removed."""
+    try:
+        compile_kernels(friction=friction)
+    finally:
+        Path(lock).unlink(missing_ok=True)
 
 
 def compile_kernels(

@@ -141,6 +141,7 @@ def paper_controller(
     dt: float = DEFAULT_DT,
     riccati: str | RiccatiScheme = "warm",
     model: ReferenceModel | None = None,
+    implementation: str = "compiled",
 ) -> CartesianLQController:
     """The controller of section 4 with the given solver settings (defaults: as printed).
 
@@ -150,6 +151,8 @@ def paper_controller(
         riccati: the Riccati scheme (:class:`CartesianLQController`); the paper's is
             ``Warm()``, its preview ``Preview(N, sweep="riccati")``.
         model: the reference model; default (None) ``Paper()``, eq. (8)-(14) as printed.
+        implementation: the step's implementation (:class:`CartesianLQController`):
+            ``"compiled"`` or ``"numpy"``.
     """
     return CartesianLQController(
         arm,
@@ -159,6 +162,7 @@ def paper_controller(
         extra=paper_extra(),
         riccati=riccati,
         model=Paper() if model is None else model,
+        implementation=implementation,
     )
 
 
@@ -224,6 +228,7 @@ def run_paper_experiment(
     riccati: str | RiccatiScheme = "warm",
     model: ReferenceModel | None = None,
     substeps: int = 2,
+    implementation: str = "compiled",
     progress: bool | Callable[[int, int], None] = False,
 ) -> PaperRun:
     """Simulate section 4 of the paper.
@@ -235,6 +240,8 @@ def run_paper_experiment(
             a :class:`Preview` (the paper's is ``Preview(N, sweep="riccati")``).
         model: the reference model; default (None) ``Paper()`` (eq. 8-14 as printed).
         substeps: RK4 steps of the plant per sample (:func:`simulate`), >= 1.
+        implementation: the controller step's implementation: ``"compiled"`` (numba)
+            or ``"numpy"`` (:class:`CartesianLQController`).
         progress: show a progress bar, or a callback ``(k, K)``.
 
     Returns:
@@ -245,7 +252,9 @@ def run_paper_experiment(
     """
     duration = positive_float("duration", duration)
     arm = paper_arm()
-    controller = paper_controller(arm, dt=dt, riccati=riccati, model=model)
+    controller = paper_controller(
+        arm, dt=dt, riccati=riccati, model=model, implementation=implementation
+    )
     result = simulate(
         arm,
         controller,

@@ -9,9 +9,9 @@ bars, the kernels' first compilation, the JSON summary) in
 ``run``, so that building the parser (and ``--help``) loads none of the numerics.
 """
 
-from . import compare, franka, inspect, paper, robots, ros, sweep, track, tune
+from . import compare, franka, inspect, paper, robots, ros, sweep, track, tune, warmup
 
-COMMANDS = (robots, inspect, paper, track, compare, sweep, tune, ros, franka)
+COMMANDS = (robots, inspect, paper, track, compare, sweep, tune, ros, franka, warmup)
 """The command modules, in the order ``cartesian-lq --help`` lists them."""
 
 __all__ = ["COMMANDS"]

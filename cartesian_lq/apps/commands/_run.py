@@ -86,28 +86,64 @@ def progress_callback(quiet: bool) -> Callable[[int, int], None] | None:
     return update
 
 
-def prepare_kernels(quiet: bool, friction: bool = True) -> None:
-    """Compile the kernels before a run; on a cold cache say so (stderr) and how long.
+def prepare_kernels(quiet: bool, friction: bool = True, *, numpy_while_cold: bool = False) -> str:
+    """Load the compiled kernels before a run; on a cold cache say what happens instead.
+
+    With a warm cache nothing is printed. With a cold one (a fresh install, a container
+    without a kept ``NUMBA_CACHE_DIR``), either the kernels are compiled now, the run
+    waiting for it (announced with its expected duration, then its measured one), or,
+    with ``numpy_while_cold``, the run steps the numpy implementation at once while a
+    detached process compiles them into the cache for the next runs
+    (:func:`~cartesian_lq.apps.warmup.start_background_compile`).
 
     Args:
         quiet: the command's ``--quiet`` (then nothing is said).
         friction: whether the run's plant has viscous friction (its exponential scheme
             is compiled only then).
+        numpy_while_cold: on a cold cache, do not wait: step the numpy implementation.
+
+    Returns:
+        The controller implementation the run should use: ``"compiled"``, or ``"numpy"``
+        (a cold cache with ``numpy_while_cold``).
     """
-    from ..warmup import COMPILE_ESTIMATE_S, compile_kernels
+    from ..warmup import (
+        COMPILE_ESTIMATE_S,
+        background_compile_running,
+        cache_location,
+        compile_kernels,
+        kernels_cached,
+        start_background_compile,
+    )
+
+    def tell(text: str) -> None:
+        if not quiet:
+            print(text, file=sys.stderr, flush=True)
+
+    if numpy_while_cold and not kernels_cached(friction=friction):
+        running = background_compile_running()
+        if not running:
+            start_background_compile(friction=friction)
+        tell(
+            "the numba kernels are not compiled yet (cache "
+            f"{cache_location()}): this run steps the numpy implementation (the same "
+            "commands to 1e-9, slower per step); "
+            + ("a background process is compiling them" if running else "compiling them in a")
+            + ("" if running else " background process")
+            + f" for the next runs (about {COMPILE_ESTIMATE_S:.0f} s; "
+            "'cartesian-lq warmup' compiles in the foreground)"
+        )
+        return "numpy"
 
     def announce() -> None:
-        if not quiet:
-            print(
-                f"compiling the servo and plant kernels (first run only, about "
-                f"{COMPILE_ESTIMATE_S:.0f} s)...",
-                file=sys.stderr,
-                flush=True,
-            )
+        tell(
+            f"compiling the servo and plant kernels (first run only, about "
+            f"{COMPILE_ESTIMATE_S:.0f} s; 'cartesian-lq warmup' does it ahead)..."
+        )
 
     report = compile_kernels(announce, friction=friction)
-    if report.cold and not quiet:
-        print(f"compiled in {report.compile_seconds:.1f} s", file=sys.stderr, flush=True)
+    if report.cold:
+        tell(f"compiled in {report.compile_seconds:.1f} s")
+    return "compiled"
 
 
 def check_times(args: argparse.Namespace) -> None:

@@ -95,16 +95,19 @@ def run(args: argparse.Namespace) -> int:
     from ..settings import model_from_options
 
     check_times(args)
-    prepare_kernels(args.quiet, friction=False)  # the paper's arm has no friction
+    # the paper's arm has no friction; a cold cache: the numpy step, compiling aside
+    implementation = prepare_kernels(args.quiet, friction=False, numpy_while_cold=True)
     scheme = paper_scheme(args)
     experiment = paper.run_paper_experiment(
         dt=args.dt,
         duration=args.duration,
         riccati=scheme,
         model=model_from_options(args.feedforward, scheme),
+        implementation=implementation,
         progress=progress_callback(args.quiet) or False,
     )
     values = paper.summary(experiment)
+    values["implementation"] = implementation  # the numpy step on a cold cache
     if not values["all_finite"]:
         values = {k: None if "error" in k else v for k, v in values.items()}
         write_json(args.json, values, True)
