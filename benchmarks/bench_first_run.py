@@ -168,7 +168,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", type=Path, help="write the results here")
     args = parser.parse_args(argv)
     report: dict[str, object] = {
-        "command": " ".join(sys.argv),
+        "command": " ".join(["python benchmarks/bench_first_run.py", *(argv or sys.argv[1:])]),
         "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "machine": machine_info(),
         "pythonpath": os.environ.get("PYTHONPATH"),

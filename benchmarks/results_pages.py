@@ -402,6 +402,16 @@ COMPILE = Source(
     "compile.json",
     "python benchmarks/bench_step.py --compile-only --json benchmarks/results/compile.json",
 )
+FIRST_RUN = Source(
+    "first_run.json",
+    "python benchmarks/bench_first_run.py --rounds 2 --warmup --json "
+    "benchmarks/results/first_run.json",
+)
+FIRST_RUN_BEFORE = Source(
+    "first_run_before.json",
+    "PYTHONPATH=<a tree where the first run waited> python benchmarks/bench_first_run.py "
+    "--rounds 2 --json benchmarks/results/first_run_before.json",
+)
 SIMULATION = Source(
     "simulation.json",
     "python benchmarks/bench_simulation.py --json benchmarks/results/simulation.json",
@@ -473,8 +483,10 @@ def _allocation_table(data: dict) -> str:
 
 def speed_page() -> str:
     """The control step's time, its variants, the compile, the simulation, allocations."""
+    import bench_first_run
     import bench_step
 
+    first, first_before = FIRST_RUN.load(), FIRST_RUN_BEFORE.load()
     step, preview = STEP.load(), STEP_PREVIEW.load()
     compiled, simulation, allocations = COMPILE.load(), SIMULATION.load(), ALLOCATIONS.load()
     return f"""# Speed
@@ -507,6 +519,22 @@ the same run, are.
 
 {provenance(COMPILE, compiled)}
 {bench_step.compile_markdown(compiled)}
+
+## A fresh install's first run
+
+Each case in a fresh process on an empty numba cache, then once more on the cache it left;
+medians over the rounds, wall time of the whole process (on a shared machine it includes
+the other jobs' load; the CPU time does not). On a cold cache `cartesian-lq paper` steps the
+numpy implementation while a background process compiles the kernels; "cache complete
+after" is when that process finished, from the first run's start.
+
+{provenance(FIRST_RUN, first)}
+{bench_first_run.first_run_markdown(first)}
+
+Before, when every first run waited for the compile:
+
+{provenance(FIRST_RUN_BEFORE, first_before)}
+{bench_first_run.first_run_markdown(first_before)}
 
 ## Simulation throughput
 

@@ -168,3 +168,31 @@ def test_comparison_tables_name_the_variants_that_meet_the_targets(tmp_path, cap
     assert "LQ preview (0.4 mm, 1.5 N m)" in rows["one"]
     assert rows["one"].endswith("| 2.00 |")  # LQ accelerating's 1.0 mm over OSC's 0.5
     assert "| none |" in rows["two"] and rows["two"].endswith("| 0.50 |")
+
+
+def test_first_run_benchmark_runs_the_readme_quick_start_and_tabulates_each_case():
+    """The quick start it runs is the README's block; each stored case is one table row."""
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        import bench_first_run
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    code = bench_first_run.quick_start()
+    readme = (BENCHMARKS.parent / "README.md").read_text()
+    assert code in readme and "cl.simulate(" in code and "print(" in code
+    compile(code, "quick_start.py", "exec")  # it parses
+    stored = json.loads((BENCHMARKS / "results" / "first_run.json").read_text())
+    rows = bench_first_run.first_run_markdown(stored).splitlines()[2:]
+    assert [row.split(" | ")[0] for row in rows] == [f"| {name}" for name in stored["cases"]]
+    numpy_run = ["the kernels are not compiled yet: this run steps the numpy implementation"]
+    assert bench_first_run.implementation_of(numpy_run).startswith("numpy")
+    assert bench_first_run.implementation_of([]) == "compiled"
+
+
+def test_the_announced_compile_time_is_the_stored_measurement():
+    """COMPILE_ESTIMATE_S is the stored warmup's median CPU time, to 10 s (not a guess)."""
+    from cartesian_lq.apps.warmup import COMPILE_ESTIMATE_S
+
+    stored = json.loads((BENCHMARKS / "results" / "first_run.json").read_text())
+    measured = stored["cases"]["warmup"]["first_cpu_s_median"]
+    assert round(measured, -1) == COMPILE_ESTIMATE_S, (measured, COMPILE_ESTIMATE_S)

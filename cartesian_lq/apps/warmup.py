@@ -55,8 +55,10 @@ __all__ = [
 ]
 
 COMPILE_ESTIMATE_S = 60.0
-"""What the commands announce for a cold compile [s]; the measured cold and warm times
-are in ``benchmarks/results/step.json`` (``compile``, from ``benchmarks/bench_step.py``)."""
+"""What the commands announce for a cold compile [s]: the median CPU time of
+``cartesian-lq warmup`` on a fresh cache, to 10 s (``benchmarks/results/first_run.json``,
+case ``warmup``, from ``benchmarks/bench_first_run.py``); the wall time where a core is
+free, longer on a loaded machine."""
 
 _ARM = "four_link_planar"
 _SAMPLES = 3
