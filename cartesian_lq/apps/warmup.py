@@ -259,9 +259,16 @@ def start_background_compile(*, friction: bool = True) -> int | None:
     return process.pid
 
 
+BACKGROUND_NICENESS = 10
+"""How much the background compile lowers its scheduling priority (``os.nice``): the run
+that started it keeps a core when the machine has no free one."""
+
+
 def _compile_holding_lock(lock: str, friction: bool) -> None:
-    """The background process: :func:`compile_kernels`, then the lock removed."""
+    """The background process: :func:`compile_kernels` at a lower priority, lock removed."""
     try:
+        if hasattr(os, "nice"):
+            os.nice(BACKGROUND_NICENESS)
         compile_kernels(friction=friction)
     finally:
         Path(lock).unlink(missing_ok=True)
