@@ -156,6 +156,9 @@ def arm_reach(arm: Arm) -> float:
     to the tip; these do not depend on q (for revolute joints), so this bounds the
     tip's distance from the first joint. Prismatic joints add their upper travel.
     Never less than 1 cm.
+
+    Args:
+        arm: the arm (its joint origins and tip frame at ``q_nominal``).
     """
     model = arm.model
     data = arm.create_data()
@@ -201,6 +204,12 @@ def default_coordinates(arm: Arm) -> str:
       configurations): ``"planar"``;
     * otherwise ``"pose"`` with at least 6 joints, ``"position"`` with 3 to 5.
 
+    Args:
+        arm: the arm (its catalog metadata, else its joints and tip Jacobians).
+
+    Returns:
+        A kind of :data:`cartesian_lq.coordinates.TASK_KINDS`.
+
     Raises:
         ParameterError: fewer than 3 joints and not planar in the base xy-plane, or a
             tip whose position the joints can move in fewer than 3 directions (planar
@@ -222,6 +231,12 @@ def default_coordinates(arm: Arm) -> str:
 
 def task_coordinates(arm: Arm, coordinates: str | TaskCoordinates | None = None) -> TaskCoordinates:
     """The task coordinates of a run: as given, by kind name, or :func:`default_coordinates`.
+
+    Args:
+        arm: the arm (for the default).
+        coordinates: a :class:`TaskCoordinates` (returned as is), a kind name of
+            :data:`cartesian_lq.coordinates.TASK_KINDS` (on the arm's tip frame), or
+            None for :func:`default_coordinates`.
 
     Raises:
         ParameterError: an unknown kind name.
@@ -249,6 +264,12 @@ def task_conditioning(
     The Jacobian is the tip frame's (angular-velocity rows for orientation, not the
     chart's), with its linear rows divided by :func:`arm_reach` so that metres and
     radians weigh alike. 0 at a singularity, 1 for an isotropic arm.
+
+    Args:
+        arm: the arm.
+        q: the configuration, shape (nq,) [rad].
+        coordinates: task coordinates, as :func:`task_coordinates` takes them; default
+            :func:`default_coordinates`.
     """
     task = task_coordinates(arm, coordinates)
     q = arm.check_configuration(q)
@@ -363,6 +384,9 @@ def effort_scale(arm: Arm) -> np.ndarray:
     ``q_nominal`` and :data:`FALLBACK_SAMPLES` seeded random configurations within
     the limits, doubled (:data:`FALLBACK_FACTOR`). Never an infinite limit.
 
+    Args:
+        arm: the arm (its effort limits, else its gravity and inertia).
+
     Returns:
         Shape (nv,), finite and positive.
     """
@@ -457,6 +481,9 @@ def srdf_state(arm: Arm) -> tuple[np.ndarray, str] | None:
     ``default``, ``home``, ``ready``, ``neutral``, ``initial`` or ``zero``, in that
     order, else the first usable one; values shifted by ±2π into the limits where that
     helps). Joints of the chain it does not name take the middle of their range.
+
+    Args:
+        arm: the arm (its URDF path, joints and limits).
 
     Returns:
         (q, "file.srdf:state") with q of shape (nq,) [rad], or None.
@@ -661,6 +688,14 @@ def trajectory_plane(
     so a path in it stays clear of both the outer (stretched) and the inner boundary
     of the workspace. In both cases u = normalise(z × r̂) is horizontal and tangential
     (r̂ the base-to-tip direction; x if the tip is above the base) and v = n × u.
+
+    Args:
+        arm: the arm.
+        q0: the configuration at whose tip position the plane is taken, shape (nq,)
+            [rad].
+        coordinates: task coordinates, as :func:`task_coordinates` takes them (their
+            frame is the tip; ``"planar"`` ones give the base xy-plane); default
+            :func:`default_coordinates`.
 
     Returns:
         (u, v, n), each shape (3,), orthonormal, u × v = n.

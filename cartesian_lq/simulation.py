@@ -70,9 +70,12 @@ class Controller(Protocol):
     ) -> np.ndarray:
         """Actuator command u_a, shape (nv,) [N m], for the measured q (nq,) and q̇ (nv,).
 
-        ``reference`` is a :class:`ReferenceSample` when :attr:`needs_window` is False,
-        else a :class:`ReferenceWindow` of ``horizon + 1`` samples (see
-        :class:`PreviewCapable`).
+        Args:
+            q: measured joint positions, shape (nq,) [rad].
+            v: measured joint velocities q̇, shape (nv,) [rad/s].
+            reference: a :class:`ReferenceSample` when :attr:`needs_window` is False,
+                else a :class:`ReferenceWindow` of ``horizon + 1`` samples (see
+                :class:`PreviewCapable`).
         """
         ...
 
@@ -165,6 +168,7 @@ class SensorNoise:
 
 
 INTEGRATORS = ("auto", "rk4", "exponential")
+"""The plant's integration schemes (:class:`Plant`)."""
 
 AT_LIMIT_RANGE = 1e-3
 """A joint this close to a range limit [rad or m], or past it, counts as at the limit."""
@@ -172,7 +176,6 @@ AT_LIMIT_SPEED = 0.999
 """A joint at this fraction of its speed limit or more counts as at the limit."""
 LIMIT_RANGE = 1e10
 """Range limits beyond this [rad or m] are none (Pinocchio's "unlimited")."""
-"""The plant's integration schemes (:class:`Plant`)."""
 
 
 class Plant:
@@ -293,7 +296,16 @@ class Plant:
         return self._disturbance
 
     def acceleration(self, q: np.ndarray, v: np.ndarray, command: np.ndarray) -> np.ndarray:
-        """q̈ [rad/s^2] for an actuator command u_a (not clipped here) at this instant."""
+        """q̈ [rad/s^2] for an actuator command u_a (not clipped here) at this instant.
+
+        Args:
+            q: joint positions, shape (nq,) [rad].
+            v: joint velocities q̇, shape (nv,) [rad/s].
+            command: actuator command u_a, shape (nv,) [N m], applied as is.
+
+        Returns:
+            The joint accelerations q̈, shape (nv,) [rad/s^2].
+        """
         return self._acceleration(q, v, self.actuators.gain * command + self._disturbance)
 
     def _acceleration(self, q: np.ndarray, v: np.ndarray, drive: np.ndarray) -> np.ndarray:
@@ -311,6 +323,9 @@ class Plant:
         The rates at which the viscous friction damps the joint velocities: λ dt >> 1
         is friction faster than the control period dt (h λ_max > 2.78 makes ``"rk4"``
         unstable at the step h).
+
+        Args:
+            q: the configuration the inertia M(q) is taken at, shape (nq,) [rad].
         """
         q = self.arm.check_configuration(q)
         M = self.arm.mass_matrix(q) + np.diag(self.actuators.rotor_inertia)
@@ -325,6 +340,16 @@ class Plant:
         """Advance (q, q̇) by dt with ``substeps`` steps, the command held (ZOH) and clipped.
 
         Classical RK4 or exponential RK4 steps (:attr:`scheme`).
+
+        Args:
+            q: joint positions at the start of the period, shape (nq,) [rad]
+                (not modified).
+            v: joint velocities q̇ at the start of the period, shape (nv,)
+                [rad/s] (not modified).
+            command: actuator command u_a held over the period, shape (nv,) [N m];
+                clipped to the actuator limits.
+            dt: the period integrated over [s].
+            substeps: the number of fixed steps of dt / substeps.
 
         Returns:
             New arrays (q, q̇), shapes (nq,), (nv,); non-finite if the motion diverged.
@@ -401,7 +426,12 @@ class Plant:
         return finite
 
     def energy(self, q: np.ndarray, v: np.ndarray) -> float:
-        """Kinetic plus potential energy [J] (rotor inertia included)."""
+        """Kinetic plus potential energy [J] (rotor inertia included).
+
+        Args:
+            q: joint positions, shape (nq,) [rad].
+            v: joint velocities q̇, shape (nv,) [rad/s].
+        """
         kinetic = pin.computeKineticEnergy(self._model, self._data, q, v)
         kinetic += 0.5 * float(v @ (self.actuators.rotor_inertia * v))
         return float(kinetic + pin.computePotentialEnergy(self._model, self._data, q))
@@ -468,7 +498,11 @@ class SimulationResult:
         return np.arccos(cosine)
 
     def after(self, t_start: float) -> np.ndarray:
-        """Boolean mask of the samples with t >= t_start, shape (K,)."""
+        """Boolean mask of the samples with t >= t_start, shape (K,).
+
+        Args:
+            t_start: the first time kept [s] (a sample within 1e-12 s before it counts).
+        """
         return self.t >= t_start - 1e-12
 
     def metrics(self, t_start: float = 0.0, axes: str = "xyz") -> dict[str, Any]:
@@ -481,6 +515,11 @@ class SimulationResult:
         with any joint clipped), ``all_finite``, ``step_time_us_median``,
         ``step_time_us_p99``, ``diverged``, and :meth:`limit_metrics`'
         ``range_margin``, ``peak_speed_ratio``, ``time_at_limit_s``.
+
+        Args:
+            t_start: the samples before this time are left out [s] (e.g. a transient).
+            axes: the base-frame axes whose position error counts, a subset of
+                ``"xyz"`` (e.g. ``"xz"`` for an arm moving in that plane).
         """
         mask = self.after(t_start)
         rows = ["xyz".index(a) for a in axes]
@@ -519,6 +558,9 @@ class SimulationResult:
         limit); ``time_at_limit_s`` how long some joint was within
         :data:`AT_LIMIT_RANGE` of a range limit or past it, or at more than
         :data:`AT_LIMIT_SPEED` of its speed limit [s].
+
+        Args:
+            t_start: the samples before this time are left out [s].
         """
         limits = self.meta.get("joint_limits")
         empty = {"range_margin": None, "peak_speed_ratio": None, "time_at_limit_s": None}
@@ -550,7 +592,11 @@ class SimulationResult:
 
     # ---------------------------------------------------------------- storage
     def save(self, path: str | Path) -> Path:
-        """Write the result to a ``.npz`` file; returns the path."""
+        """Write the result to a ``.npz`` file; returns the path.
+
+        Args:
+            path: the file written; ``.npz`` is appended unless it ends in it.
+        """
         path = Path(path)
         arrays = {
             name: getattr(self, name) for name in _ARRAY_FIELDS if getattr(self, name) is not None
@@ -561,7 +607,11 @@ class SimulationResult:
 
     @classmethod
     def load(cls, path: str | Path) -> SimulationResult:
-        """Read a result written by :meth:`save`."""
+        """Read a result written by :meth:`save`.
+
+        Args:
+            path: the ``.npz`` file :meth:`save` wrote.
+        """
         with np.load(Path(path), allow_pickle=False) as archive:
             header = json.loads(str(archive["header"]))
             arrays: dict[str, Any] = {

@@ -52,6 +52,12 @@ class Weights:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The diagonals (Q11, Q22, P, Q̃, W) with shapes (p,), (p,), (nv,), (m_extra,), (nv,).
 
+        Args:
+            task_size: p, the number of task coordinates (the size of Q11 and Q22).
+            extra_size: m_extra, the number of extra coordinates (the size of Q̃; 0:
+                none, and Q̃ may then be zero).
+            nv: the number of joint velocities (the size of P and W).
+
         Raises:
             WeightError: a weight of the wrong shape, non-finite, negative, or zero
                 where it must be positive (Q11, P, Q̃).

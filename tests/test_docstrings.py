@@ -3,12 +3,14 @@
 After python-control's discipline (``control/tests/docstrings_test.py``): the signature is
 read with :mod:`inspect` and each of its parameters must have an entry in the Google-style
 ``Args:`` section of the docstring (for a class: of the class docstring, which documents
-the constructor; a dataclass may document its fields under ``Attributes:``). An entry may
-name several parameters (``q, v: ...``); ``*args`` and ``**options`` are named with or
-without their stars. Public means: a module of ``cartesian_lq`` with no component starting
-with an underscore, the names in its ``__all__`` (without one: its names that do not start
-with an underscore) that it defines itself (a name it re-exports is checked where it is
-defined), and their methods whose names do not start with an underscore.
+the constructor; a dataclass may document its fields under ``Attributes:``; a protocol, a
+class with :class:`typing.Protocol` among its bases, is never constructed and has only its
+methods checked). An entry may name several parameters (``q, v: ...``); ``*args`` and
+``**options`` are named with or without their stars. Public means: a module of
+``cartesian_lq`` with no component starting with an underscore, the names in its
+``__all__`` (without one: its names that do not start with an underscore) that it defines
+itself (a name it re-exports is checked where it is defined), and their methods whose names
+do not start with an underscore.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import importlib
 import inspect
 import pkgutil
 import re
+import typing
 import warnings
 
 import pytest
@@ -113,7 +116,8 @@ def public_callables() -> list[tuple[str, object, tuple[str, ...]]]:
                 if issubclass(value, BaseException):
                     continue  # an exception takes its message
                 sections = ("Args", "Attributes") if dataclasses.is_dataclass(value) else ("Args",)
-                if "__init__" in value.__dict__ or dataclasses.is_dataclass(value):
+                constructed = "__init__" in value.__dict__ or dataclasses.is_dataclass(value)
+                if constructed and typing.Protocol not in value.__bases__:
                     found.append((qualified, value, sections))
                 for attribute, member in value.__dict__.items():
                     if attribute.startswith("_"):
@@ -136,9 +140,11 @@ def test_the_walk_sees_the_public_api():
         "cartesian_lq.catalog.load_arm",
         "cartesian_lq.controller.cartesian.CartesianLQController",
         "cartesian_lq.simulation.simulate",
+        "cartesian_lq.simulation.Controller.step_reference",
         "cartesian_lq.view.screenshots.screenshot",
     ):
         assert expected in names, f"{expected} not walked"
+    assert "cartesian_lq.simulation.Controller" not in names, "a protocol has no constructor"
 
 
 def test_the_reader_reads_google_style_entries():

@@ -19,7 +19,15 @@ from ..studies import model_terms
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the measurement and print the table."""
+    """Run the measurement and print the table.
+
+    Args:
+        argv: the command-line arguments after the program name (``--only``,
+            ``--json``, ``--acceleration-time``); None: ``sys.argv[1:]``.
+
+    Returns:
+        The exit status, 0.
+    """
     parser = argparse.ArgumentParser(prog="python -m cartesian_lq.apps.model_terms")
     parser.add_argument("--only", choices=("comparison", "track"), default=None)
     parser.add_argument("--json", type=Path, default=None, help="write the numbers here")

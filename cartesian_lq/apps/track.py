@@ -129,6 +129,19 @@ def setup_track(
     The part of :func:`run_track` that derives every setting from the arm (the
     arguments mean the same); the sweeps build their runs on it too.
 
+    Args:
+        source: catalog name, URDF path, or an :class:`Arm`.
+        tip: tip link (see :func:`load_arm`); not with an :class:`Arm`.
+        base: base link (see :func:`load_arm`); not with an :class:`Arm`.
+        coordinates: ``"pose"``, ``"position"`` or ``"planar"``; default
+            :func:`~cartesian_lq.defaults.default_coordinates`.
+        trajectory: one of :data:`~cartesian_lq.defaults.TRAJECTORIES`.
+        size: trajectory size [m], > 0; default 5 % of the reach.
+        period: trajectory period [s], > 0; default
+            :func:`~cartesian_lq.defaults.default_period`.
+        q0: start configuration, shape (nq,) [rad], inside the joint limits; default
+            :func:`~cartesian_lq.defaults.start_configuration`.
+
     Raises:
         As :func:`run_track`, but for the controller's options.
     """

@@ -24,9 +24,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     The arm (catalog name or URDF path) tracks :func:`cartesian_lq.apps.track.run_track`'s
     default circle; the PNG shows it at the end of the run with the reference and the
     traced tip path.
+
+    Args:
+        argv: the command-line arguments after the program name (``ARM PNG`` and the
+            options ``--help`` lists); None: ``sys.argv[1:]``.
+
+    Returns:
+        The exit status, 0.
     """
-    parser = argparse.ArgumentParser(
-        prog="python -m cartesian_lq.apps.view", description=main.__doc__
+    parser = argparse.ArgumentParser(  # its description: the docstring before Args:
+        prog="python -m cartesian_lq.apps.view",
+        description=main.__doc__ and main.__doc__.partition("\n\n    Args:")[0],
     )
     parser.add_argument("arm", help="catalog name or URDF path")
     parser.add_argument("png", type=Path, help="PNG file to write")

@@ -107,6 +107,9 @@ def compile_config(config: ServoConfig) -> CompiledConfig | None:
     stationary costate, a user-defined extra coordinate, and the stationary terminal
     cost with the stationary costate (all run the numpy step).
 
+    Args:
+        config: the controller's configuration.
+
     Raises:
         ParameterError: a task kind the kernel does not know (never compiled as another).
     """
@@ -379,7 +382,11 @@ class CompiledStep:
 
     # ---------------------------------------------------------------- inputs
     def ready(self, state: ServoState) -> bool:
-        """Whether the kernel can take this state (warm schemes need a warm start)."""
+        """Whether the kernel can take this state (warm schemes need a warm start).
+
+        Args:
+            state: the state the step would start from.
+        """
         return state.warm or not self.keeps_warm_start
 
     def plain(self, q: object, v: object) -> bool:
@@ -388,6 +395,10 @@ class CompiledStep:
         The dtype is compared by identity first (numpy's own float64 instance, the
         common case, costs nothing) and by equality after: an unpickled array carries an
         equal dtype that is another object.
+
+        Args:
+            q: the measured joint positions as given, expected shape (nq,) [rad].
+            v: the measured joint velocities as given, expected shape (nv,) [rad/s].
         """
         return (
             type(q) is _NDARRAY
@@ -403,7 +414,14 @@ class CompiledStep:
     def load(
         self, positions: np.ndarray, rotations: np.ndarray | None, velocities: np.ndarray
     ) -> Arrays:
-        """Copy validated reference arrays (K = samples rows) into the work array's views."""
+        """Copy validated reference arrays (K = samples rows) into the work array's views.
+
+        Args:
+            positions: the reference positions, shape (K, p_lin) [m].
+            rotations: the reference rotations in the base frame, shape (K, 3, 3), or
+                None without orientation.
+            velocities: the reference task velocities r2, shape (K, p) [m/s, rad/s].
+        """
         self.position[:] = positions
         self.velocity[:] = velocities
         if rotations is None:
@@ -416,6 +434,13 @@ class CompiledStep:
 
         Values are not checked here: the kernel reports non-finite input, and the
         reference parsing then raises its error.
+
+        Args:
+            r1: the position reference as :meth:`CartesianLQController.step` takes it:
+                shape (p,) [m], or for ``"pose"`` a ``pinocchio.SE3`` or a (4, 4)
+                float64 matrix; with a window, shape (K, p) or (K, 4, 4).
+            r2: the task velocity reference, float64 of shape (p,), or (K, p) with a
+                window [m/s, rad/s].
         """
         if type(r2) is not np.ndarray or r2.dtype != np.float64:
             return None
@@ -459,7 +484,12 @@ class CompiledStep:
         return self.position, None, self.velocity
 
     def parse_reference(self, reference: object) -> Arrays | None:
-        """(positions, rotations, velocities) from a reference sample or window, or None."""
+        """(positions, rotations, velocities) from a reference sample or window, or None.
+
+        Args:
+            reference: a :class:`ReferenceSample` (without a window) or a
+                :class:`ReferenceWindow` of at least K samples (with one).
+        """
         p = self.p
         if isinstance(reference, ReferenceSample):
             if self.window:
@@ -516,6 +546,17 @@ class CompiledStep:
 
         The reference samples are already in the work array's views (:meth:`parse`,
         :meth:`parse_reference`, :meth:`load`); ``positions`` etc. are those views.
+
+        Args:
+            state: the state the step starts from (never written).
+            q: the measured joint positions, shape (nq,) [rad].
+            v: the measured joint velocities q̇, shape (nv,) [rad/s].
+            positions: the reference positions, shape (K, p_lin) [m] (the work array's
+                view).
+            rotations: the reference rotations, shape (K, 3, 3) (the work array's
+                view), or None without orientation.
+            velocities: the reference task velocities r2, shape (K, p) [m/s, rad/s] (the
+                work array's view).
 
         With ``servo_buffers`` a compiled step makes no Python object, except where it
         does something unusual: a chart switch (the warm start carried into the new

@@ -39,6 +39,8 @@ class StepDiagnostics:
         limited: per joint the bits of the limits active at the command
             (:data:`cartesian_lq.limits.TORQUE`, ``SPEED``, ``POSITION``), shape (nv,)
             uint8; with ``limits="torque"`` the torque bit is the clipping.
+        _model: the step's linear model (Φ, Γ, Qbar, P, R), or a callable that builds
+            it on first access; read it through :meth:`linear_model`.
     """
 
     passes: int
@@ -93,6 +95,8 @@ class CompiledDiagnostics(StepDiagnostics):
         chart: the chart of the step.
         block: the step's output block (the caller's: never written again).
         model: (build, M, R): ``build(J_A, M, R)`` forms the linear model on access.
+        limited: per joint the bits of the limits active at the command, shape (nv,)
+            uint8, or None: the clipping flags of the block (the torque bit).
     """
 
     chart_switched: bool = False

@@ -29,6 +29,15 @@ def reference_arrays(config: ServoConfig, r1: object, r2: object) -> Arrays:
     K is 1, N + 1 for preview, or 2 for the next-sample estimate (a longer window is
     cut to K samples).
 
+    Args:
+        config: the controller's configuration (task, window, sizes).
+        r1: the position reference as :meth:`CartesianLQController.step` takes it: p
+            numbers [m] (``"position"``, ``"planar"``), or a pose (``pinocchio.SE3``, a
+            (4, 4) matrix or a pair (position (3,) [m], rotation (3, 3))); with a
+            window, a sequence of K of them or an array with a leading sample axis.
+        r2: the task velocity reference, shape (p,), or (K, p) with a window
+            [m/s, rad/s].
+
     Raises:
         ShapeError, NonFiniteError: r1 or r2 malformed.
         PreviewWindowError: a controller that takes a window got none or a short one.
@@ -82,6 +91,10 @@ def sample_inputs(
     The sample's 3-D position and velocity are reduced to the task coordinates (x, y
     for ``"planar"``); for ``"pose"`` its rotation and angular velocity are used.
 
+    Args:
+        config: the controller's configuration (task, coordinates, window).
+        reference: one sample, or a window of samples for a controller that takes one.
+
     Raises:
         ShapeError: pose coordinates and a reference without orientation.
     """
@@ -121,7 +134,16 @@ def raise_non_finite(
     rotations: np.ndarray | None,
     velocities: np.ndarray,
 ) -> None:
-    """Raise the reference's NonFiniteError for inputs the kernel found non-finite."""
+    """Raise the reference's NonFiniteError for inputs the kernel found non-finite.
+
+    Args:
+        config: the controller's configuration (the arm's sizes, the task).
+        q: the measured joint positions, shape (nq,) [rad].
+        v: the measured joint velocities q̇, shape (nv,) [rad/s].
+        positions: the reference positions, shape (K, p_lin) [m].
+        rotations: the reference rotations, shape (K, 3, 3), or None.
+        velocities: the reference task velocities r2, shape (K, p) [m/s, rad/s].
+    """
     as_vector("q", q, config.arm.nq)
     as_vector("v", v, config.arm.nv)
     as_array("r1 (position)", positions, positions.shape)

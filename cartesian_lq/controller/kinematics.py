@@ -79,6 +79,12 @@ class KinematicTerms:
 
         Writes :attr:`H`, :attr:`J`, :attr:`nle`, the extra frames' H and J, and the
         symmetric mass matrix into ``M`` (nv, nv), C-contiguous.
+
+        Args:
+            q: joint positions, shape (nq,) [rad].
+            v: joint velocities q̇, shape (nv,) [rad/s].
+            M: the caller's buffer the mass matrix is written into, shape (nv, nv)
+                [kg m^2], C-contiguous.
         """
         model, data = self.model, self.data
         pin.computeAllTerms(model, data, q, v)

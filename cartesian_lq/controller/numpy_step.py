@@ -197,7 +197,15 @@ class NumpyStep:
         return out[0].copy(), out[2] != 0.0, out[3].astype(np.uint8), out[1].copy(), fallback
 
     def linear_model(self, J: np.ndarray, M: np.ndarray, R: np.ndarray) -> LinearModel:
-        """(Φ, Γ, Qbar, P, R) from J_A (m, nv) and the mass matrix M (nv, nv) (diagnostics)."""
+        """(Φ, Γ, Qbar, P, R) from J_A (m, nv) and the mass matrix M (nv, nv) (diagnostics).
+
+        Args:
+            J: the coordinates' Jacobian J_A of the step, shape (m, nv).
+            M: the arm's mass matrix M(q) of the step, shape (nv, nv) [kg m^2] (its
+                upper triangle is read; the rotor inertia J_a is added here).
+            R: the Riccati matrix the step's control used, shape (nx, nx) (returned as
+                is).
+        """
         config = self.config
         Minv_Ba, Minv_friction = _inverse_terms(config, M)
         Phi, Gamma = discretize(

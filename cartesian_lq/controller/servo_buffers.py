@@ -41,7 +41,13 @@ class ServoDiagnostics(CompiledDiagnostics):
         self.fallback = None
 
     def refill(self, chart: str, limited: np.ndarray | None) -> ServoDiagnostics:
-        """This object as the diagnostics of the step just written into the bank."""
+        """This object as the diagnostics of the step just written into the bank.
+
+        Args:
+            chart: the orientation chart of that step (``"zyz"`` or ``"rpy"``).
+            limited: per joint the bits of the limits active at its command, shape
+                (nv,) uint8, or None: the clipping flags of the block.
+        """
         self.chart = chart
         self.chart_switched = False
         self.fallback = None
@@ -66,7 +72,8 @@ class ServoBank:
     Args:
         block_size: floats of the output block.
         nv: joints.
-        at: where R starts in the block (then h), nx: the state size.
+        at: where R starts in the block (then h).
+        nx: the state size (R is nx x nx, h is (nx,)).
         slope_state: the accelerating model's (g start, stop, the samples' history)
             in the block (``CompiledStep.slope_state``), or None.
         sizes: (m, nv, passes) of the diagnostics.
@@ -105,6 +112,9 @@ class ServoBank:
         R, h and the slope are views of the block made once; the previous samples are
         read from the block again when asked for (whether the one before the last is of
         this chart depends on the block's values).
+
+        Args:
+            chart: the orientation chart of that step (``"zyz"`` or ``"rpy"``).
         """
         state = self.state
         state.chart = chart

@@ -239,6 +239,16 @@ class ServoState:
         ``ServoState(chart, block=block, at=at, nx=nx, slope=slope, history=history)``.
         The compiled path makes one state per step; this skips the keyword call's
         argument handling (``benchmarks/bench_step.py`` times the step).
+
+        Args:
+            chart: ``"zyz"`` or ``"rpy"``.
+            block: the compiled step's output block holding R and h.
+            at: where R starts in ``block`` (h follows it).
+            nx: the state size (R is nx x nx, h is (nx,)).
+            slope: the costate's slope g along the horizon, shape (nx,) (a view of
+                ``block``), or None.
+            history: offsets and sizes of the previous samples in ``block``, as the
+                class takes them, or None.
         """
         state = _new(cls)
         state.chart = chart
@@ -347,7 +357,13 @@ def carry_warm_start(
 def select_chart(
     config: ServoConfig, state: ServoState, rotation: np.ndarray
 ) -> tuple[ServoState, bool]:
-    """The chart policy at ``rotation``: (the state, carried if the chart changes, switched)."""
+    """The chart policy at ``rotation``: (the state, carried if the chart changes, switched).
+
+    Args:
+        config: the configuration (its chart policy).
+        state: the state in its chart (returned as is if the chart stays).
+        rotation: the tracked frame's rotation in the base frame, shape (3, 3).
+    """
     new = config.chart_policy.select(rotation, state.chart)
     if new == state.chart:
         return state, False

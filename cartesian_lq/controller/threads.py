@@ -11,6 +11,9 @@ def servo_threads(threads: int = 1) -> Any:
     The compiled step calls no BLAS; the numpy implementation and ``"exact"`` do, and
     on a loaded machine a multi-threaded BLAS call on a small matrix can stall for
     milliseconds. Use ``with servo_threads(): ...`` around a servo loop or simulation.
+
+    Args:
+        threads: the most threads each BLAS library may use inside the ``with`` block.
     """
     from threadpoolctl import threadpool_limits
 

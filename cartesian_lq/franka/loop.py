@@ -57,12 +57,7 @@ INTERRUPTED = "interrupted"
 
 
 class TorqueCommand(Protocol):
-    """The command ``writeOnce`` takes (pylibfranka's ``Torques``), reused every cycle.
-
-    Args:
-        *args: as pylibfranka's ``Torques``.
-        **kwargs: as pylibfranka's ``Torques``.
-    """
+    """The command ``writeOnce`` takes (pylibfranka's ``Torques``), reused every cycle."""
 
     tau_J: Sequence[float]
     """The joint torques [N m], assigned a sequence of 7 floats each cycle."""
