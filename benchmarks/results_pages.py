@@ -695,7 +695,7 @@ def _mrad(value: float | None) -> str:
 
 def robots_page() -> str:
     """The catalog's arms with the derived defaults, and every arm of example-robot-data."""
-    from cartesian_lq.apps.menagerie import table
+    from cartesian_lq.apps.example_robot_data import table
 
     track, menagerie = TRACK.load(), MENAGERIE.load()
     default = track["runs"][0]["result"]

@@ -55,7 +55,7 @@ RECIPES: dict[str, list[list[str]]] = {
     "paper": [[*CLI, "paper", *options, "--quiet"] for options in PAPER_VARIANTS],
     "comparison": [[*CLI, "compare", "--no-limits", "--quiet"]],
     "limit_study": [["python", "-m", "cartesian_lq.studies.limit_study"]],
-    "menagerie": [["python", "-m", "cartesian_lq.apps.menagerie"]],
+    "menagerie": [["python", "-m", "cartesian_lq.apps.example_robot_data"]],
     "model_terms": [
         ["python", "-m", "cartesian_lq.apps.model_terms", "--acceleration-time", "inf"]
     ],

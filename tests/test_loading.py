@@ -574,13 +574,13 @@ def test_the_tip_rule_on_every_example_robot_data_arm() -> None:
     where one arm hangs below the base, and asks otherwise, listing two or more arms."""
     import warnings
 
-    from cartesian_lq.apps import menagerie
+    from cartesian_lq.apps import example_robot_data
 
     asked = []
-    for entry in menagerie.entries():
+    for entry in example_robot_data.entries():
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            given = menagerie.load(entry)
+            given = example_robot_data.load(entry)
             if entry.name not in DETERMINED_ERD_ARMS:
                 with pytest.raises(errors.AmbiguousTipError) as info:
                     load_arm(entry.urdf_path(), base=entry.base)
@@ -590,4 +590,4 @@ def test_the_tip_rule_on_every_example_robot_data_arm() -> None:
             chosen = load_arm(entry.urdf_path(), base=entry.base)
         assert chosen.tip == DETERMINED_ERD_ARMS[entry.name], (entry.name, chosen.tip)
         assert chosen.joint_names == given.joint_names, (entry.name, chosen.joint_names)
-    assert len(asked) == len(menagerie.entries()) - len(DETERMINED_ERD_ARMS), asked
+    assert len(asked) == len(example_robot_data.entries()) - len(DETERMINED_ERD_ARMS), asked

@@ -342,10 +342,10 @@ def test_mujocos_conversion_of_every_example_robot_data_arm_loads_as_its_urdf(
     """A second, independent source for the MJCF reader: each table arm's URDF, converted
     by MuJoCo, loads from the same base to the same tip with the same joints, M(q), g(q)
     and tip placement as the URDF (within the six digits MuJoCo writes)."""
-    from cartesian_lq.apps import menagerie
+    from cartesian_lq.apps import example_robot_data
 
     rng = np.random.default_rng(SEED)
-    for entry in menagerie.entries():
+    for entry in example_robot_data.entries():
         target = tmp_path / f"{entry.name}.xml"
         if entry.name in NOT_CONVERTED:
             with pytest.raises(ValueError, match=re.escape(NOT_CONVERTED[entry.name])):
