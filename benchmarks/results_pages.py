@@ -64,6 +64,8 @@ def _command(data: dict, source: Source) -> str:
         return NOT_RECORDED
     command = re.sub(r"\s*\(.*\)\s*$", "", command)  # a trailing note (kept in the JSON)
     command = re.sub(r"--json\s+\S+", f"--json benchmarks/results/{source.name}", command)
+    command = re.sub(r"(?<!\S)\S*/benchmarks/", "benchmarks/", command)  # the tree it ran in
+    command = re.sub(r"^(benchmarks/\S+\.py)", r"python \1", command)
     return re.sub(r"^python (?!-m |benchmarks/)(\S+\.py)", r"python benchmarks/\1", command)
 
 
@@ -79,7 +81,7 @@ def provenance(source: Source, data: dict) -> str:
             f"- source: `benchmarks/results/{source.name}`",
             f"- produced by: {NOT_RECORDED if command == NOT_RECORDED else f'`{command}`'}",
             f"- machine: {where}",
-            f"- when: {data.get('date') or NOT_RECORDED}",
+            f"- when: {data.get('date') or machine.get('date') or NOT_RECORDED}",
             f"- to regenerate: `{source.rerun}`",
             "",
         ]
@@ -471,11 +473,68 @@ def _allocation_table(data: dict) -> str:
     )
 
 
+LOOP = Source(
+    "loop.json", "python benchmarks/bench_loop.py --rounds 9 --json benchmarks/results/loop.json"
+)
+LOOP_BEFORE = Source(
+    "loop_before.json",
+    "PYTHONPATH=<a checkout of the earlier library> python benchmarks/bench_loop.py --rounds 9 "
+    "--json benchmarks/results/loop_before.json",
+)
+
+
+SAME_ERROR_MM = 1e-9
+"""Maximum errors closer than this [mm] are the same: the loop computes the same run."""
+
+
+def _loop_before_after(before: dict, after: dict) -> str:
+    rows = []
+    for arm, now in after["arms"].items():
+        then = before["arms"].get(arm)
+        if then is None:
+            continue
+        error_before = then["max_position_error_mm"]
+        error_after = now["max_position_error_mm"]
+        rows.append(
+            [
+                arm,
+                f"{then['median_us']['loop']:.1f}",
+                f"{now['median_us']['loop']:.1f}",
+                f"{then['median_us']['loop'] / now['median_us']['loop']:.2f}×",
+                f"{then['loop_over_step']:.2f}",
+                f"{now['loop_over_step']:.2f}",
+                f"{then['rest_over_step']:.2f}",
+                f"{now['rest_over_step']:.2f}",
+                f"{then['real_time_factor']:.1f}",
+                f"{now['real_time_factor']:.1f}",
+                "yes" if abs(error_after - error_before) <= SAME_ERROR_MM else "**no**",
+            ]
+        )
+    return _table(
+        [
+            "arm",
+            "loop before [µs]",
+            "loop after [µs]",
+            "speed-up",
+            "loop/step before",
+            "loop/step after",
+            "rest/step before",
+            "rest/step after",
+            "× real time before",
+            "× real time after",
+            "same max error (to 1e-9 mm)",
+        ],
+        rows,
+    )
+
+
 def speed_page() -> str:
-    """The control step's time, its variants, the compile, the simulation, allocations."""
+    """The control step's time, its variants, the compile, the simulation, the closed loop."""
+    import bench_loop
     import bench_step
 
     step, preview = STEP.load(), STEP_PREVIEW.load()
+    loop, before = LOOP.load(), LOOP_BEFORE.load()
     compiled, simulation, allocations = COMPILE.load(), SIMULATION.load(), ALLOCATIONS.load()
     return f"""# Speed
 
@@ -519,6 +578,28 @@ tracemalloc's peak above the step's start over {allocations["steps"]} steps.
 
 {provenance(ALLOCATIONS, allocations)}
 {_allocation_table(allocations)}
+
+## The closed loop
+
+The period of {{func}}`cartesian_lq.simulate` ({loop["duration_s"]:g} s at dt =
+{loop["dt_s"] * 1e3:g} ms, {loop["substeps"]} plant substeps per period) against its parts
+measured alone on the recorded states: the controller's step, the plant's step (the public
+`Plant.integrate`) and the calls of Pinocchio's ABA a plant period makes. "rest" is the
+loop less the step and the plant (reference views, recording, the quantities derived
+after the run). Medians over {loop["rounds"]} interleaved rounds; `ur5` is the quick
+start, `panda` the default controller of `cartesian-lq track`.
+
+{provenance(LOOP, loop)}
+{bench_loop.table(loop)}
+
+## The closed loop before and after
+
+The same benchmark on the library before its closed loop integrated in place into the
+record, converted the angles after the run and gathered the clipping flags once after the
+run. The last column compares the two runs' maximum tracking error.
+
+{provenance(LOOP_BEFORE, before)}
+{_loop_before_after(before, loop)}
 """
 
 
@@ -529,11 +610,52 @@ SWEEP = Source(
 )
 
 
+SWEEP_BEFORE = Source(
+    "sweep_loop_before.json",
+    "PYTHONPATH=<a checkout of the earlier library> python benchmarks/bench_sweep.py --runs 16 "
+    "--json benchmarks/results/sweep_loop_before.json",
+)
+SWEEP_AFTER = Source(
+    "sweep_loop_after.json",
+    "python benchmarks/bench_sweep.py --runs 16 --json benchmarks/results/sweep_loop_after.json",
+)
+
+
+def _sweep_before_after(before: dict, after: dict) -> str:
+    earlier = {row["workers"]: row for row in before["rows"]}
+    rows = []
+    for row in after["rows"]:
+        then = earlier.get(row["workers"])
+        if then is None:
+            continue
+        rows.append(
+            [
+                str(row["workers"]),
+                f"{then['runs_per_s']:.2f}",
+                f"{row['runs_per_s']:.2f}",
+                f"{row['runs_per_s'] / then['runs_per_s']:.2f}×",
+                f"{100 * then['overhead_total']:.1f} %",
+                f"{100 * row['overhead_total']:.1f} %",
+            ]
+        )
+    return _table(
+        [
+            "workers",
+            "runs/s before",
+            "runs/s after",
+            "after / before",
+            "overhead before",
+            "overhead after",
+        ],
+        rows,
+    )
+
+
 def sweeps_page() -> str:
-    """The sweep's throughput on the local process pool."""
+    """The sweep's throughput on the local process pool, before and after the faster loop."""
     import bench_sweep
 
-    data = SWEEP.load()
+    data, before, after = SWEEP.load(), SWEEP_BEFORE.load(), SWEEP_AFTER.load()
     return f"""# Sweeps
 
 Throughput of {{mod}}`cartesian_lq.sweep` on the local process pool, each pool started cold;
@@ -541,6 +663,15 @@ overhead is the time not spent simulating over the time simulating.
 
 {provenance(SWEEP, data)}
 {bench_sweep.table(data)}
+
+## Before and after the faster closed loop
+
+{after["runs"]} runs of {after["duration"]:g} s on the {after["arm"]}, with the library before its
+closed loop was made faster ({{doc}}`speed`, "The closed loop before and after") and after.
+
+{provenance(SWEEP_BEFORE, before)}
+{provenance(SWEEP_AFTER, after)}
+{_sweep_before_after(before, after)}
 """
 
 
@@ -695,7 +826,7 @@ def _mrad(value: float | None) -> str:
 
 def robots_page() -> str:
     """The catalog's arms with the derived defaults, and every arm of example-robot-data."""
-    from cartesian_lq.apps.menagerie import table
+    from cartesian_lq.apps.example_robot_data import table
 
     track, menagerie = TRACK.load(), MENAGERIE.load()
     default = track["runs"][0]["result"]
@@ -717,9 +848,9 @@ lighter than the model).
 ## Every serial arm of example-robot-data
 
 The default `run_track` circle at dt = 1 ms for 2 s on each arm of
-{{mod}}`cartesian_lq.apps.menagerie`, loaded by URDF path with its own damping, inertias and
-effort limits, in the library's plant and in MuJoCo (its own integrator, the same controller
-and reference).
+{{mod}}`cartesian_lq.apps.example_robot_data`, loaded by URDF path with its own damping,
+inertias and effort limits, in the library's plant and in MuJoCo (its own integrator, the
+same controller and reference).
 
 {provenance(MENAGERIE, menagerie)}
 {table(menagerie["runs"][0]["result"])}
@@ -752,6 +883,73 @@ whole run); {{doc}}`../guide/controller` explains the models.
 """
 
 
+# --- start-up and loading ---------------------------------------------------------------
+
+STARTUP = Source("startup.json", "python benchmarks/bench_startup.py --rounds 15")
+LOADING = Source("loading.json", "python benchmarks/bench_loading.py --rounds 20")
+
+
+def _startup_table(cases: dict) -> str:
+    return _table(
+        ["case", "median [ms]", "fastest [ms]", "slowest [ms]", "heavy libraries imported"],
+        [
+            [
+                f"`{name}`",
+                f"{1e3 * case['median_s']:.0f}",
+                f"{1e3 * case['min_s']:.0f}",
+                f"{1e3 * case['max_s']:.0f}",
+                ", ".join(case["imported"]) or "none",
+            ]
+            for name, case in cases.items()
+        ],
+    )
+
+
+def _loading_table(rows: dict) -> str:
+    return _table(
+        ["format", "tip chosen", "nv", "locked", "first [ms]", "median [ms]", "fastest [ms]"],
+        [
+            [
+                row["format"],
+                f"`{row['tip']}`",
+                str(row["nv"]),
+                ", ".join(row["locked_joints"]) or "none",
+                f"{row['first_ms']:.0f}",
+                f"{row['median_ms']:.0f}",
+                f"{row['fastest_ms']:.0f}",
+            ]
+            for row in rows.values()
+        ],
+    )
+
+
+def startup_page() -> str:
+    """How long the command line takes to answer, and load_arm to read a description."""
+    startup, loading = STARTUP.load(), LOADING.load()
+    rows = list(loading["rows"].values())
+    return f"""# Start-up and loading
+
+## The command line's start-up
+
+Wall time of a fresh interpreter running each case ({startup["rounds"]} interleaved rounds),
+and which of numba, Pinocchio, matplotlib, scipy and numpy it had imported by its end:
+`import cartesian_lq` imports its names lazily, so that `--help` answers at once.
+
+{provenance(STARTUP, startup)}
+{_startup_table(startup["cases"])}
+
+## Loading a description
+
+{{func}}`~cartesian_lq.catalog.load_arm` on the Panda of example-robot-data as a URDF, as a
+vendor-style xacro package made of it and as MuJoCo's conversion of it to MJCF, with every
+default (the tip rule chooses `{rows[0]["tip"]}` and locks the fingers): the first load,
+then the median and the fastest of {rows[0]["rounds"]}.
+
+{provenance(LOADING, loading)}
+{_loading_table(loading["rows"])}
+"""
+
+
 # --- the index ----------------------------------------------------------------------------
 
 PAGE_WRITERS: dict[str, Callable[[], str]] = {
@@ -763,6 +961,7 @@ PAGE_WRITERS: dict[str, Callable[[], str]] = {
     "robots.md": robots_page,
     "speed.md": speed_page,
     "sweeps.md": sweeps_page,
+    "startup.md": startup_page,
     "ros.md": ros_page,
     "franka.md": franka_page,
 }
