@@ -581,7 +581,7 @@ tracemalloc's peak above the step's start over {allocations["steps"]} steps.
 
 ## The closed loop
 
-The period of {{func}}`cartesian_lq.simulate` ({loop["duration_s"]:g} s at dt =
+The period of {{func}}`~cartesian_lq.simulation.simulate` ({loop["duration_s"]:g} s at dt =
 {loop["dt_s"] * 1e3:g} ms, {loop["substeps"]} plant substeps per period) against its parts
 measured alone on the recorded states: the controller's step, the plant's step (the public
 `Plant.integrate`) and the calls of Pinocchio's ABA a plant period makes. "rest" is the
