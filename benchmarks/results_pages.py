@@ -950,6 +950,122 @@ then the median and the fastest of {rows[0]["rounds"]}.
 """
 
 
+# --- the first run on a fresh install ---------------------------------------------------
+
+FIRST_RUN = Source(
+    "first_run.json",
+    "python benchmarks/bench_first_run.py --rounds 2 --json benchmarks/results/first_run.json",
+)
+FIRST_RUN_BEFORE = Source(
+    "first_run_before.json",
+    "PYTHONPATH=<a checkout of the earlier library> python benchmarks/bench_first_run.py "
+    "--rounds 2 --json benchmarks/results/first_run_before.json",
+)
+FIRST_RUN_CASES = {
+    "paper": "`cartesian-lq paper`",
+    "quick start": "the README's quick start",
+    "warmup": "`cartesian-lq warmup`, then `cartesian-lq paper`",
+}
+"""How each case of ``bench_first_run.py`` reads in a table."""
+
+
+def _seconds(value: float | None) -> str:
+    return "–" if value is None else f"{value:.1f}"
+
+
+def _first_run_table(cases: dict) -> str:
+    rows = []
+    for name, case in cases.items():
+        said = case["rounds"][0]["first"]["stderr"] if case.get("rounds") else []
+        rows.append(
+            [
+                FIRST_RUN_CASES.get(name, f"`{name}`"),
+                _seconds(case["first_wall_s_median"]),
+                _seconds(case["first_cpu_s_median"]),
+                _seconds(case.get("first_cache_ready_after_s_median")),
+                _seconds(case["second_wall_s_median"]),
+                _seconds(case["second_cpu_s_median"]),
+                "; ".join(f"`{line}`" for line in said) or "nothing",
+            ]
+        )
+    return _table(
+        [
+            "case",
+            "first run [s]",
+            "its CPU [s]",
+            "compiled cache complete after [s]",
+            "second run [s]",
+            "its CPU [s]",
+            "what the first run printed on stderr",
+        ],
+        rows,
+    )
+
+
+def _first_run_before_after(before: dict, after: dict) -> str:
+    rows = []
+    for name, case in after["cases"].items():
+        then = before["cases"].get(name)
+        if then is None:
+            continue
+        rows.append(
+            [
+                FIRST_RUN_CASES.get(name, f"`{name}`"),
+                _seconds(then["first_wall_s_median"]),
+                _seconds(case["first_wall_s_median"]),
+                _seconds(then["second_wall_s_median"]),
+                _seconds(case["second_wall_s_median"]),
+            ]
+        )
+    return _table(
+        ["case", "first run before [s]", "after [s]", "second run before [s]", "after [s]"],
+        rows,
+    )
+
+
+def first_run_markdown(data: dict, before: dict | None = None) -> str:
+    """The first-run page of ``data`` (``first_run.json``), with ``before`` compared if given.
+
+    Args:
+        data: what ``bench_first_run.py`` wrote.
+        before: the same benchmark on the earlier library, or None.
+    """
+    compared = (
+        ""
+        if before is None
+        else f"""
+## Before and after
+
+The same cases on the library before its first run changed; medians over the rounds.
+
+{provenance(FIRST_RUN_BEFORE, before)}
+{_first_run_before_after(before, data)}
+"""
+    )
+    return f"""# The first run
+
+What a fresh install waits for: each case in a fresh interpreter on an empty numba cache
+(nothing compiled yet, as after `pip install` in a new environment), then once more on the
+cache the first run left. Wall time is what the user waits for; CPU time counts the
+process and its children. Where the first run leaves the kernels compiling in the
+background, the cache is complete some time after the run has answered. Medians over the
+rounds.
+
+{provenance(FIRST_RUN, data)}
+{_first_run_table(data["cases"])}
+{compared}"""
+
+
+def first_run_page() -> str:
+    """A fresh install's first run: `cartesian-lq paper` and the quick start on an empty cache.
+
+    Not in :data:`PAGE_WRITERS` while ``benchmarks/results/first_run.json`` is not in the
+    repository; listed, it reads that file and ``first_run_before.json``, and fails
+    without either.
+    """
+    return first_run_markdown(FIRST_RUN.load(), FIRST_RUN_BEFORE.load())
+
+
 # --- the index ----------------------------------------------------------------------------
 
 PAGE_WRITERS: dict[str, Callable[[], str]] = {
