@@ -132,34 +132,6 @@ def summarise(rounds: list[dict[str, object]]) -> dict[str, object]:
     return out
 
 
-def implementation_of(stderr: list[str]) -> str:
-    """Which step a run used, from what it printed: numpy on a cold cache, else compiled."""
-    text = " ".join(stderr)
-    if "numpy implementation" in text:
-        return "numpy (kernels compiling in the background)"
-    if "compiling" in text:
-        return "compiled (after waiting for the compile)"
-    return "compiled"
-
-
-def first_run_markdown(report: dict) -> str:
-    """One line per case: the first and second run's wall and CPU medians, the cache."""
-    lines = [
-        "| case | first run [s] | its CPU [s] | step that ran | cache complete after [s] "
-        "| second run [s] |",
-        "|---|---|---|---|---|---|",
-    ]
-    for name, case in report["cases"].items():
-        ready = case["first_cache_ready_after_s_median"]
-        step = implementation_of(case["rounds"][0]["first"]["stderr"])
-        lines.append(
-            f"| {name} | {case['first_wall_s_median']:.1f} | {case['first_cpu_s_median']:.1f} "
-            f"| {step} | {'–' if ready is None else f'{ready:.1f}'} "
-            f"| {case['second_wall_s_median']:.1f} |"
-        )
-    return "\n".join(lines)
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=2, help="fresh caches per case")

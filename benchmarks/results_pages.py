@@ -64,6 +64,8 @@ def _command(data: dict, source: Source) -> str:
         return NOT_RECORDED
     command = re.sub(r"\s*\(.*\)\s*$", "", command)  # a trailing note (kept in the JSON)
     command = re.sub(r"--json\s+\S+", f"--json benchmarks/results/{source.name}", command)
+    command = re.sub(r"(?<!\S)\S*/benchmarks/", "benchmarks/", command)  # the tree it ran in
+    command = re.sub(r"^(benchmarks/\S+\.py)", r"python \1", command)
     return re.sub(r"^python (?!-m |benchmarks/)(\S+\.py)", r"python benchmarks/\1", command)
 
 
@@ -79,7 +81,7 @@ def provenance(source: Source, data: dict) -> str:
             f"- source: `benchmarks/results/{source.name}`",
             f"- produced by: {NOT_RECORDED if command == NOT_RECORDED else f'`{command}`'}",
             f"- machine: {where}",
-            f"- when: {data.get('date') or NOT_RECORDED}",
+            f"- when: {data.get('date') or machine.get('date') or NOT_RECORDED}",
             f"- to regenerate: `{source.rerun}`",
             "",
         ]
@@ -402,16 +404,6 @@ COMPILE = Source(
     "compile.json",
     "python benchmarks/bench_step.py --compile-only --json benchmarks/results/compile.json",
 )
-FIRST_RUN = Source(
-    "first_run.json",
-    "python benchmarks/bench_first_run.py --rounds 2 --warmup --json "
-    "benchmarks/results/first_run.json",
-)
-FIRST_RUN_BEFORE = Source(
-    "first_run_before.json",
-    "PYTHONPATH=<a tree where the first run waited> python benchmarks/bench_first_run.py "
-    "--rounds 2 --json benchmarks/results/first_run_before.json",
-)
 SIMULATION = Source(
     "simulation.json",
     "python benchmarks/bench_simulation.py --json benchmarks/results/simulation.json",
@@ -481,13 +473,68 @@ def _allocation_table(data: dict) -> str:
     )
 
 
+LOOP = Source(
+    "loop.json", "python benchmarks/bench_loop.py --rounds 9 --json benchmarks/results/loop.json"
+)
+LOOP_BEFORE = Source(
+    "loop_before.json",
+    "PYTHONPATH=<a checkout of the earlier library> python benchmarks/bench_loop.py --rounds 9 "
+    "--json benchmarks/results/loop_before.json",
+)
+
+
+SAME_ERROR_MM = 1e-9
+"""Maximum errors closer than this [mm] are the same: the loop computes the same run."""
+
+
+def _loop_before_after(before: dict, after: dict) -> str:
+    rows = []
+    for arm, now in after["arms"].items():
+        then = before["arms"].get(arm)
+        if then is None:
+            continue
+        error_before = then["max_position_error_mm"]
+        error_after = now["max_position_error_mm"]
+        rows.append(
+            [
+                arm,
+                f"{then['median_us']['loop']:.1f}",
+                f"{now['median_us']['loop']:.1f}",
+                f"{then['median_us']['loop'] / now['median_us']['loop']:.2f}×",
+                f"{then['loop_over_step']:.2f}",
+                f"{now['loop_over_step']:.2f}",
+                f"{then['rest_over_step']:.2f}",
+                f"{now['rest_over_step']:.2f}",
+                f"{then['real_time_factor']:.1f}",
+                f"{now['real_time_factor']:.1f}",
+                "yes" if abs(error_after - error_before) <= SAME_ERROR_MM else "**no**",
+            ]
+        )
+    return _table(
+        [
+            "arm",
+            "loop before [µs]",
+            "loop after [µs]",
+            "speed-up",
+            "loop/step before",
+            "loop/step after",
+            "rest/step before",
+            "rest/step after",
+            "× real time before",
+            "× real time after",
+            "same max error (to 1e-9 mm)",
+        ],
+        rows,
+    )
+
+
 def speed_page() -> str:
-    """The control step's time, its variants, the compile, the simulation, allocations."""
-    import bench_first_run
+    """The control step's time, its variants, the compile, the simulation, the closed loop."""
+    import bench_loop
     import bench_step
 
-    first, first_before = FIRST_RUN.load(), FIRST_RUN_BEFORE.load()
     step, preview = STEP.load(), STEP_PREVIEW.load()
+    loop, before = LOOP.load(), LOOP_BEFORE.load()
     compiled, simulation, allocations = COMPILE.load(), SIMULATION.load(), ALLOCATIONS.load()
     return f"""# Speed
 
@@ -520,21 +567,6 @@ the same run, are.
 {provenance(COMPILE, compiled)}
 {bench_step.compile_markdown(compiled)}
 
-## A fresh install's first run
-
-Each case in a fresh process on an empty numba cache, then once more on the cache it left;
-medians over the rounds, wall time of the whole process (on a shared machine it includes
-the other jobs' load; the CPU time does not). On a cold cache `cartesian-lq paper` steps the
-numpy implementation while a background process compiles the kernels; "cache complete
-after" is when that process finished, from the first run's start.
-
-{provenance(FIRST_RUN, first)}
-{bench_first_run.first_run_markdown(first)}
-
-Before, when every first run waited for the compile:
-
-{provenance(FIRST_RUN_BEFORE, first_before)}
-{bench_first_run.first_run_markdown(first_before)}
 
 ## Simulation throughput
 
@@ -547,6 +579,28 @@ tracemalloc's peak above the step's start over {allocations["steps"]} steps.
 
 {provenance(ALLOCATIONS, allocations)}
 {_allocation_table(allocations)}
+
+## The closed loop
+
+The period of {{func}}`~cartesian_lq.simulation.simulate` ({loop["duration_s"]:g} s at dt =
+{loop["dt_s"] * 1e3:g} ms, {loop["substeps"]} plant substeps per period) against its parts
+measured alone on the recorded states: the controller's step, the plant's step (the public
+`Plant.integrate`) and the calls of Pinocchio's ABA a plant period makes. "rest" is the
+loop less the step and the plant (reference views, recording, the quantities derived
+after the run). Medians over {loop["rounds"]} interleaved rounds; `ur5` is the quick
+start, `panda` the default controller of `cartesian-lq track`.
+
+{provenance(LOOP, loop)}
+{bench_loop.table(loop)}
+
+## The closed loop before and after
+
+The same benchmark on the library before its closed loop integrated in place into the
+record, converted the angles after the run and gathered the clipping flags once after the
+run. The last column compares the two runs' maximum tracking error.
+
+{provenance(LOOP_BEFORE, before)}
+{_loop_before_after(before, loop)}
 """
 
 
@@ -557,11 +611,52 @@ SWEEP = Source(
 )
 
 
+SWEEP_BEFORE = Source(
+    "sweep_loop_before.json",
+    "PYTHONPATH=<a checkout of the earlier library> python benchmarks/bench_sweep.py --runs 16 "
+    "--json benchmarks/results/sweep_loop_before.json",
+)
+SWEEP_AFTER = Source(
+    "sweep_loop_after.json",
+    "python benchmarks/bench_sweep.py --runs 16 --json benchmarks/results/sweep_loop_after.json",
+)
+
+
+def _sweep_before_after(before: dict, after: dict) -> str:
+    earlier = {row["workers"]: row for row in before["rows"]}
+    rows = []
+    for row in after["rows"]:
+        then = earlier.get(row["workers"])
+        if then is None:
+            continue
+        rows.append(
+            [
+                str(row["workers"]),
+                f"{then['runs_per_s']:.2f}",
+                f"{row['runs_per_s']:.2f}",
+                f"{row['runs_per_s'] / then['runs_per_s']:.2f}×",
+                f"{100 * then['overhead_total']:.1f} %",
+                f"{100 * row['overhead_total']:.1f} %",
+            ]
+        )
+    return _table(
+        [
+            "workers",
+            "runs/s before",
+            "runs/s after",
+            "after / before",
+            "overhead before",
+            "overhead after",
+        ],
+        rows,
+    )
+
+
 def sweeps_page() -> str:
-    """The sweep's throughput on the local process pool."""
+    """The sweep's throughput on the local process pool, before and after the faster loop."""
     import bench_sweep
 
-    data = SWEEP.load()
+    data, before, after = SWEEP.load(), SWEEP_BEFORE.load(), SWEEP_AFTER.load()
     return f"""# Sweeps
 
 Throughput of {{mod}}`cartesian_lq.sweep` on the local process pool, each pool started cold;
@@ -569,6 +664,15 @@ overhead is the time not spent simulating over the time simulating.
 
 {provenance(SWEEP, data)}
 {bench_sweep.table(data)}
+
+## Before and after the faster closed loop
+
+{after["runs"]} runs of {after["duration"]:g} s on the {after["arm"]}, with the library before its
+closed loop was made faster ({{doc}}`speed`, "The closed loop before and after") and after.
+
+{provenance(SWEEP_BEFORE, before)}
+{provenance(SWEEP_AFTER, after)}
+{_sweep_before_after(before, after)}
 """
 
 
@@ -723,7 +827,7 @@ def _mrad(value: float | None) -> str:
 
 def robots_page() -> str:
     """The catalog's arms with the derived defaults, and every arm of example-robot-data."""
-    from cartesian_lq.apps.menagerie import table
+    from cartesian_lq.apps.example_robot_data import table
 
     track, menagerie = TRACK.load(), MENAGERIE.load()
     default = track["runs"][0]["result"]
@@ -745,9 +849,9 @@ lighter than the model).
 ## Every serial arm of example-robot-data
 
 The default `run_track` circle at dt = 1 ms for 2 s on each arm of
-{{mod}}`cartesian_lq.apps.menagerie`, loaded by URDF path with its own damping, inertias and
-effort limits, in the library's plant and in MuJoCo (its own integrator, the same controller
-and reference).
+{{mod}}`cartesian_lq.apps.example_robot_data`, loaded by URDF path with its own damping,
+inertias and effort limits, in the library's plant and in MuJoCo (its own integrator, the
+same controller and reference).
 
 {provenance(MENAGERIE, menagerie)}
 {table(menagerie["runs"][0]["result"])}
@@ -780,6 +884,189 @@ whole run); {{doc}}`../guide/controller` explains the models.
 """
 
 
+# --- start-up and loading ---------------------------------------------------------------
+
+STARTUP = Source("startup.json", "python benchmarks/bench_startup.py --rounds 15")
+LOADING = Source("loading.json", "python benchmarks/bench_loading.py --rounds 20")
+
+
+def _startup_table(cases: dict) -> str:
+    return _table(
+        ["case", "median [ms]", "fastest [ms]", "slowest [ms]", "heavy libraries imported"],
+        [
+            [
+                f"`{name}`",
+                f"{1e3 * case['median_s']:.0f}",
+                f"{1e3 * case['min_s']:.0f}",
+                f"{1e3 * case['max_s']:.0f}",
+                ", ".join(case["imported"]) or "none",
+            ]
+            for name, case in cases.items()
+        ],
+    )
+
+
+def _loading_table(rows: dict) -> str:
+    return _table(
+        ["format", "tip chosen", "nv", "locked", "first [ms]", "median [ms]", "fastest [ms]"],
+        [
+            [
+                row["format"],
+                f"`{row['tip']}`",
+                str(row["nv"]),
+                ", ".join(row["locked_joints"]) or "none",
+                f"{row['first_ms']:.0f}",
+                f"{row['median_ms']:.0f}",
+                f"{row['fastest_ms']:.0f}",
+            ]
+            for row in rows.values()
+        ],
+    )
+
+
+def startup_page() -> str:
+    """How long the command line takes to answer, and load_arm to read a description."""
+    startup, loading = STARTUP.load(), LOADING.load()
+    rows = list(loading["rows"].values())
+    return f"""# Start-up and loading
+
+## The command line's start-up
+
+Wall time of a fresh interpreter running each case ({startup["rounds"]} interleaved rounds),
+and which of numba, Pinocchio, matplotlib, scipy and numpy it had imported by its end:
+`import cartesian_lq` imports its names lazily, so that `--help` answers at once.
+
+{provenance(STARTUP, startup)}
+{_startup_table(startup["cases"])}
+
+## Loading a description
+
+{{func}}`~cartesian_lq.catalog.load_arm` on the Panda of example-robot-data as a URDF, as a
+vendor-style xacro package made of it and as MuJoCo's conversion of it to MJCF, with every
+default (the tip rule chooses `{rows[0]["tip"]}` and locks the fingers): the first load,
+then the median and the fastest of {rows[0]["rounds"]}.
+
+{provenance(LOADING, loading)}
+{_loading_table(loading["rows"])}
+"""
+
+
+# --- the first run on a fresh install ---------------------------------------------------
+
+FIRST_RUN = Source(
+    "first_run.json",
+    "python benchmarks/bench_first_run.py --rounds 2 --warmup --json "
+    "benchmarks/results/first_run.json",
+)
+FIRST_RUN_BEFORE = Source(
+    "first_run_before.json",
+    "PYTHONPATH=<a checkout of the earlier library> python benchmarks/bench_first_run.py "
+    "--rounds 2 --json benchmarks/results/first_run_before.json",
+)
+FIRST_RUN_CASES = {
+    "paper": "`cartesian-lq paper`",
+    "quick start": "the README's quick start",
+    "warmup": "`cartesian-lq warmup`, then `cartesian-lq paper`",
+}
+"""How each case of ``bench_first_run.py`` reads in a table."""
+
+
+def _seconds(value: float | None) -> str:
+    return "–" if value is None else f"{value:.1f}"
+
+
+def _first_run_table(cases: dict) -> str:
+    rows = []
+    for name, case in cases.items():
+        said = case["rounds"][0]["first"]["stderr"] if case.get("rounds") else []
+        rows.append(
+            [
+                FIRST_RUN_CASES.get(name, f"`{name}`"),
+                _seconds(case["first_wall_s_median"]),
+                _seconds(case["first_cpu_s_median"]),
+                _seconds(case.get("first_cache_ready_after_s_median")),
+                _seconds(case["second_wall_s_median"]),
+                _seconds(case["second_cpu_s_median"]),
+                "; ".join(f"`{line}`" for line in said) or "nothing",
+            ]
+        )
+    return _table(
+        [
+            "case",
+            "first run [s]",
+            "its CPU [s]",
+            "compiled cache complete after [s]",
+            "second run [s]",
+            "its CPU [s]",
+            "what the first run printed on stderr",
+        ],
+        rows,
+    )
+
+
+def _first_run_before_after(before: dict, after: dict) -> str:
+    rows = []
+    for name, case in after["cases"].items():
+        then = before["cases"].get(name)
+        if then is None:
+            continue
+        rows.append(
+            [
+                FIRST_RUN_CASES.get(name, f"`{name}`"),
+                _seconds(then["first_wall_s_median"]),
+                _seconds(case["first_wall_s_median"]),
+                _seconds(then["second_wall_s_median"]),
+                _seconds(case["second_wall_s_median"]),
+            ]
+        )
+    return _table(
+        ["case", "first run before [s]", "after [s]", "second run before [s]", "after [s]"],
+        rows,
+    )
+
+
+def first_run_markdown(data: dict, before: dict | None = None) -> str:
+    """The first-run page of ``data`` (``first_run.json``), with ``before`` compared if given.
+
+    Args:
+        data: what ``bench_first_run.py`` wrote.
+        before: the same benchmark on the earlier library, or None.
+    """
+    compared = (
+        ""
+        if before is None
+        else f"""
+## Before and after
+
+The same cases on the library before its first run changed; medians over the rounds.
+
+{provenance(FIRST_RUN_BEFORE, before)}
+{_first_run_before_after(before, data)}
+"""
+    )
+    return f"""# The first run
+
+What a fresh install waits for: each case in a fresh interpreter on an empty numba cache
+(nothing compiled yet, as after `pip install` in a new environment), then once more on the
+cache the first run left. Wall time is what the user waits for; CPU time counts the
+process and its children. Where the first run leaves the kernels compiling in the
+background, the cache is complete some time after the run has answered. Medians over the
+rounds.
+
+{provenance(FIRST_RUN, data)}
+{_first_run_table(data["cases"])}
+{compared}"""
+
+
+def first_run_page() -> str:
+    """A fresh install's first run: `cartesian-lq paper` and the quick start on an empty cache.
+
+    Reads ``benchmarks/results/first_run.json`` and ``first_run_before.json``; fails
+    without either.
+    """
+    return first_run_markdown(FIRST_RUN.load(), FIRST_RUN_BEFORE.load())
+
+
 # --- the index ----------------------------------------------------------------------------
 
 PAGE_WRITERS: dict[str, Callable[[], str]] = {
@@ -791,6 +1078,8 @@ PAGE_WRITERS: dict[str, Callable[[], str]] = {
     "robots.md": robots_page,
     "speed.md": speed_page,
     "sweeps.md": sweeps_page,
+    "startup.md": startup_page,
+    "first-run.md": first_run_page,
     "ros.md": ros_page,
     "franka.md": franka_page,
 }

@@ -170,8 +170,8 @@ def test_comparison_tables_name_the_variants_that_meet_the_targets(tmp_path, cap
     assert "| none |" in rows["two"] and rows["two"].endswith("| 0.50 |")
 
 
-def test_first_run_benchmark_runs_the_readme_quick_start_and_tabulates_each_case():
-    """The quick start it runs is the README's block; each stored case is one table row."""
+def test_first_run_benchmark_runs_the_readme_quick_start_and_stores_every_case():
+    """The quick start it runs is the README's block; the stored run has every case."""
     sys.path.insert(0, str(BENCHMARKS))
     try:
         import bench_first_run
@@ -182,11 +182,9 @@ def test_first_run_benchmark_runs_the_readme_quick_start_and_tabulates_each_case
     assert code in readme and "cl.simulate(" in code and "print(" in code
     compile(code, "quick_start.py", "exec")  # it parses
     stored = json.loads((BENCHMARKS / "results" / "first_run.json").read_text())
-    rows = bench_first_run.first_run_markdown(stored).splitlines()[2:]
-    assert [row.split(" | ")[0] for row in rows] == [f"| {name}" for name in stored["cases"]]
-    numpy_run = ["the kernels are not compiled yet: this run steps the numpy implementation"]
-    assert bench_first_run.implementation_of(numpy_run).startswith("numpy")
-    assert bench_first_run.implementation_of([]) == "compiled"
+    assert list(stored["cases"]) == ["paper", "quick start", "warmup"]
+    paper_said = " ".join(stored["cases"]["paper"]["rounds"][0]["first"]["stderr"])
+    assert "this run steps the numpy implementation" in paper_said, paper_said
 
 
 def test_the_announced_compile_time_is_the_stored_measurement():
