@@ -20,16 +20,15 @@ imported, and the machine (CPU model, cores, load average, Python) and date.
 from __future__ import annotations
 
 import argparse
-import datetime
 import json
-import os
-import platform
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from machine import machine_basics
 
 HEAVY = ("numba", "pinocchio", "matplotlib", "scipy", "numpy")
 """The libraries whose import the probe records."""
@@ -57,22 +56,7 @@ with open({out!r}, "w") as file:
 
 def machine_info() -> dict[str, object]:
     """CPU model, cores, load average, Python, and the date (UTC)."""
-    cpu = platform.processor()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {
-        "cpu": cpu,
-        "cores": os.cpu_count(),
-        "load_average": os.getloadavg() if hasattr(os, "getloadavg") else None,
-        "python": platform.python_version(),
-        "platform": platform.platform(),
-        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-    }
+    return machine_basics()
 
 
 def commit() -> str | None:

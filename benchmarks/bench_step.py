@@ -49,6 +49,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from chain_urdf import write_chain
+from machine import cpu_model, load_average
 
 import cartesian_lq as cl
 from cartesian_lq.apps.settings import (
@@ -77,18 +78,10 @@ def machine_info() -> dict[str, object]:
     import scipy
     from threadpoolctl import threadpool_info
 
-    cpu = platform.processor()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
     return {
-        "cpu": cpu,
+        "cpu": cpu_model(),
         "cores": os.cpu_count(),
-        "load_average": os.getloadavg() if hasattr(os, "getloadavg") else None,
+        "load_average": load_average(),
         "blas": [
             {"api": i.get("internal_api"), "threads": i.get("num_threads")}
             for i in threadpool_info()
