@@ -29,8 +29,12 @@ FILES: dict[str, tuple[str, ...]] = {
 """Markers of every test in a file."""
 
 TESTS: dict[str, tuple[str, ...]] = {
-    # compiles the numba kernels from a cold cache of its own
-    "tests/test_cli.py::test_a_cold_cache_is_compiled_before_the_run_and_announced_once": (
+    # compile the numba kernels from a cold cache of their own
+    "tests/test_cli.py::test_a_cold_cache_steps_numpy_compiles_aside_and_the_next_run_is_compiled": (  # noqa: E501
+        "compile",
+        "slow",
+    ),
+    "tests/test_cli.py::test_warmup_compiles_a_cold_cache_in_the_foreground_and_says_so": (
         "compile",
         "slow",
     ),
