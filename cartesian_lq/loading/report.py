@@ -75,16 +75,27 @@ class DescriptionReport:
         out = [
             f"{self.source} ({self.description_format}): base {self.base}, tip {self.tip} "
             f"({self.tip_reason})",
-            "  joint  lower  upper  velocity  effort (source)  rotor inertia  damping",
         ]
+        header = ("joint", "lower", "upper", "velocity", "effort (source)", "rotor inertia")
+        rows = [(*header, "damping")]
         for joint in self.joints:
             effort = "-" if joint["effort"] is None else f"{joint['effort']:g}"
             velocity = "-" if joint["velocity"] is None else f"{joint['velocity']:g}"
-            out.append(
-                f"  {joint['name']}  {joint['lower']:.4g}  {joint['upper']:.4g}  {velocity}  "
-                f"{effort} ({joint['effort_source']})  {joint['rotor_inertia']:g}  "
-                f"{joint['damping']:g}"
+            rows.append(
+                (
+                    joint["name"],
+                    f"{joint['lower']:.4g}",
+                    f"{joint['upper']:.4g}",
+                    velocity,
+                    f"{effort} ({joint['effort_source']})",
+                    f"{joint['rotor_inertia']:g}",
+                    f"{joint['damping']:g}",
+                )
             )
+        widths = [max(len(row[column]) for row in rows) for column in range(len(rows[0]))]
+        for row in rows:
+            cells = (cell.ljust(width) for cell, width in zip(row, widths, strict=True))
+            out.append(("  " + "  ".join(cells)).rstrip())
         if self.locked_joints:
             locked = ", ".join(f"{k}={v:g}" for k, v in self.locked_joints.items())
             out.append(f"  locked: {locked}")
