@@ -123,13 +123,15 @@ def prepare_kernels(quiet: bool, friction: bool = True, *, numpy_while_cold: boo
         running = background_compile_running()
         if not running:
             start_background_compile(friction=friction)
+        compiling = (
+            "a background process is compiling them"
+            if running
+            else "compiling them in a background process"
+        )
         tell(
-            "the numba kernels are not compiled yet (cache "
-            f"{cache_location()}): this run steps the numpy implementation (the same "
-            "commands to 1e-9, slower per step); "
-            + ("a background process is compiling them" if running else "compiling them in a")
-            + ("" if running else " background process")
-            + f" for the next runs (about {COMPILE_ESTIMATE_S:.0f} s; "
+            f"the numba kernels are not compiled yet (cache {cache_location()}): this run "
+            "steps the numpy implementation (the same commands to 1e-9, slower per step); "
+            f"{compiling} for the next runs (about {COMPILE_ESTIMATE_S:.0f} s; "
             "'cartesian-lq warmup' compiles in the foreground)"
         )
         return "numpy"
